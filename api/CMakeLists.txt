@@ -1,0 +1,4 @@
+add_library(vantage_api STATIC src/error_response.cpp)
+add_library(vantage::api ALIAS vantage_api)
+target_include_directories(vantage_api PUBLIC include)
+target_link_libraries(vantage_api PUBLIC vantage_options PRIVATE nlohmann_json::nlohmann_json)

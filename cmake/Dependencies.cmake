@@ -1,0 +1,26 @@
+# Every dependency comes from a Debian 12 package (scripts/setup installs them).
+find_package(Threads REQUIRED)
+find_package(TBB CONFIG REQUIRED)
+find_package(TinyGLTF CONFIG REQUIRED)
+find_package(tinyobjloader CONFIG REQUIRED)
+find_package(meshoptimizer CONFIG REQUIRED)
+find_package(OpenImageIO CONFIG REQUIRED)
+
+# OpenImageIO's config names /usr/include/opencv4, which exists only with libopencv-dev.
+foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
+  get_target_property(dirs OpenImageIO::OpenImageIO ${prop})
+  if(dirs)
+    list(FILTER dirs EXCLUDE REGEX "opencv4")
+    set_target_properties(OpenImageIO::OpenImageIO PROPERTIES ${prop} "${dirs}")
+  endif()
+endforeach()
+
+if(NOT VANTAGE_ENGINE_ONLY AND NOT VANTAGE_FUZZ)
+  find_package(nlohmann_json CONFIG REQUIRED)
+  find_package(CLI11 CONFIG REQUIRED)
+  find_package(spdlog CONFIG REQUIRED)
+  if(VANTAGE_BENCH)
+    find_package(benchmark CONFIG REQUIRED)
+  endif()
+endif()
+find_package(GTest CONFIG REQUIRED)

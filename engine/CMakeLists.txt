@@ -1,0 +1,20 @@
+add_library(vantage_engine STATIC
+  src/error.cpp
+  src/file_set.cpp
+  src/gltf_accessor.cpp
+  src/gltf_loader.cpp
+  src/image_decode.cpp
+  src/load.cpp
+  src/math.cpp
+  src/mesh.cpp
+  src/obj_loader.cpp
+  src/polygon.cpp
+  src/prepare.cpp
+  src/scene.cpp
+)
+add_library(vantage::engine ALIAS vantage_engine)
+target_include_directories(vantage_engine PUBLIC include)
+# TinyGLTF precedes anything that could pull in Draco's private copy of tinygltf.
+target_link_libraries(vantage_engine
+  PUBLIC vantage_options
+  PRIVATE TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader OpenImageIO::OpenImageIO TBB::tbb)

@@ -1,0 +1,36 @@
+// Running totals of a load against its LoadLimits, shared by the loaders.
+#pragma once
+
+#include "vantage/engine/error.hpp"
+#include "vantage/engine/limits.hpp"
+
+#include <string>
+
+namespace vantage::engine {
+
+class SceneCounter {
+  public:
+    explicit SceneCounter(const LoadLimits& limits) : limits_(limits) {}
+
+    void addVertices(size_t n, const std::string& what) { add(vertices_, n, limits_.maxVertices, "vertices", what); }
+    void addStoredTriangles(size_t n, const std::string& what) {
+        add(storedTriangles_, n, limits_.maxTriangles, "triangles", what);
+    }
+    void addWorldTriangles(size_t n, const std::string& what) {
+        add(worldTriangles_, n, limits_.maxTriangles, "triangles in the world (instances expanded)", what);
+    }
+    /// The most indices one index accessor may hold: enough for every triangle still allowed.
+    size_t indexBudget() const { return 3 * (limits_.maxTriangles - storedTriangles_) + 2; }
+
+  private:
+    static void add(size_t& total, size_t n, size_t limit, const char* noun, const std::string& what) {
+        if (n > limit || total > limit - n)
+            throw Error(ErrorCode::TooLarge, what + ": more than " + std::to_string(limit) + " " + noun);
+        total += n;
+    }
+
+    const LoadLimits& limits_;
+    size_t vertices_ = 0, storedTriangles_ = 0, worldTriangles_ = 0;
+};
+
+}  // namespace vantage::engine

@@ -1,0 +1,1 @@
+// Render layer: Embree scene, camera, sampler, integrator, denoise, encode (to come).

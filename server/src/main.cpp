@@ -1,0 +1,77 @@
+// The `vantage` executable: one binary, subcommands. Errors are one line on stderr.
+#include "directory_file_set.hpp"
+#include "inspect_command.hpp"
+
+#include "vantage/engine/error.hpp"
+#include "vantage/engine/load.hpp"
+#include "vantage/engine/prepare.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+namespace {
+
+using namespace vantage;
+
+/// Loads MODEL with the files beside it as its file set.
+engine::Scene loadModelFile(const std::string& model, const engine::LoadLimits& limits) {
+    std::filesystem::path path(model);
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec))
+        throw engine::Error(engine::ErrorCode::InvalidInput, "'" + model + "' is not a readable file");
+    server::DirectoryFileSet files(path.parent_path().empty() ? "." : path.parent_path(), limits.maxUploadBytes);
+    return engine::loadScene(files, path.filename().string(), limits);
+}
+
+/// Writes `text` to `file` whole, or to stdout for "-" / empty.
+void writeOutput(const std::string& file, const std::string& text) {
+    if (file.empty() || file == "-") {
+        std::cout << text;
+        return;
+    }
+    std::string tmp = file + ".part";
+    {
+        std::ofstream out(tmp, std::ios::binary);
+        out << text;
+        if (!out) throw engine::Error(engine::ErrorCode::InvalidInput, "cannot write '" + file + "'");
+    }
+    std::filesystem::rename(tmp, file);  // no partial output file on failure
+}
+
+int runInspect(const std::string& model, const std::string& json) {
+    engine::Scene scene = loadModelFile(model, {});
+    engine::Surface surface = engine::prepare(scene);
+    writeOutput(json, server::inspectJson(scene, surface));
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"Vantage: thumbnails from the regions of interest of 3D models"};
+    app.require_subcommand(1);
+
+    std::string model, json;
+    auto* inspect = app.add_subcommand("inspect", "What a model loads into: meshes, triangles, materials, bounds");
+    inspect->add_option("MODEL", model, "a .glb, .gltf or .obj file (its files are read from beside it)")->required();
+    inspect->add_option("--json", json, "write the JSON here (default: stdout)");
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e);
+    }
+    try {
+        if (*inspect) return runInspect(model, json);
+    } catch (const engine::Error& e) {
+        std::cerr << "vantage: error: " << engine::errorCodeName(e.code()) << ": " << e.what() << "\n";
+        return 1;
+    } catch (const std::exception& e) {
+        std::cerr << "vantage: error: internal: " << e.what() << "\n";
+        return 1;
+    }
+    return 0;
+}

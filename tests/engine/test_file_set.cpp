@@ -1,0 +1,13 @@
+#include "vantage/engine/error.hpp"
+#include "vantage/engine/file_set.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace vantage::engine;
+
+TEST(FileSet, NormalisesRelativeReferences) {
+    EXPECT_EQ(normalizeReference("a.bin"), "a.bin");
+    EXPECT_EQ(normalizeReference("./tex//a.png"), "tex/a.png");
+    EXPECT_EQ(normalizeReference("tex\\a.png"), "tex/a.png");
+    EXPECT_EQ(resolveReference("sub", "a.png"), "sub/a.png");
+}
