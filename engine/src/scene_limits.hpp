@@ -25,7 +25,7 @@ class SceneCounter {
   private:
     static void add(size_t& total, size_t n, size_t limit, const char* noun, const std::string& what) {
         if (n > limit || total > limit - n)
-            throw Error(ErrorCode::TooLarge, what + ": more than " + std::to_string(limit) + " " + noun);
+            throw Error(ErrorCode::TooLarge, what + ": more " + noun + " than the limit of " + std::to_string(limit));
         total += n;
     }
 
