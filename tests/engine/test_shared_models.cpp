@@ -1,0 +1,212 @@
+// Every model of ../shared/models loads as its MANIFEST.md says (or fails as stated here), and
+// prepare gives a sane surface. Skips with a message when ../shared is absent.
+#include "vantage/engine/error.hpp"
+#include "vantage/engine/load.hpp"
+#include "vantage/engine/prepare.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
+
+using namespace vantage::engine;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path modelsDir() {
+    if (const char* env = std::getenv("VANTAGE_SHARED_MODELS")) return env;
+    return fs::path(VANTAGE_SOURCE_DIR) / ".." / "shared" / "models";
+}
+
+struct ManifestRow {
+    std::string path;
+    size_t vertices = 0, faces = 0, comps = 0;
+    size_t objTriangles = 0;  // Σ count × (arity − 2), from the arity histogram
+    bool obj = false;
+};
+
+std::vector<ManifestRow> readManifest(const fs::path& file) {
+    std::vector<ManifestRow> rows;
+    std::ifstream in(file);
+    std::regex row(R"(^\| `([^`]+)` \| (\d+) \| (\d+) \| (.*)\|\s*$)");
+    std::regex comps(R"(comps=(\d+))"), arity(R"('(\d+)': (\d+))");
+    for (std::string line; std::getline(in, line);) {
+        std::smatch m;
+        if (!std::regex_match(line, m, row)) continue;
+        ManifestRow r;
+        r.path = m[1];
+        r.vertices = std::stoul(m[2]);
+        r.faces = std::stoul(m[3]);
+        std::string props = m[4];
+        std::smatch c;
+        if (std::regex_search(props, c, comps)) r.comps = std::stoul(c[1]);
+        r.obj = props.rfind("obj;", 0) == 0;
+        for (auto it = std::sregex_iterator(props.begin(), props.end(), arity); it != std::sregex_iterator(); ++it)
+            r.objTriangles += std::stoul((*it)[2]) * (std::stoul((*it)[1]) - 2);
+        rows.push_back(r);
+    }
+    return rows;
+}
+
+/// The model's folder as its file set, read into memory as an upload would be.
+MemoryFileSet folderAsUpload(const fs::path& dir) {
+    MemoryFileSet files;
+    for (const auto& e : fs::directory_iterator(dir)) {
+        if (!e.is_regular_file() || e.file_size() > (64u << 20)) continue;
+        std::ifstream in(e.path(), std::ios::binary);
+        std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
+        files.add(e.path().filename().string(), std::move(bytes));
+    }
+    return files;
+}
+
+Scene loadShared(const std::string& relative) {
+    fs::path p = modelsDir() / relative;
+    MemoryFileSet files = folderAsUpload(p.parent_path());
+    return loadScene(files, p.filename().string());
+}
+
+/// The manifest's component count: per stored primitive, positions welded when exactly equal.
+size_t manifestStyleComponents(const Scene& s) {
+    size_t total = 0;
+    for (const auto& mesh : s.meshes)
+        for (const auto& prim : mesh.primitives) {
+            TriangleMesh m;
+            auto of = weldPositions(prim.positions, 0, m.positions);
+            std::vector<char> used(m.positions.size(), 0);
+            for (auto t : prim.triangles) {
+                m.triangles.push_back({of[t[0]], of[t[1]], of[t[2]]});
+                for (uint32_t v : m.triangles.back()) used[v] = 1;
+            }
+            Components c = connectedComponents(m);
+            std::vector<char> seen(c.count, 0);
+            for (size_t v = 0; v < used.size(); ++v)
+                if (used[v] && !seen[c.label[v]]) seen[c.label[v]] = 1, ++total;
+        }
+    return total;
+}
+
+// Where this loader is right to differ from the manifest, and why.
+const std::map<std::string, size_t> kObjWeldedComponents = {
+    // The manifest counts OBJ components by face-index connectivity; welding equal positions
+    // joins pieces that touch (the teapot's lid knob, one spider part).
+    {"common-3d-test-models/teapot.obj", 3},
+    {"assimp-test-models/spider/spider.obj", 18},
+};
+
+class SharedModels : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        if (!fs::exists(modelsDir() / "MANIFEST.md"))
+            GTEST_SKIP() << "../shared/models is absent (" << modelsDir() << "); shared-model tests skipped";
+    }
+};
+
+}  // namespace
+
+TEST_F(SharedModels, EveryManifestModelLoadsAsStated) {
+    auto rows = readManifest(modelsDir() / "MANIFEST.md");
+    ASSERT_GE(rows.size(), 30u);
+    for (const auto& row : rows) {
+        SCOPED_TRACE(row.path);
+        Scene s;
+        ASSERT_NO_THROW(s = loadShared(row.path));
+        if (row.obj) {
+            EXPECT_EQ(s.storedTriangleCount(), row.objTriangles);
+            auto known = kObjWeldedComponents.find(row.path);
+            EXPECT_EQ(manifestStyleComponents(s), known != kObjWeldedComponents.end() ? known->second : row.comps);
+        } else {
+            EXPECT_EQ(s.storedTriangleCount(), row.faces);
+            EXPECT_EQ(manifestStyleComponents(s), row.comps);
+            if (row.path.find("MeshPrimitiveModes") == std::string::npos) EXPECT_EQ(s.storedVertexCount(), row.vertices);
+        }
+        if (row.faces == 0) {
+            // point_cloud.obj: loads (a warning), but has no surface to thumbnail.
+            EXPECT_FALSE(s.warnings.empty());
+            try {
+                prepare(s);
+                ADD_FAILURE() << "prepare accepted a model without triangles";
+            } catch (const Error& e) {
+                EXPECT_EQ(e.code(), ErrorCode::Unprocessable);
+            }
+            continue;
+        }
+        Surface surf = prepare(s);
+        EXPECT_GT(surf.mesh.triangles.size(), 0u);
+        EXPECT_LE(surf.mesh.positions.size(), surf.inputVertices);
+        EXPECT_GE(surf.components.count, 1u);
+        EXPECT_EQ(surf.normals.size(), surf.mesh.positions.size());
+        EXPECT_GT(surf.boundingSphere.radius, 0.f);
+        float r = surf.boundingSphere.radius;
+        for (const auto& p : surf.mesh.positions) ASSERT_LE(length(p - surf.boundingSphere.center), r);
+        // The tight sphere is no larger than the box's circumscribed sphere.
+        EXPECT_LE(r, length(surf.bounds.diagonal()) / 2 * 1.0001f);
+        for (const auto& w : surf.weldedOf) ASSERT_TRUE(w == UINT32_MAX || w < surf.mesh.positions.size());
+    }
+}
+
+TEST_F(SharedModels, TexturedModelsDecodeTheirTextures) {
+    for (const char* path : {"gltf-sample-assets/BoxTextured/glTF-Binary/BoxTextured.glb",
+                             "gltf-sample-assets/DamagedHelmet/glTF-Binary/DamagedHelmet.glb",
+                             "gltf-sample-assets/Avocado/glTF/Avocado.gltf", "assimp-test-models/spider/spider.obj"}) {
+        SCOPED_TRACE(path);
+        Scene s = loadShared(path);
+        ASSERT_FALSE(s.textures.empty());
+        for (const auto& t : s.textures) {
+            ASSERT_GE(t.image, 0);
+            const Image& im = s.images[size_t(t.image)];
+            EXPECT_GT(im.width, 0);
+            EXPECT_EQ(im.pixels.size(), size_t(im.width) * size_t(im.height) * size_t(im.channels));
+        }
+    }
+}
+
+TEST_F(SharedModels, DuckInItsThreeFormsIsOneScene) {
+    Scene glb = loadShared("gltf-sample-assets/Duck/glTF-Binary/Duck.glb");
+    Scene embedded = loadShared("gltf-sample-assets/Duck/glTF-Embedded/Duck.gltf");
+    Scene separate = loadShared("gltf-sample-assets/Duck/glTF/Duck.gltf");
+    for (const Scene* s : {&embedded, &separate}) {
+        ASSERT_EQ(s->meshes.size(), glb.meshes.size());
+        EXPECT_EQ(s->storedTriangleCount(), glb.storedTriangleCount());
+        const auto &a = s->meshes[0].primitives[0], &b = glb.meshes[0].primitives[0];
+        ASSERT_EQ(a.positions.size(), b.positions.size());
+        for (size_t i = 0; i < a.positions.size(); ++i) ASSERT_EQ(a.positions[i], b.positions[i]);
+        EXPECT_EQ(a.triangles, b.triangles);
+        ASSERT_EQ(s->instances.size(), glb.instances.size());
+        EXPECT_EQ(s->instances[0].transform.m, glb.instances[0].transform.m);
+        ASSERT_EQ(s->images.size(), 1u);
+        EXPECT_EQ(s->images[0].pixels, glb.images[0].pixels);
+        EXPECT_EQ(s->materials[0].baseColorTexture.texture, glb.materials[0].baseColorTexture.texture);
+    }
+}
+
+TEST_F(SharedModels, LoadingIsDeterministic) {
+    for (const char* path : {"assimp-test-models/2CylinderEngine/2CylinderEngine.glb", "libigl-tutorial-data/truck.obj"}) {
+        Surface a = prepare(loadShared(path)), b = prepare(loadShared(path));
+        ASSERT_EQ(a.mesh.positions.size(), b.mesh.positions.size());
+        for (size_t i = 0; i < a.mesh.positions.size(); ++i) ASSERT_EQ(a.mesh.positions[i], b.mesh.positions[i]);
+        EXPECT_EQ(a.mesh.triangles, b.mesh.triangles);
+        EXPECT_EQ(a.boundingSphere.radius, b.boundingSphere.radius);
+    }
+}
+
+TEST_F(SharedModels, NegativeScaleInstancesAreMarked) {
+    Scene s = loadShared("gltf-sample-assets/NegativeScaleTest/glTF-Binary/NegativeScaleTest.glb");
+    size_t flipped = 0;
+    for (const auto& inst : s.instances) flipped += inst.flipsWinding;
+    EXPECT_EQ(flipped, 4u);  // the manifest's neg-det instances
+}
+
+TEST_F(SharedModels, SkinnedFoxIsPosedByItsSkeleton) {
+    Scene s = loadShared("gltf-sample-assets/Fox/glTF-Binary/Fox.glb");
+    ASSERT_EQ(s.instances.size(), 1u);
+    Surface surf = prepare(s);
+    // Posed, the fox stands on the ground plane (y ≥ 0) and is longer (z) than it is wide (x).
+    EXPECT_GT(surf.bounds.min.y, -1.f);
+    Vec3f d = surf.bounds.diagonal();
+    EXPECT_GT(d.z, d.x);
+}
