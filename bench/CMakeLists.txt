@@ -1,1 +1,3 @@
-
+add_executable(bench_load bench_load.cpp)
+target_link_libraries(bench_load PRIVATE vantage_engine benchmark::benchmark)
+target_compile_definitions(bench_load PRIVATE VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

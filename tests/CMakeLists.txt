@@ -1,2 +1,4 @@
-add_subdirectory(engine)
+if(NOT VANTAGE_FUZZ)
+  add_subdirectory(engine)
+endif()
 add_subdirectory(fuzz)

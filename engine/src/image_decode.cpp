@@ -73,11 +73,10 @@ Image decodeImage(std::span<const uint8_t> bytes, const std::string& name, const
     image.height = spec.height;
     image.channels = std::min(spec.nchannels, 4);
     image.pixels.resize(size_t(pixels) * size_t(image.channels));
-    if (!input->read_image(0, 0, 0, image.channels, OIIO::TypeDesc::UINT8, image.pixels.data())) {
-        std::string why = input->geterror();
-        throw Error(ErrorCode::InvalidInput, "image '" + name + "': decoding failed" +
-                                                 (why.empty() ? "" : ": " + why.substr(0, why.find('\n'))));
-    }
+    // The reader's own message is not asked for: ImageInput::geterror leaks its string in
+    // OpenImageIO 2.4 (found by the glTF fuzzer under LeakSanitizer).
+    if (!input->read_image(0, 0, 0, image.channels, OIIO::TypeDesc::UINT8, image.pixels.data()))
+        throw Error(ErrorCode::InvalidInput, "image '" + name + "': the pixel data is corrupt or truncated");
     budget.usedPixels += pixels;
     return image;
 }

@@ -1,1 +1,15 @@
-
+# Fuzz targets. With VANTAGE_FUZZ (clang) they are libFuzzer binaries; otherwise each is linked
+# with a replay runner and its corpus runs as a plain test in every build.
+set(VANTAGE_SHARED_MODELS "${PROJECT_SOURCE_DIR}/../shared/models")
+foreach(target gltf glb obj)
+  if(VANTAGE_FUZZ)
+    add_executable(fuzz_${target} fuzz_${target}.cpp)
+    target_link_libraries(fuzz_${target} PRIVATE vantage_engine)
+    target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
+  else()
+    add_executable(replay_${target} fuzz_${target}.cpp replay_main.cpp)
+    target_link_libraries(replay_${target} PRIVATE vantage_engine)
+    add_test(NAME fuzz_corpus_${target}
+             COMMAND replay_${target} --ext .${target} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target} ${VANTAGE_SHARED_MODELS})
+  endif()
+endforeach()
