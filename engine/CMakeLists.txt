@@ -2,6 +2,8 @@ add_library(vantage_engine STATIC
   src/error.cpp
   src/file_set.cpp
   src/gltf_accessor.cpp
+  src/gltf_draco.cpp
+  src/gltf_meshopt.cpp
   src/gltf_loader.cpp
   src/image_decode.cpp
   src/load.cpp
@@ -17,4 +19,5 @@ target_include_directories(vantage_engine PUBLIC include)
 # TinyGLTF precedes anything that could pull in Draco's private copy of tinygltf.
 target_link_libraries(vantage_engine
   PUBLIC vantage_options
-  PRIVATE TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader OpenImageIO::OpenImageIO TBB::tbb)
+  PRIVATE TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader meshoptimizer::meshoptimizer nlohmann_json::nlohmann_json
+          OpenImageIO::OpenImageIO TBB::tbb draco::draco)

@@ -1,5 +1,6 @@
 // glTF 2.0 and GLB into a Scene, with tinygltf for the JSON and every byte access checked here.
 #include "gltf_accessor.hpp"
+#include "gltf_compression.hpp"
 #include "image_decode.hpp"
 #include "scene_limits.hpp"
 
@@ -18,6 +19,9 @@ namespace vantage::engine {
 namespace {
 
 [[noreturn]] void invalid(const std::string& message) { throw Error(ErrorCode::InvalidInput, message); }
+
+// Real glTF nests about ten levels; extras may hold a little more.
+constexpr size_t kMaxJsonNesting = 256;
 
 // ---------------------------------------------------------------------------------------------
 // GLB container: validated before tinygltf sees it, since a lying chunk length is the classic
@@ -51,6 +55,49 @@ size_t validateGlb(std::span<const uint8_t> bytes) {
             invalid("GLB: BIN chunk length " + std::to_string(binLength) + " exceeds the file length " + std::to_string(length));
     }
     return length;
+}
+
+/// JSON parsers (tinygltf's and nlohmann's) recurse per nesting level: a few hundred thousand
+/// '[' overflow the stack. The nesting is measured here first, in one pass, without recursion.
+void checkJsonNesting(std::string_view json, size_t maxDepth) {
+    size_t depth = 0;
+    bool inString = false;
+    for (size_t i = 0; i < json.size(); ++i) {
+        char c = json[i];
+        if (inString) {
+            if (c == '\\') ++i;
+            else if (c == '"') inString = false;
+        } else if (c == '"') {
+            inString = true;
+        } else if (c == '[' || c == '{') {
+            if (++depth > maxDepth) invalid("glTF: JSON nested deeper than " + std::to_string(maxDepth) + " levels");
+        } else if ((c == ']' || c == '}') && depth > 0) {
+            --depth;
+        }
+    }
+}
+
+/// The JSON chunk of a GLB already validated by validateGlb.
+std::string_view glbJson(std::span<const uint8_t> glb) {
+    return {reinterpret_cast<const char*>(glb.data()) + 20, readU32(glb, 12)};
+}
+
+/// The same GLB with another JSON chunk (padded with spaces) and the original BIN chunk.
+std::vector<uint8_t> rebuildGlb(std::span<const uint8_t> glb, std::string json) {
+    while (json.size() % 4) json += ' ';
+    size_t length = readU32(glb, 8);
+    size_t rest = (20 + size_t(readU32(glb, 12)) + 3) & ~size_t(3);
+    std::vector<uint8_t> out(glb.begin(), glb.begin() + 12);
+    auto le32 = [&](uint32_t v) {
+        for (int s = 0; s < 32; s += 8) out.push_back(uint8_t(v >> s));
+    };
+    le32(uint32_t(json.size()));
+    out.insert(out.end(), {'J', 'S', 'O', 'N'});
+    out.insert(out.end(), json.begin(), json.end());
+    if (rest < length) out.insert(out.end(), glb.begin() + std::ptrdiff_t(rest), glb.begin() + std::ptrdiff_t(length));
+    uint32_t total = uint32_t(out.size());
+    std::memcpy(out.data() + 8, &total, 4);
+    return out;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -194,7 +241,8 @@ class GltfConverter {
     void checkRequiredExtensions() {
         static const std::set<std::string> kSupported = {
             "KHR_texture_transform", "KHR_materials_emissive_strength", "KHR_mesh_quantization",
-            "EXT_mesh_gpu_instancing", "KHR_materials_unlit", "KHR_texture_basisu_fallback"};
+            "EXT_mesh_gpu_instancing", "KHR_materials_unlit", "KHR_draco_mesh_compression",
+            "EXT_meshopt_compression"};
         for (const auto& name : model_.extensionsRequired)
             if (!kSupported.count(name))
                 throw Error(ErrorCode::Unsupported, "required glTF extension " + name + " is not supported");
@@ -398,14 +446,17 @@ class GltfConverter {
             warn(what + ": " + (mode >= 0 && mode < 4 ? kNames[mode] : "unknown mode") + " skipped");
             return std::nullopt;
         }
-        if (extension(prim.extensions, "KHR_draco_mesh_compression"))
-            throw Error(ErrorCode::Unsupported, what + ": KHR_draco_mesh_compression is not supported yet");
         auto pos = prim.attributes.find("POSITION");
         if (pos == prim.attributes.end()) {
             warn(what + ": no POSITION, skipped");
             return std::nullopt;
         }
         Primitive out;
+        if (const auto* draco = extension(prim.extensions, "KHR_draco_mesh_compression")) {
+            out = gltf::decodeDracoPrimitive(model_, prim, *draco, counter_, what);
+            out.material = materialOf(prim, what);
+            return out;
+        }
         const size_t nVertices = gltf::accessorCount(model_, pos->second, what + " POSITION");
         counter_.addVertices(nVertices, what);
         out.positions = attribute<Vec3f, 3>(prim, "POSITION", {TINYGLTF_TYPE_VEC3}, nVertices, what);
@@ -416,14 +467,15 @@ class GltfConverter {
         out.colors = attribute<Vec4f, 4>(prim, "COLOR_0", {TINYGLTF_TYPE_VEC3, TINYGLTF_TYPE_VEC4}, nVertices, what);
         out.triangles = triangles(prim, nVertices, what);
         counter_.addStoredTriangles(out.triangles.size(), what);
-        if (prim.material >= 0) {
-            if (size_t(prim.material) >= model_.materials.size())
-                invalid(what + ": material " + std::to_string(prim.material) + " does not exist");
-            out.material = prim.material;
-        } else {
-            out.material = defaultMaterial();
-        }
+        out.material = materialOf(prim, what);
         return out;
+    }
+
+    int materialOf(const tinygltf::Primitive& prim, const std::string& what) {
+        if (prim.material < 0) return defaultMaterial();
+        if (size_t(prim.material) >= model_.materials.size())
+            invalid(what + ": material " + std::to_string(prim.material) + " does not exist");
+        return prim.material;
     }
 
     void convertMeshes() {
@@ -595,6 +647,10 @@ class GltfConverter {
             auto ji = prim.attributes.find("JOINTS_0");
             auto wi = prim.attributes.find("WEIGHTS_0");
             if (ji == prim.attributes.end() || wi == prim.attributes.end()) continue;
+            if (extension(prim.extensions, "KHR_draco_mesh_compression")) {
+                warn(what + ": skinning of Draco-compressed primitives is not supported; shown in bind pose");
+                continue;
+            }
             const size_t n = dst.positions.size();
             auto joints = gltf::readUints(model_, ji->second, {TINYGLTF_TYPE_VEC4}, n, what + " JOINTS_0");
             auto weights = gltf::readFloats(model_, wi->second, {TINYGLTF_TYPE_VEC4}, n, what + " WEIGHTS_0");
@@ -717,6 +773,16 @@ Scene loadGltf(std::span<const uint8_t> bytes, bool binary, const FileSet& files
     size_t length = binary ? validateGlb(bytes) : bytes.size();
     if (!binary && bytes.empty()) invalid("glTF: empty file");
 
+    const std::string_view jsonText =
+        binary ? glbJson(bytes) : std::string_view(reinterpret_cast<const char*>(bytes.data()), length);
+    checkJsonNesting(jsonText, kMaxJsonNesting);
+    std::vector<uint8_t> patched;
+    if (auto json = gltf::patchJsonForTinygltf(jsonText)) {
+        patched = binary ? rebuildGlb(bytes, *json) : std::vector<uint8_t>(json->begin(), json->end());
+        bytes = patched;
+        length = patched.size();
+    }
+
     tinygltf::Model model;
     FsContext fs;
     fs.files = &files;
@@ -731,6 +797,8 @@ Scene loadGltf(std::span<const uint8_t> bytes, bool binary, const FileSet& files
                                                   unsigned(length), "");
     if (!fs.firstError.empty()) invalid(fs.firstError);
     if (!ok) invalid("glTF: " + (firstLine(err).empty() ? std::string("cannot be parsed") : firstLine(err)));
+
+    gltf::decodeMeshoptViews(model, limits);
 
     Scene scene;
     scene.format = binary ? ModelFormat::Glb : ModelFormat::Gltf;

@@ -135,7 +135,11 @@ std::string GltfBuilder::json(bool forGlb) const {
     for (char c : bufferUri) uri += c == '\\' ? std::string("\\\\") : std::string(1, c);
     if (!bufferUri.empty()) buffer += ",\"uri\":\"" + uri + "\"";
     else if (!forGlb) buffer += ",\"uri\":\"data:application/octet-stream;base64," + base64(bin) + "\"";
-    if (!bin.empty() || !bufferUri.empty()) s += ",\"buffers\":[" + buffer + "}]";
+    if (!bin.empty() || !bufferUri.empty()) {
+        s += ",\"buffers\":[" + buffer + "}";
+        for (const auto& b : extraBuffers) s += "," + b;
+        s += "]";
+    }
     auto section = [&](const char* name, const std::vector<std::string>& parts) {
         if (!parts.empty()) s += std::string(",\"") + name + "\":[" + join(parts) + "]";
     };

@@ -23,6 +23,7 @@ struct GltfBuilder {
     std::vector<int> roots;
     std::string extensionsRequired = "";  // JSON array text, e.g. ["X"]
     std::string bufferUri = "";           // empty: data URI (gltf) or BIN chunk (glb)
+    std::vector<std::string> extraBuffers;  // JSON of buffers 1, 2, …
 
     int addView(const void* data, size_t bytes, int stride = 0);
     int addAccessor(int view, int componentType, size_t count, const char* type, bool normalized = false,

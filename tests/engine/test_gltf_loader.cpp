@@ -356,3 +356,13 @@ TEST(GltfHostile, BrokenTextureIsAWarningNotAFailure) {
     EXPECT_EQ(s.textures[0].image, -1);
     EXPECT_FALSE(s.warnings.empty());
 }
+
+TEST(GltfHostile, DeepJsonNestingIsRefusedNotAStackOverflow) {
+    auto nested = [](size_t depth) {
+        std::string j = "{\"asset\":{\"version\":\"2.0\"},\"extras\":" + std::string(depth, '[') + std::string(depth, ']') + "}";
+        return std::vector<uint8_t>(j.begin(), j.end());
+    };
+    expectError([&] { loadBytes(nested(300000), "n.gltf"); }, ErrorCode::InvalidInput, "nested deeper");
+    Scene s = loadBytes(nested(100), "n.gltf");  // legitimate depth still loads
+    EXPECT_EQ(s.storedTriangleCount(), 0u);
+}

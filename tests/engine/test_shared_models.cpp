@@ -122,7 +122,9 @@ TEST_F(SharedModels, EveryManifestModelLoadsAsStated) {
         } else {
             EXPECT_EQ(s.storedTriangleCount(), row.faces);
             EXPECT_EQ(manifestStyleComponents(s), row.comps);
-            if (row.path.find("MeshPrimitiveModes") == std::string::npos) EXPECT_EQ(s.storedVertexCount(), row.vertices);
+            if (row.path.find("MeshPrimitiveModes") == std::string::npos) {
+                EXPECT_EQ(s.storedVertexCount(), row.vertices);  // there, points and lines are skipped
+            }
         }
         if (row.faces == 0) {
             // point_cloud.obj: loads (a warning), but has no surface to thumbnail.
