@@ -26,26 +26,6 @@ bool hasScheme(std::string_view s) {
 
 }  // namespace
 
-std::string percentDecode(std::string_view s) {
-    auto hex = [](char c) -> int {
-        if (c >= '0' && c <= '9') return c - '0';
-        if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-        if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-        return -1;
-    };
-    std::string out;
-    out.reserve(s.size());
-    for (size_t i = 0; i < s.size(); ++i) {
-        if (s[i] == '%' && i + 2 < s.size() && hex(s[i + 1]) >= 0 && hex(s[i + 2]) >= 0) {
-            out += char(hex(s[i + 1]) * 16 + hex(s[i + 2]));
-            i += 2;
-        } else {
-            out += s[i];
-        }
-    }
-    return out;
-}
-
 std::string normalizeReference(std::string_view reference) {
     if (reference.empty()) refuse(reference, "is empty");
     if (reference.find('\0') != std::string_view::npos) refuse(reference, "contains a NUL byte");

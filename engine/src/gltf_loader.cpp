@@ -372,14 +372,11 @@ class GltfConverter {
         }
     }
 
-    int defaultMaterial() {
-        if (defaultMaterial_ < 0) {
-            defaultMaterial_ = int(scene_.materials.size());
-            Material m;
-            m.name = "default";
-            scene_.materials.push_back(m);
-        }
-        return defaultMaterial_;
+    /// glTF's default material: white, metallic 1, roughness 1 (the spec's defaults).
+    static Material specDefaultMaterial() {
+        Material m;
+        m.name = "default";
+        return m;
     }
 
     /// The vertex indices of a primitive's triangles, for every triangle mode.
@@ -472,7 +469,7 @@ class GltfConverter {
     }
 
     int materialOf(const tinygltf::Primitive& prim, const std::string& what) {
-        if (prim.material < 0) return defaultMaterial();
+        if (prim.material < 0) return defaultMaterial_.index(scene_);
         if (size_t(prim.material) >= model_.materials.size())
             invalid(what + ": material " + std::to_string(prim.material) + " does not exist");
         return prim.material;
@@ -761,7 +758,7 @@ class GltfConverter {
     std::vector<size_t> meshTriangles_;
     std::vector<int> skinUses_;
     std::vector<bool> plainUse_;
-    int defaultMaterial_ = -1;
+    DefaultMaterial defaultMaterial_{specDefaultMaterial()};
 };
 
 }  // namespace

@@ -121,18 +121,15 @@ class ObjConverter {
         }
     }
 
-    int defaultMaterial() {
-        if (defaultMaterial_ < 0) {
-            defaultMaterial_ = int(scene_.materials.size());
-            Material m;
-            m.name = "default";
-            m.metallicFactor = 0;
-            m.roughnessFactor = 0.6f;
-            m.baseColorFactor = {0.8f, 0.8f, 0.8f, 1};
-            m.doubleSided = true;
-            scene_.materials.push_back(m);
-        }
-        return defaultMaterial_;
+    /// OBJ without a material: a light grey dielectric, seen from both sides.
+    static Material objDefaultMaterial() {
+        Material m;
+        m.name = "default";
+        m.metallicFactor = 0;
+        m.roughnessFactor = 0.6f;
+        m.baseColorFactor = {0.8f, 0.8f, 0.8f, 1};
+        m.doubleSided = true;
+        return m;
     }
 
     void convertGeometry(const tinyobj::attrib_t& attrib, const std::vector<tinyobj::shape_t>& shapes) {
@@ -172,7 +169,7 @@ class ObjConverter {
                 size_t arity = shape.mesh.num_face_vertices[f];
                 if (offset + arity > idx.size()) throw Error(ErrorCode::InvalidInput, "OBJ: face list is inconsistent");
                 int mat = f < shape.mesh.material_ids.size() ? shape.mesh.material_ids[f] : -1;
-                int matIndex = mat >= 0 && size_t(mat) < materialCount_ ? mat : defaultMaterial();
+                int matIndex = mat >= 0 && size_t(mat) < materialCount_ ? mat : defaultMaterial_.index(scene_);
                 auto [it, added] = primitiveOfMaterial.try_emplace(matIndex, mesh.primitives.size());
                 if (added) {
                     mesh.primitives.emplace_back();
@@ -283,7 +280,7 @@ class ObjConverter {
     SceneCounter counter_;
     ImageBudget budget_;
     std::map<std::string, int> textureOfName_;
-    int defaultMaterial_ = -1;
+    DefaultMaterial defaultMaterial_{objDefaultMaterial()};
 };
 
 }  // namespace

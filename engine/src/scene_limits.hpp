@@ -1,8 +1,9 @@
-// Running totals of a load against its LoadLimits, shared by the loaders.
+// What the loaders share: running totals against the LoadLimits, and the default material.
 #pragma once
 
 #include "vantage/engine/error.hpp"
 #include "vantage/engine/limits.hpp"
+#include "vantage/engine/scene.hpp"
 
 #include <string>
 
@@ -31,6 +32,23 @@ class SceneCounter {
 
     const LoadLimits& limits_;
     size_t vertices_ = 0, storedTriangles_ = 0, worldTriangles_ = 0;
+};
+
+/// The material of primitives that name none, added to the scene the first time it is needed.
+class DefaultMaterial {
+  public:
+    explicit DefaultMaterial(Material prototype) : prototype_(std::move(prototype)) {}
+    int index(Scene& scene) {
+        if (index_ < 0) {
+            index_ = int(scene.materials.size());
+            scene.materials.push_back(prototype_);
+        }
+        return index_;
+    }
+
+  private:
+    Material prototype_;
+    int index_ = -1;
 };
 
 }  // namespace vantage::engine

@@ -11,7 +11,7 @@
 
 namespace vantage::engine {
 
-/// Turns a relative reference found in a model (a glTF URI, already percent-decoded, or an OBJ
+/// Turns a relative reference found in a model (a glTF URI, which tinygltf percent-decodes, or an OBJ
 /// path) into the name it has in a file set: '\' → '/', "./" and empty components dropped.
 /// Absolute paths, drive letters, any scheme ("file:", "http:", …) and ".." are refused with
 /// InvalidInput naming the reference.
@@ -19,9 +19,6 @@ std::string normalizeReference(std::string_view reference);
 
 /// Joins a directory of the file set ("" or "sub") with a relative reference and normalises it.
 std::string resolveReference(std::string_view baseDir, std::string_view reference);
-
-/// Percent-decoding as RFC 3986 (glTF URIs are URI-encoded: "My%20Tex.png").
-std::string percentDecode(std::string_view);
 
 /// A set of named files. Names are normalised relative paths ("model.bin", "tex/a.png").
 class FileSet {
