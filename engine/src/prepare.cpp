@@ -6,15 +6,57 @@
 
 #include <cmath>
 #include <cstring>
-#include <unordered_map>
 
 namespace vantage::engine {
 namespace {
 
-struct CellHash {
-    size_t operator()(const std::array<int64_t, 3>& c) const {
-        return size_t(c[0] * 73856093) ^ size_t(c[1] * 19349663) ^ size_t(c[2] * 83492791);
+uint64_t mix(uint64_t x) {  // splitmix64's finaliser
+    x ^= x >> 30;
+    x *= 0xbf58476d1ce4e5b9ull;
+    x ^= x >> 27;
+    x *= 0x94d049bb133111ebull;
+    return x ^ (x >> 31);
+}
+
+uint64_t cellKey(int64_t x, int64_t y, int64_t z) {
+    return mix(uint64_t(x) * 0x9E3779B97F4A7C15ull ^ mix(uint64_t(y) + 0x632BE59BD9B4E019ull) ^ mix(uint64_t(z) ^ 0x85EBCA77C2B2AE63ull));
+}
+
+/// Open-addressing map from cell key to the newest welded vertex of that cell. Written here
+/// rather than std::unordered_map: one probe sequence in a flat array is several times faster
+/// for the millions of lookups a large model needs.
+class CellTable {
+  public:
+    explicit CellTable(size_t expected) {
+        size_t n = 16;
+        while (n < 2 * expected) n <<= 1;
+        keys_.assign(n, 0);
+        values_.assign(n, UINT32_MAX);
+        mask_ = n - 1;
     }
+    /// The slot of `key`: its value is UINT32_MAX when the key is absent.
+    uint32_t& slot(uint64_t key) {
+        key |= 1;  // 0 marks an empty slot
+        for (size_t i = size_t(key) & mask_;; i = (i + 1) & mask_) {
+            if (keys_[i] == key) return values_[i];
+            if (keys_[i] == 0) {
+                keys_[i] = key;
+                return values_[i];
+            }
+        }
+    }
+    uint32_t find(uint64_t key) const {
+        key |= 1;
+        for (size_t i = size_t(key) & mask_;; i = (i + 1) & mask_) {
+            if (keys_[i] == key) return values_[i];
+            if (keys_[i] == 0) return UINT32_MAX;
+        }
+    }
+
+  private:
+    std::vector<uint64_t> keys_;
+    std::vector<uint32_t> values_;
+    size_t mask_;
 };
 
 }  // namespace
@@ -22,49 +64,41 @@ struct CellHash {
 std::vector<uint32_t> weldPositions(const std::vector<Vec3f>& positions, float tolerance, std::vector<Vec3f>& welded) {
     welded.clear();
     std::vector<uint32_t> of(positions.size());
-    if (!(tolerance > 0)) {
-        // Exact equality only.
-        struct PosHash {
-            size_t operator()(const Vec3f& p) const {
-                auto bits = [](float f) { uint32_t u; std::memcpy(&u, &f, 4); return size_t(u); };
-                return bits(p.x) * 73856093u ^ bits(p.y) * 19349663u ^ bits(p.z) * 83492791u;
-            }
-        };
-        std::unordered_map<Vec3f, uint32_t, PosHash> index;
-        for (size_t i = 0; i < positions.size(); ++i) {
-            auto [it, added] = index.try_emplace(positions[i], uint32_t(welded.size()));
-            if (added) welded.push_back(positions[i]);
-            of[i] = it->second;
-        }
-        return of;
-    }
-    // A grid of cells the size of the tolerance: a match lies in one of the 27 cells around.
-    const double inv = 1.0 / double(tolerance);
-    const double tol2 = double(tolerance) * double(tolerance);
-    std::unordered_map<std::array<int64_t, 3>, std::vector<uint32_t>, CellHash> grid;
-    grid.reserve(positions.size());
+    // Cells eight times the tolerance: a match can only lie in a neighbour cell along an axis
+    // where the point is within the tolerance of its cell's border, so a point probes about two
+    // cells on average (larger cells chain more vertices in dense regions). Each cell chains its welded vertices through `next`; keys are hashed cell
+    // coordinates (a collision only lengthens a chain: the distance test decides).
+    const double tol = tolerance > 0 ? double(tolerance) : 0.0;
+    const double cell = tol > 0 ? 8.0 * tol : 1.0;
+    const double inv = 1.0 / cell;
+    CellTable head(positions.size());
+    std::vector<uint32_t> next;
+    next.reserve(positions.size());
     for (size_t i = 0; i < positions.size(); ++i) {
         const Vec3f& p = positions[i];
-        std::array<int64_t, 3> cell{int64_t(std::floor(p.x * inv)), int64_t(std::floor(p.y * inv)),
-                                    int64_t(std::floor(p.z * inv))};
+        double c[3] = {std::floor(p.x * inv), std::floor(p.y * inv), std::floor(p.z * inv)};
+        int lo[3], hi[3];
+        for (int k = 0; k < 3; ++k) {
+            double f = p[k] - c[k] * cell;  // position inside the cell, in [0, cell)
+            lo[k] = tol > 0 && f <= tol ? -1 : 0;
+            hi[k] = tol > 0 && f >= cell - tol ? 1 : 0;
+        }
         uint32_t match = UINT32_MAX;
-        for (int dx = -1; dx <= 1 && match == UINT32_MAX; ++dx)
-            for (int dy = -1; dy <= 1 && match == UINT32_MAX; ++dy)
-                for (int dz = -1; dz <= 1 && match == UINT32_MAX; ++dz) {
-                    auto it = grid.find({cell[0] + dx, cell[1] + dy, cell[2] + dz});
-                    if (it == grid.end()) continue;
-                    for (uint32_t w : it->second) {
+        for (int dx = lo[0]; dx <= hi[0]; ++dx)
+            for (int dy = lo[1]; dy <= hi[1]; ++dy)
+                for (int dz = lo[2]; dz <= hi[2]; ++dz) {
+                    uint32_t first = head.find(cellKey(int64_t(c[0]) + dx, int64_t(c[1]) + dy, int64_t(c[2]) + dz));
+                    for (uint32_t w = first; w != UINT32_MAX; w = next[w]) {
                         Vec3f d = welded[w] - p;
-                        if (double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z <= tol2) {
-                            match = w;
-                            break;
-                        }
+                        if (double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z <= tol * tol && w < match) match = w;
                     }
                 }
         if (match == UINT32_MAX) {
             match = uint32_t(welded.size());
             welded.push_back(p);
-            grid[cell].push_back(match);
+            uint32_t& newest = head.slot(cellKey(int64_t(c[0]), int64_t(c[1]), int64_t(c[2])));
+            next.push_back(newest);
+            newest = match;
         }
         of[i] = match;
     }
