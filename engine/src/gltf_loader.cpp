@@ -249,9 +249,10 @@ class GltfConverter {
     }
 
     void convertImages() {
-        ImageBudget budget;
         scene_.images.resize(model_.images.size());
         imageOk_.assign(model_.images.size(), false);
+        std::vector<size_t> order;  // glTF image of each source
+        std::vector<ImageSource> sources;
         for (size_t i = 0; i < model_.images.size(); ++i) {
             const auto& src = model_.images[i];
             Image& dst = scene_.images[i];
@@ -262,13 +263,19 @@ class GltfConverter {
                 warn("image " + std::to_string(i) + " ('" + dst.name + "') has no data");
                 continue;
             }
-            try {
-                dst = decodeImage(it->second, dst.name, limits_, budget);
-                dst.mimeType = src.mimeType;
+            sources.push_back({it->second, dst.name});
+            order.push_back(i);
+        }
+        auto decoded = decodeImages(sources, limits_);
+        for (size_t k = 0; k < decoded.size(); ++k) {
+            size_t i = order[k];
+            if (decoded[k].image) {
+                std::string mime = scene_.images[i].mimeType;
+                scene_.images[i] = std::move(*decoded[k].image);
+                scene_.images[i].mimeType = mime;
                 imageOk_[i] = true;
-            } catch (const Error& e) {
-                if (e.code() == ErrorCode::TooLarge) throw;
-                warn(std::string(e.what()) + "; the texture is ignored");
+            } else {
+                warn(decoded[k].problem + "; the texture is ignored");
             }
         }
     }

@@ -5,6 +5,7 @@
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cstring>
@@ -28,57 +29,86 @@ const char* extensionForMagic(std::span<const uint8_t> b) {
     if (starts({'#', '?'})) return ".hdr";
     if (starts({'I', 'I', 42, 0}) || starts({'M', 'M', 0, 42})) return ".tif";
     if (b.size() >= 12 && std::memcmp(b.data() + 4, "ftyp", 4) == 0) return ".heic";
-    if (starts({0, 0, 0, 0x0C, 'j', 'P'}) || starts({0xFF, 0x4F, 0xFF, 0x51})) return ".jp2";
     if (starts({'D', 'D', 'S', ' '})) return ".dds";
     if (b.size() >= 18 && (b[2] == 2 || b[2] == 10)) return ".tga";  // TGA has no magic
     return nullptr;
 }
 
-}  // namespace
+/// An open reader over the bytes; the proxy must outlive it.
+struct Reader {
+    std::unique_ptr<OIIO::Filesystem::IOMemReader> proxy;
+    std::unique_ptr<OIIO::ImageInput> input;
+    OIIO::ImageSpec spec;
+};
 
-Image decodeImage(std::span<const uint8_t> bytes, const std::string& name, const LoadLimits& limits,
-                  ImageBudget& budget) {
-    const char* ext = extensionForMagic(bytes);
-    if (!ext) throw Error(ErrorCode::InvalidInput, "image '" + name + "': not a recognised image format");
-
-    // The proxy reads only from the uploaded bytes; the file name is a format hint.
-    OIIO::Filesystem::IOMemReader reader(const_cast<uint8_t*>(bytes.data()), bytes.size());
+/// Opens the image (header only). Empty `problem` on success.
+Reader open(const ImageSource& src, std::string& problem) {
+    Reader r;
+    const char* ext = extensionForMagic(src.bytes);
+    if (!ext) {
+        problem = "image '" + src.name + "': not a recognised image format";
+        return r;
+    }
+    r.proxy = std::make_unique<OIIO::Filesystem::IOMemReader>(const_cast<uint8_t*>(src.bytes.data()), src.bytes.size());
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);  // glTF alpha is straight, not premultiplied
     const std::string hint = std::string("memory") + ext;
-    auto input = OIIO::ImageInput::create(hint, false, &config, &reader);
-    OIIO::ImageSpec opened;
-    if (input && (!input->supports("ioproxy") || !input->set_ioproxy(&reader) || !input->open(hint, opened, config)))
-        input.reset();
-    if (!input) {
+    r.input = OIIO::ImageInput::create(hint, false, &config, r.proxy.get());
+    if (r.input && (!r.input->supports("ioproxy") || !r.input->set_ioproxy(r.proxy.get()) ||
+                    !r.input->open(hint, r.spec, config)))
+        r.input.reset();
+    if (!r.input) {
         std::string why = OIIO::geterror();
-        throw Error(ErrorCode::InvalidInput, "image '" + name + "': cannot be decoded" +
-                                                 (why.empty() ? "" : ": " + why.substr(0, why.find('\n'))));
+        problem = "image '" + src.name + "': cannot be decoded" + (why.empty() ? "" : ": " + why.substr(0, why.find('\n')));
+    } else if (r.spec.width <= 0 || r.spec.height <= 0 || r.spec.nchannels <= 0 || r.spec.depth > 1) {
+        problem = "image '" + src.name + "': invalid dimensions";
+        r.input.reset();
     }
-    const OIIO::ImageSpec& spec = input->spec();
-    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.depth > 1)
-        throw Error(ErrorCode::InvalidInput, "image '" + name + "': invalid dimensions");
-    uint64_t pixels = uint64_t(spec.width) * uint64_t(spec.height);
-    if (pixels > limits.maxImagePixels)
-        throw Error(ErrorCode::TooLarge, "image '" + name + "': " + std::to_string(spec.width) + " x " +
-                                             std::to_string(spec.height) + " pixels exceed the limit of " +
-                                             std::to_string(limits.maxImagePixels));
-    if (budget.usedPixels + pixels > limits.maxTotalImagePixels)
-        throw Error(ErrorCode::TooLarge, "image '" + name + "': the textures together exceed the limit of " +
-                                             std::to_string(limits.maxTotalImagePixels) + " pixels");
+    return r;
+}
 
+std::optional<Image> decode(const ImageSource& src, std::string& problem) {
+    Reader r = open(src, problem);
+    if (!r.input) return std::nullopt;
     Image image;
-    image.name = name;
-    image.width = spec.width;
-    image.height = spec.height;
-    image.channels = std::min(spec.nchannels, 4);
-    image.pixels.resize(size_t(pixels) * size_t(image.channels));
+    image.name = src.name;
+    image.width = r.spec.width;
+    image.height = r.spec.height;
+    image.channels = std::min(r.spec.nchannels, 4);
+    image.pixels.resize(size_t(image.width) * size_t(image.height) * size_t(image.channels));
     // The reader's own message is not asked for: ImageInput::geterror leaks its string in
     // OpenImageIO 2.4 (found by the glTF fuzzer under LeakSanitizer).
-    if (!input->read_image(0, 0, 0, image.channels, OIIO::TypeDesc::UINT8, image.pixels.data()))
-        throw Error(ErrorCode::InvalidInput, "image '" + name + "': the pixel data is corrupt or truncated");
-    budget.usedPixels += pixels;
+    if (!r.input->read_image(0, 0, 0, image.channels, OIIO::TypeDesc::UINT8, image.pixels.data())) {
+        problem = "image '" + src.name + "': the pixel data is corrupt or truncated";
+        return std::nullopt;
+    }
     return image;
+}
+
+}  // namespace
+
+std::vector<DecodedImage> decodeImages(const std::vector<ImageSource>& sources, const LoadLimits& limits) {
+    std::vector<DecodedImage> out(sources.size());
+    std::vector<char> decodable(sources.size(), 0);
+    uint64_t total = 0;
+    for (size_t i = 0; i < sources.size(); ++i) {
+        Reader r = open(sources[i], out[i].problem);
+        if (!r.input) continue;
+        uint64_t pixels = uint64_t(r.spec.width) * uint64_t(r.spec.height);
+        if (pixels > limits.maxImagePixels)
+            throw Error(ErrorCode::TooLarge, "image '" + sources[i].name + "': " + std::to_string(r.spec.width) + " x " +
+                                                 std::to_string(r.spec.height) + " pixels exceed the limit of " +
+                                                 std::to_string(limits.maxImagePixels));
+        total += pixels;
+        if (total > limits.maxTotalImagePixels)
+            throw Error(ErrorCode::TooLarge, "image '" + sources[i].name + "': the textures together exceed the limit of " +
+                                                 std::to_string(limits.maxTotalImagePixels) + " pixels");
+        decodable[i] = 1;
+    }
+    tbb::parallel_for(size_t(0), sources.size(), [&](size_t i) {
+        if (decodable[i]) out[i].image = decode(sources[i], out[i].problem);
+    });
+    return out;
 }
 
 }  // namespace vantage::engine

@@ -5,20 +5,27 @@
 #include "vantage/engine/scene.hpp"
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
+#include <vector>
 
 namespace vantage::engine {
 
-/// Keeps the running total of decoded pixels across the images of one load.
-struct ImageBudget {
-    uint64_t usedPixels = 0;
+struct ImageSource {
+    std::span<const uint8_t> bytes;  // encoded: PNG, JPEG, WebP, …
+    std::string name;
 };
 
-/// Decodes PNG, JPEG, WebP, … to 8 bits per channel. A header whose width × height exceeds
-/// limits.maxImagePixels, or that would exceed maxTotalImagePixels, throws TooLarge before any
-/// pixel is decoded; undecodable bytes throw InvalidInput. Never touches the file system.
-Image decodeImage(std::span<const uint8_t> bytes, const std::string& name, const LoadLimits& limits,
-                  ImageBudget& budget);
+/// An image, or why it could not be used (undecodable bytes are a reason, not an error).
+struct DecodedImage {
+    std::optional<Image> image;
+    std::string problem;
+};
+
+/// Decodes every image to 8 bits per channel, in parallel. All headers are read first, in
+/// order: one whose width × height exceeds limits.maxImagePixels, or that takes the total past
+/// maxTotalImagePixels, throws TooLarge before any pixel is decoded. Never touches a file.
+std::vector<DecodedImage> decodeImages(const std::vector<ImageSource>&, const LoadLimits&);
 
 }  // namespace vantage::engine

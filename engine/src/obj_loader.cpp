@@ -215,6 +215,22 @@ class ObjConverter {
 
     size_t materialCount_ = 0;
 
+    /// Decodes the textures the materials named, all at once (in parallel).
+    void decodeTextures() {
+        auto decoded = decodeImages(pending_, limits_);
+        const size_t first = scene_.images.size() - pending_.size();
+        for (size_t k = 0; k < decoded.size(); ++k) {
+            if (decoded[k].image) {
+                scene_.images[first + k] = std::move(*decoded[k].image);
+            } else {
+                scene_.warnings.push_back("OBJ: " + decoded[k].problem + "; ignored");
+                for (auto& t : scene_.textures)
+                    if (t.image == int(first + k)) t.image = -1;
+            }
+        }
+        pending_.clear();
+    }
+
   private:
     static float clamp01(double v) { return std::isfinite(v) ? float(std::clamp(v, 0.0, 1.0)) : 0.f; }
 
@@ -250,14 +266,11 @@ class ObjConverter {
         if (known == textureOfName_.end()) {
             int index = -1;
             if (auto bytes = files_.find(name)) {
-                try {
-                    scene_.images.push_back(decodeImage(*bytes, name, limits_, budget_));
-                    scene_.textures.push_back({int(scene_.images.size() - 1), Sampler{}});
-                    index = int(scene_.textures.size() - 1);
-                } catch (const Error& e) {
-                    if (e.code() == ErrorCode::TooLarge) throw;
-                    scene_.warnings.push_back(where + ": " + e.what() + "; ignored");
-                }
+                // Decoded together later (decodeImages): the texture points at its image slot.
+                pending_.push_back({*bytes, name});
+                scene_.images.emplace_back();
+                scene_.textures.push_back({int(scene_.images.size() - 1), Sampler{}});
+                index = int(scene_.textures.size() - 1);
             } else {
                 scene_.warnings.push_back(where + " was not supplied; ignored");
             }
@@ -278,7 +291,7 @@ class ObjConverter {
     const LoadLimits& limits_;
     Scene& scene_;
     SceneCounter counter_;
-    ImageBudget budget_;
+    std::vector<ImageSource> pending_;
     std::map<std::string, int> textureOfName_;
     DefaultMaterial defaultMaterial_{objDefaultMaterial()};
 };
@@ -308,6 +321,7 @@ Scene loadObj(std::span<const uint8_t> bytes, const FileSet& files, const std::s
     ObjConverter converter(files, limits, scene);
     converter.materialCount_ = materials.size();
     converter.convertMaterials(materials, reader);
+    converter.decodeTextures();
     converter.convertGeometry(attrib, shapes);
     return scene;
 }
