@@ -1,8 +1,10 @@
 add_library(vantage_engine STATIC
   src/error.cpp
+  src/extremity.cpp
   src/file_set.cpp
   src/gltf_accessor.cpp
   src/gltf_draco.cpp
+  src/geodesic.cpp
   src/gltf_meshopt.cpp
   src/gltf_loader.cpp
   src/image_decode.cpp
@@ -12,7 +14,11 @@ add_library(vantage_engine STATIC
   src/obj_loader.cpp
   src/polygon.cpp
   src/prepare.cpp
+  src/roi.cpp
   src/scene.cpp
+  src/simplify.cpp
+  src/spin_image.cpp
+  src/surface_map.cpp
 )
 add_library(vantage::engine ALIAS vantage_engine)
 target_include_directories(vantage_engine PUBLIC include)
@@ -20,4 +26,4 @@ target_include_directories(vantage_engine PUBLIC include)
 target_link_libraries(vantage_engine
   PUBLIC vantage_options
   PRIVATE TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader meshoptimizer::meshoptimizer nlohmann_json::nlohmann_json
-          OpenImageIO::OpenImageIO TBB::tbb draco::draco)
+          OpenImageIO::OpenImageIO TBB::tbb draco::draco Eigen3::Eigen Spectra::Spectra Qhull::qhull_r)

@@ -1,6 +1,7 @@
 // The `vantage` executable: one binary, subcommands. Errors are one line on stderr.
 #include "directory_file_set.hpp"
 #include "inspect_command.hpp"
+#include "roi_command.hpp"
 
 #include "vantage/engine/error.hpp"
 #include "vantage/engine/load.hpp"
@@ -48,6 +49,17 @@ int runInspect(const std::string& model, const std::string& json) {
     return 0;
 }
 
+int runRoi(const std::string& model, const std::string& json, const std::string& ply, size_t workingVertices) {
+    engine::Scene scene = loadModelFile(model, {});
+    engine::Surface surface = engine::prepare(scene);
+    engine::RoiOptions options;
+    options.maxWorkingVertices = workingVertices;
+    engine::RoiResult roi = engine::computeRoi(surface, options);
+    if (!ply.empty()) writeOutput(ply, server::roiPly(surface, roi));
+    writeOutput(json, server::roiJson(surface, roi));
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -59,6 +71,15 @@ int main(int argc, char** argv) {
     inspect->add_option("MODEL", model, "a .glb, .gltf or .obj file (its files are read from beside it)")->required();
     inspect->add_option("--json", json, "write the JSON here (default: stdout)");
 
+    std::string ply;
+    size_t workingVertices = engine::RoiOptions{}.maxWorkingVertices;
+    auto* roi = app.add_subcommand("roi", "Interest per vertex (regions of interest, §2 of the paper)");
+    roi->add_option("MODEL", model, "a .glb, .gltf or .obj file")->required();
+    roi->add_option("--json", json, "write the JSON here (default: stdout)");
+    roi->add_option("--ply", ply, "also write the welded mesh with interest as a property and a colour");
+    roi->add_option("--working-vertices", workingVertices, "vertices of the finest working mesh")
+        ->check(CLI::Range(size_t(64), size_t(50000)));
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -66,6 +87,7 @@ int main(int argc, char** argv) {
     }
     try {
         if (*inspect) return runInspect(model, json);
+        if (*roi) return runRoi(model, json, ply, workingVertices);
     } catch (const engine::Error& e) {
         std::cerr << "vantage: error: " << engine::errorCodeName(e.code()) << ": " << e.what() << "\n";
         return 1;

@@ -4,7 +4,9 @@ add_executable(engine_tests
   test_gltf_compression.cpp
   test_gltf_loader.cpp
   test_obj_loader.cpp
+  mesh_builders.cpp
   test_prepare.cpp
+  test_roi.cpp
   test_shared_models.cpp
 )
 # Draco's and meshoptimizer's encoders write the compressed test inputs.

@@ -1,0 +1,34 @@
+// Shape extremities (§2.2): MDS of the geodesic matrix, its convex hull, the limb test, and
+// the extreme vertices of Eq. 4.
+#pragma once
+
+#include "vantage/engine/geodesic.hpp"
+#include "vantage/engine/mesh.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace vantage::engine {
+
+/// Classical MDS of a distance matrix to 3-D: the top three eigenpairs of −½ J D² J by an
+/// iterative eigensolver (Spectra), never a dense decomposition. #V points.
+std::vector<Vec3f> classicalMds(const DistanceMatrix&);
+
+struct Hull {
+    double volume = 0;
+    std::vector<uint32_t> vertices;  // indices of the input points on the hull
+};
+/// Convex hull with Qhull (its reentrant C API); volume 0 and no vertices for flat sets.
+Hull convexHull(const std::vector<Vec3f>&);
+
+/// Volume enclosed by a mesh that need not be closed: the surface is voxelised (`resolution`
+/// voxels along the longest side), the outside flood-filled from the border, and every voxel not
+/// reached counts, shell voxels by half. For a closed mesh this approaches the divergence-theorem
+/// volume; for an open one it is the volume of its watertight shell.
+double enclosedVolume(const TriangleMesh&, int resolution = 64);
+
+/// Eq. 4: hull vertices whose summed geodesic distance exceeds that of every 1-ring neighbour
+/// and the mesh's mean (a prominence condition the paper leaves implicit).
+std::vector<uint32_t> extremeVertices(const TriangleMesh&, const DistanceMatrix&, const Hull& mdsHull);
+
+}  // namespace vantage::engine

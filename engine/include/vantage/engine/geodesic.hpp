@@ -1,0 +1,35 @@
+// Geodesic distances on a working mesh: all pairs, finite across disconnected parts.
+#pragma once
+
+#include "vantage/engine/mesh.hpp"
+
+#include <cstddef>
+#include <vector>
+
+namespace vantage::engine {
+
+/// #V × #V distances, row-major, symmetric.
+struct DistanceMatrix {
+    size_t n = 0;
+    std::vector<float> d;  // n * n
+    float largest = 0;     // before normalisation
+    float operator()(size_t i, size_t j) const { return d[i * n + j]; }
+    const float* row(size_t i) const { return d.data() + i * n; }
+};
+
+/// The graph geodesics run on: mesh edges, plus for each edge between two triangles the
+/// straight line across their unfolding when it stays inside them (a much closer approximation
+/// of surface distance than edges alone), plus Euclidean bridges joining each connected
+/// component to its nearest other one until all are connected.
+struct GeodesicGraph {
+    std::vector<uint32_t> offset;  // #V + 1, CSR
+    std::vector<uint32_t> target;
+    std::vector<float> length;
+};
+GeodesicGraph buildGeodesicGraph(const TriangleMesh&);
+
+/// Dijkstra from every vertex (parallel over sources), normalised by the largest distance so
+/// values are in [0, 1] (Eq. 2's GeodDist).
+DistanceMatrix allPairsGeodesics(const TriangleMesh&);
+
+}  // namespace vantage::engine

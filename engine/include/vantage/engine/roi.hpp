@@ -1,0 +1,52 @@
+// Regions of interest (§2 of Leifman, Shtrom and Tal): interest per vertex from multi-scale
+// distinctness, patch association and extremities.
+#pragma once
+
+#include "vantage/engine/geodesic.hpp"
+#include "vantage/engine/mesh.hpp"
+#include "vantage/engine/prepare.hpp"
+
+#include <cstddef>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace vantage::engine {
+
+/// The paper's parameters (ALGORITHM.md) with its values as defaults.
+struct RoiOptions {
+    int spinBins = 16;                 // §2.1
+    int diffusionLevels = 5;           // L in Eq. 1
+    float diffusionSigma = 0.5f;       // σ in Eq. 1
+    float geodesicWeight = 3.f;        // c in Eq. 2
+    float neighbourFraction = 0.05f;   // K in Eq. 3, of the vertices
+    float focusFraction = 0.2f;        // §2.3
+    float associationSigma = 0.05f;    // σ in Eq. 5 and 6
+    float limbRatio = 1.5f;            // V_CH / V_O, §2.2
+    size_t maxWorkingVertices = 4000;  // the finest scale; the others are F/2 and F/4
+    int volumeResolution = 64;         // voxels along the longest side, for V_O
+};
+
+/// Interest and its parts on one mesh: each vector has one value per vertex, in [0, 1].
+struct RoiResult {
+    std::vector<float> interest, distinctness, association, extremity;
+    bool limbLike = false;
+    double hullVolume = 0, objectVolume = 0;  // V_CH and V_O, both of the MDS mesh (normalised units)
+    std::vector<uint32_t> extremeVertices;    // indices into the mesh the result is for
+    std::map<std::string, double> timingsMs;  // per stage
+};
+
+/// Single-scale distinctness (Eq. 2–3) of every vertex of `mesh`, given its normals and its
+/// normalised geodesic matrix.
+std::vector<float> singleScaleDistinctness(const TriangleMesh& mesh, const std::vector<Vec3f>& normals,
+                                           const DistanceMatrix& geodesics, const RoiOptions&);
+
+/// Interest on `mesh` itself (it is the working mesh): distinctness averaged over the mesh and
+/// its F/2 and F/4 simplifications, association (Eq. 5), extremities (Eq. 6), Eq. 7.
+RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& = {});
+
+/// Interest for every vertex of the prepared surface: computed on the working mesh (at most
+/// maxWorkingVertices) and carried to each surface vertex by its closest working-mesh point.
+RoiResult computeRoi(const Surface&, const RoiOptions& = {});
+
+}  // namespace vantage::engine

@@ -1,0 +1,43 @@
+// Spin images (§2.1) and the diffusion distance between them (Eq. 1), embedded so that it is an
+// L1 distance between per-vertex vectors.
+#pragma once
+
+#include "vantage/engine/mesh.hpp"
+
+#include <cstddef>
+#include <vector>
+
+namespace vantage::engine {
+
+struct SpinImageOptions {
+    int bins = 16;       // bins × bins, §2.1
+    float binSize = 0;   // 0: the median edge length of the mesh
+};
+
+/// Median edge length of the mesh (0 for no edges).
+float medianEdgeLength(const TriangleMesh&);
+
+/// #V spin images, each bins × bins floats ([r][h], r = distance to the normal line, h = signed
+/// distance to the tangent plane, h's zero in the middle row), bilinear votes of every vertex
+/// within the support, normalised to sum 1. Uses a uniform grid, not all pairs.
+std::vector<float> spinImages(const TriangleMesh&, const std::vector<Vec3f>& normals, const SpinImageOptions& = {});
+
+struct DiffusionOptions {
+    int levels = 5;      // L
+    float sigma = 0.5f;  // Gaussian standard deviation, in bins
+};
+
+/// Length of one embedded vector for a bins × bins histogram.
+size_t diffusionEmbeddingSize(int bins, const DiffusionOptions& = {});
+
+/// The Gaussian pyramid of one histogram, concatenated: d_0 = h, d_l = (d_{l-1} * φ(σ))↓2.
+/// Each layer is linear in h, so D(h1, h2) = ‖P h1 − P h2‖₁ (Eq. 1 with k = L1) exactly.
+std::vector<float> diffusionEmbedding(const float* histogram, int bins, const DiffusionOptions& = {});
+
+/// Eq. 1 straight from its definition, on the difference h1 − h2 (the reference for tests).
+float diffusionDistanceDirect(const float* h1, const float* h2, int bins, const DiffusionOptions& = {});
+
+/// Σ |a_i − b_i| over n floats, vectorised.
+float l1Distance(const float* a, const float* b, size_t n);
+
+}  // namespace vantage::engine

@@ -1,0 +1,177 @@
+// MDS (Eigen + Spectra), the convex hull (Qhull, reentrant C API: its C++ API does not compile
+// as C++20), a voxel volume for open meshes, and Eq. 4.
+#include "vantage/engine/extremity.hpp"
+
+#include <Eigen/Core>
+#include <Spectra/SymEigsSolver.h>
+
+extern "C" {
+#include <libqhull_r/qhull_ra.h>
+}
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+
+namespace vantage::engine {
+namespace {
+
+/// y = B x with B = −½ J D² J, applied without forming B (#V² doubles would not fit the budget).
+class CenteredSquaredOp {
+  public:
+    using Scalar = double;
+    explicit CenteredSquaredOp(const DistanceMatrix& m) : m_(m), rowMean_(m.n, 0.0) {
+        for (size_t i = 0; i < m.n; ++i) {
+            double s = 0;
+            const float* r = m.row(i);
+            for (size_t j = 0; j < m.n; ++j) s += double(r[j]) * r[j];
+            rowMean_[i] = s / double(m.n);
+            grandMean_ += rowMean_[i];
+        }
+        grandMean_ /= double(m.n);
+    }
+    Eigen::Index rows() const { return Eigen::Index(m_.n); }
+    Eigen::Index cols() const { return Eigen::Index(m_.n); }
+    void perform_op(const double* x, double* y) const {
+        const size_t n = m_.n;
+        double sumX = 0, meanDotX = 0;
+        for (size_t j = 0; j < n; ++j) sumX += x[j], meanDotX += rowMean_[j] * x[j];
+        for (size_t i = 0; i < n; ++i) {
+            const float* r = m_.row(i);
+            double s = 0;
+            for (size_t j = 0; j < n; ++j) s += double(r[j]) * r[j] * x[j];
+            y[i] = -0.5 * (s - rowMean_[i] * sumX - meanDotX + grandMean_ * sumX);
+        }
+    }
+
+  private:
+    const DistanceMatrix& m_;
+    std::vector<double> rowMean_;
+    double grandMean_ = 0;
+};
+
+}  // namespace
+
+std::vector<Vec3f> classicalMds(const DistanceMatrix& m) {
+    std::vector<Vec3f> out(m.n, Vec3f{0, 0, 0});
+    if (m.n < 5) return out;
+    CenteredSquaredOp op(m);
+    const Eigen::Index nev = 3, ncv = std::min<Eigen::Index>(Eigen::Index(m.n), 20);
+    Spectra::SymEigsSolver<CenteredSquaredOp> eigs(op, nev, ncv);
+    eigs.init();
+    eigs.compute(Spectra::SortRule::LargestAlge, 1000, 1e-8);
+    if (eigs.info() != Spectra::CompInfo::Successful) return out;
+    Eigen::VectorXd values = eigs.eigenvalues();
+    Eigen::MatrixXd vectors = eigs.eigenvectors();
+    for (int k = 0; k < 3; ++k) {
+        double s = values[k] > 0 ? std::sqrt(values[k]) : 0.0;
+        // An eigenvector's sign is arbitrary: fix it so the result is deterministic.
+        double sign = 1;
+        for (Eigen::Index i = 0; i < vectors.rows(); ++i)
+            if (std::fabs(vectors(i, k)) > 1e-12) {
+                sign = vectors(i, k) > 0 ? 1 : -1;
+                break;
+            }
+        for (size_t i = 0; i < m.n; ++i) out[i][k] = float(sign * s * vectors(Eigen::Index(i), k));
+    }
+    return out;
+}
+
+Hull convexHull(const std::vector<Vec3f>& points) {
+    Hull hull;
+    if (points.size() < 4) return hull;
+    std::vector<coordT> coords;
+    coords.reserve(points.size() * 3);
+    for (const auto& p : points) coords.insert(coords.end(), {coordT(p.x), coordT(p.y), coordT(p.z)});
+    qhT qh_qh;
+    qhT* qh = &qh_qh;
+    QHULL_LIB_CHECK
+    qh_zero(qh, nullptr);
+    char options[] = "qhull Qt";
+    int exitcode = qh_new_qhull(qh, 3, int(points.size()), coords.data(), False, options, nullptr, nullptr);
+    if (exitcode == 0) {
+        qh_getarea(qh, qh->facet_list);
+        hull.volume = qh->totvol;
+        vertexT* vertex;
+        FORALLvertices hull.vertices.push_back(uint32_t(qh_pointid(qh, vertex->point)));
+        std::sort(hull.vertices.begin(), hull.vertices.end());
+    }
+    qh_freeqhull(qh, !qh_ALL);
+    int curlong, totlong;
+    qh_memfreeshort(qh, &curlong, &totlong);
+    return hull;
+}
+
+double enclosedVolume(const TriangleMesh& mesh, int resolution) {
+    Bounds3f box;
+    for (const auto& p : mesh.positions) box.add(p);
+    Vec3f size = box.diagonal();
+    float longest = std::max({size.x, size.y, size.z});
+    if (!(longest > 0)) return 0;
+    const float voxel = longest / float(resolution);
+    // One empty voxel of margin on each side, so the outside is connected around the model.
+    const int nx = int(std::ceil(size.x / voxel)) + 3, ny = int(std::ceil(size.y / voxel)) + 3,
+              nz = int(std::ceil(size.z / voxel)) + 3;
+    const Vec3f origin = box.min - Vec3f{voxel, voxel, voxel};
+    std::vector<uint8_t> state(size_t(nx) * size_t(ny) * size_t(nz), 0);  // 1 surface, 2 outside
+    auto index = [&](int x, int y, int z) { return (size_t(z) * size_t(ny) + size_t(y)) * size_t(nx) + size_t(x); };
+    for (const auto& t : mesh.triangles) {
+        Vec3f a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
+        float longestEdge = std::max({length(b - a), length(c - a), length(c - b)});
+        int steps = std::max(1, int(std::ceil(2 * longestEdge / voxel)));
+        for (int i = 0; i <= steps; ++i)
+            for (int j = 0; j <= steps - i; ++j) {
+                float u = float(i) / float(steps), v = float(j) / float(steps);
+                Vec3f p = a + (b - a) * u + (c - a) * v - origin;
+                int x = std::clamp(int(p.x / voxel), 0, nx - 1), y = std::clamp(int(p.y / voxel), 0, ny - 1),
+                    z = std::clamp(int(p.z / voxel), 0, nz - 1);
+                state[index(x, y, z)] = 1;
+            }
+    }
+    std::deque<std::array<int, 3>> queue{{0, 0, 0}};
+    state[index(0, 0, 0)] = 2;
+    while (!queue.empty()) {
+        auto [x, y, z] = queue.front();
+        queue.pop_front();
+        const int d[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+        for (const auto& s : d) {
+            int X = x + s[0], Y = y + s[1], Z = z + s[2];
+            if (X < 0 || Y < 0 || Z < 0 || X >= nx || Y >= ny || Z >= nz) continue;
+            uint8_t& st = state[index(X, Y, Z)];
+            if (st == 0) {
+                st = 2;
+                queue.push_back({X, Y, Z});
+            }
+        }
+    }
+    double inside = 0;
+    for (uint8_t s : state) inside += s == 0 ? 1.0 : (s == 1 ? 0.5 : 0.0);
+    return inside * double(voxel) * voxel * voxel;
+}
+
+std::vector<uint32_t> extremeVertices(const TriangleMesh& mesh, const DistanceMatrix& geo, const Hull& mdsHull) {
+    const size_t n = mesh.positions.size();
+    std::vector<double> sum(n, 0.0);
+    for (size_t i = 0; i < n; ++i) {
+        const float* r = geo.row(i);
+        for (size_t j = 0; j < n; ++j) sum[i] += r[j];
+    }
+    std::vector<std::vector<uint32_t>> ring(n);
+    for (const auto& t : mesh.triangles)
+        for (int k = 0; k < 3; ++k) ring[t[size_t(k)]].push_back(t[size_t((k + 1) % 3)]), ring[t[size_t((k + 1) % 3)]].push_back(t[size_t(k)]);
+    // Prominence: a tip is far from everything, so its summed distance is above the mesh's
+    // mean. This drops the other maxima of the functional, at the centre of a symmetric body
+    // (between four legs, say), which are on the MDS hull too but are no extremity.
+    double mean = 0;
+    for (double v : sum) mean += v;
+    mean /= double(std::max<size_t>(n, 1));
+    std::vector<uint32_t> out;
+    for (uint32_t v : mdsHull.vertices) {
+        if (v >= n || ring[v].empty() || sum[v] <= mean) continue;
+        bool strict = std::all_of(ring[v].begin(), ring[v].end(), [&](uint32_t w) { return sum[v] > sum[w]; });
+        if (strict) out.push_back(v);
+    }
+    return out;
+}
+
+}  // namespace vantage::engine

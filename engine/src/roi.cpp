@@ -1,0 +1,212 @@
+// §2: distinctness over three scales, patch association, extremities, interest (Eq. 1–7).
+#include "vantage/engine/roi.hpp"
+
+#include "vantage/engine/extremity.hpp"
+#include "vantage/engine/geodesic.hpp"
+#include "vantage/engine/simplify.hpp"
+#include "vantage/engine/spin_image.hpp"
+#include "vantage/engine/surface_map.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace vantage::engine {
+namespace {
+
+class StageTimer {
+  public:
+    explicit StageTimer(std::map<std::string, double>& out) : out_(out), start_(Clock::now()) {}
+    void lap(const std::string& stage) {
+        auto now = Clock::now();
+        out_[stage] += std::chrono::duration<double, std::milli>(now - start_).count();
+        start_ = now;
+    }
+
+  private:
+    using Clock = std::chrono::steady_clock;
+    std::map<std::string, double>& out_;
+    Clock::time_point start_;
+};
+
+/// Eq. 5 and 6 share this: for each vertex, the normalised geodesic distance to the nearest of
+/// `sources` and which source that is.
+void nearestSource(const DistanceMatrix& g, const std::vector<uint32_t>& sources, std::vector<float>& distance,
+                   std::vector<uint32_t>& which) {
+    distance.assign(g.n, INFINITY);
+    which.assign(g.n, 0);
+    for (uint32_t s : sources) {
+        const float* row = g.row(s);
+        for (size_t v = 0; v < g.n; ++v)
+            if (row[v] < distance[v]) distance[v] = row[v], which[v] = s;
+    }
+}
+
+/// The mesh in an order and frame that do not depend on how it was given: vertices sorted by a
+/// per-vertex key that is itself invariant (finest-scale distinctness), triangles sorted, and
+/// positions centred and scaled to unit RMS radius. meshoptimizer breaks ties between equally
+/// cheap collapses by input order, so without this the coarse scales (and interest) would
+/// change with a vertex permutation or a rigid motion. Returns the mesh and its vertex order.
+std::pair<TriangleMesh, std::vector<uint32_t>> canonicalMesh(const TriangleMesh& mesh, const std::vector<float>& key) {
+    const size_t n = mesh.positions.size();
+    std::vector<uint32_t> order(n);
+    for (uint32_t v = 0; v < n; ++v) order[v] = v;
+    std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return key[a] > key[b]; });
+    std::vector<uint32_t> rank(n);
+    for (uint32_t i = 0; i < n; ++i) rank[order[i]] = i;
+    Vec3f centre{0, 0, 0};
+    for (const auto& p : mesh.positions) centre += p;
+    centre = centre * (1.f / float(std::max<size_t>(n, 1)));
+    double rms = 0;
+    for (const auto& p : mesh.positions) rms += double(dot(p - centre, p - centre));
+    float scale = rms > 0 ? float(1 / std::sqrt(rms / double(n))) : 1.f;
+    TriangleMesh out;
+    out.positions.resize(n);
+    for (uint32_t i = 0; i < n; ++i) out.positions[i] = (mesh.positions[order[i]] - centre) * scale;
+    for (auto t : mesh.triangles) {
+        std::array<uint32_t, 3> r{rank[t[0]], rank[t[1]], rank[t[2]]};
+        // Rotate so the smallest index leads (keeps the winding).
+        while (r[0] > r[1] || r[0] > r[2]) r = {r[1], r[2], r[0]};
+        out.triangles.push_back(r);
+    }
+    std::sort(out.triangles.begin(), out.triangles.end());
+    return {std::move(out), std::move(order)};
+}
+
+}  // namespace
+
+std::vector<float> singleScaleDistinctness(const TriangleMesh& mesh, const std::vector<Vec3f>& normals,
+                                           const DistanceMatrix& geodesics, const RoiOptions& o) {
+    const size_t n = mesh.positions.size();
+    std::vector<float> out(n, 0.f);
+    if (n < 2) return out;
+    SpinImageOptions spin;
+    spin.bins = o.spinBins;
+    const std::vector<float> images = spinImages(mesh, normals, spin);
+    DiffusionOptions diff{o.diffusionLevels, o.diffusionSigma};
+    const size_t m = diffusionEmbeddingSize(o.spinBins, diff);
+    const size_t bins2 = size_t(o.spinBins) * size_t(o.spinBins);
+    std::vector<float> embedded(n * m);
+    tbb::parallel_for(size_t(0), n, [&](size_t i) {
+        auto e = diffusionEmbedding(images.data() + i * bins2, o.spinBins, diff);
+        std::copy(e.begin(), e.end(), embedded.begin() + std::ptrdiff_t(i * m));
+    });
+    const size_t k = std::clamp<size_t>(size_t(std::lround(o.neighbourFraction * float(n))), 1, n - 1);
+    tbb::parallel_for(size_t(0), n, [&](size_t i) {
+        std::vector<float> d;
+        d.reserve(n - 1);
+        const float* ei = embedded.data() + i * m;
+        const float* gi = geodesics.row(i);
+        for (size_t j = 0; j < n; ++j)
+            if (j != i) d.push_back(l1Distance(ei, embedded.data() + j * m, m) / (1 + o.geodesicWeight * gi[j]));
+        std::nth_element(d.begin(), d.begin() + std::ptrdiff_t(k - 1), d.end());
+        double sum = 0;
+        for (size_t q = 0; q < k; ++q) sum += d[q];
+        out[i] = float(1 - std::exp(-sum / double(k)));  // Eq. 3
+    });
+    return out;
+}
+
+RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& o) {
+    RoiResult r;
+    StageTimer timer(r.timingsMs);
+    const size_t n = mesh.positions.size();
+    if (n == 0) return r;
+    const std::vector<Vec3f> normals = areaWeightedNormals(mesh);
+    const DistanceMatrix geo = allPairsGeodesics(mesh);
+    timer.lap("geodesics");
+
+    // Multi-scale distinctness: F, F/2, F/4, the coarser ones carried back by closest point.
+    std::vector<float> d = singleScaleDistinctness(mesh, normals, geo, o);
+    timer.lap("distinctness_f");
+    std::vector<float> sum = d;
+    int scales = 1;
+    auto [canonical, canonicalOrder] = canonicalMesh(mesh, d);
+    for (size_t divisor : {size_t(2), size_t(4)}) {
+        Simplified coarse = simplify(canonical, std::max<size_t>(n / divisor, 16));
+        // Back to the mesh's own frame (the coarse vertices are vertices of the mesh).
+        for (size_t v = 0; v < coarse.mesh.positions.size(); ++v)
+            coarse.mesh.positions[v] = mesh.positions[canonicalOrder[coarse.sourceVertex[v]]];
+        if (coarse.mesh.triangles.empty() || coarse.mesh.positions.size() >= n) continue;
+        DistanceMatrix cg = allPairsGeodesics(coarse.mesh);
+        auto cd = singleScaleDistinctness(coarse.mesh, areaWeightedNormals(coarse.mesh), cg, o);
+        auto mapped = SurfaceLocator(coarse.mesh).transfer(cd, mesh.positions);
+        for (size_t v = 0; v < n; ++v) sum[v] += mapped[v];
+        ++scales;
+        timer.lap("distinctness_f" + std::to_string(divisor));
+    }
+    r.distinctness.resize(n);
+    for (size_t v = 0; v < n; ++v) r.distinctness[v] = sum[v] / float(scales);
+
+    // Patch association (Eq. 5): the 20 % most distinct vertices are the foci.
+    std::vector<uint32_t> order(n);
+    for (uint32_t v = 0; v < n; ++v) order[v] = v;
+    const size_t nFoci = std::max<size_t>(1, size_t(std::lround(o.focusFraction * float(n))));
+    std::partial_sort(order.begin(), order.begin() + std::ptrdiff_t(nFoci), order.end(), [&](uint32_t a, uint32_t b) {
+        return r.distinctness[a] > r.distinctness[b] || (r.distinctness[a] == r.distinctness[b] && a < b);
+    });
+    std::vector<uint32_t> foci(order.begin(), order.begin() + std::ptrdiff_t(nFoci));
+    std::vector<float> geodFoci;
+    std::vector<uint32_t> nearestFocus;
+    nearestSource(geo, foci, geodFoci, nearestFocus);
+    const float s2 = 2 * o.associationSigma * o.associationSigma;
+    r.association.resize(n);
+    for (size_t v = 0; v < n; ++v)
+        r.association[v] = r.distinctness[nearestFocus[v]] * std::exp(-geodFoci[v] * geodFoci[v] / s2);
+    timer.lap("association");
+
+    // Extremities (§2.2, Eq. 4 and 6).
+    std::vector<Vec3f> mds = classicalMds(geo);
+    timer.lap("mds");
+    Hull hull = convexHull(mds);
+    // "The volume of a round shape is similar to that of its convex hull, whereas the volume of
+    // a (straightened) limb-like object and that of its convex hull differ": both volumes are of
+    // the straightened (MDS) mesh. Its enclosed volume is the voxel one, robust to open meshes
+    // and to the self-intersections MDS can cause.
+    TriangleMesh straightened{mds, mesh.triangles};
+    r.hullVolume = hull.volume;
+    r.objectVolume = enclosedVolume(straightened, o.volumeResolution);
+    r.limbLike = r.objectVolume > 0 && r.hullVolume / r.objectVolume > o.limbRatio;
+    r.extremity.assign(n, 0.f);
+    if (r.limbLike) {
+        r.extremeVertices = extremeVertices(mesh, geo, hull);
+        if (!r.extremeVertices.empty()) {
+            std::vector<float> geodExt;
+            std::vector<uint32_t> nearestExt;
+            nearestSource(geo, r.extremeVertices, geodExt, nearestExt);
+            for (size_t v = 0; v < n; ++v) r.extremity[v] = std::exp(-geodExt[v] * geodExt[v] / s2);
+        }
+    }
+    timer.lap("extremities");
+
+    r.interest.resize(n);
+    for (size_t v = 0; v < n; ++v)
+        r.interest[v] = std::clamp(std::max((r.distinctness[v] + r.association[v]) / 2, r.extremity[v]), 0.f, 1.f);
+    return r;
+}
+
+RoiResult computeRoi(const Surface& surface, const RoiOptions& o) {
+    auto start = std::chrono::steady_clock::now();
+    Simplified working = simplify(surface.mesh, o.maxWorkingVertices);
+    double simplifyMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    RoiResult w = computeRoiOnMesh(working.mesh, o);
+    start = std::chrono::steady_clock::now();
+    SurfaceLocator locator(working.mesh);
+    RoiResult r;
+    r.interest = locator.transfer(w.interest, surface.mesh.positions);
+    r.distinctness = locator.transfer(w.distinctness, surface.mesh.positions);
+    r.association = locator.transfer(w.association, surface.mesh.positions);
+    r.extremity = locator.transfer(w.extremity, surface.mesh.positions);
+    r.limbLike = w.limbLike;
+    r.hullVolume = w.hullVolume;
+    r.objectVolume = w.objectVolume;
+    for (uint32_t v : w.extremeVertices) r.extremeVertices.push_back(working.sourceVertex[v]);
+    r.timingsMs = w.timingsMs;
+    r.timingsMs["simplify"] = simplifyMs;
+    r.timingsMs["map_back"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return r;
+}
+
+}  // namespace vantage::engine

@@ -1,0 +1,57 @@
+// meshoptimizer's QEM simplification, and compaction to the vertices still used.
+#include "vantage/engine/simplify.hpp"
+
+#include <meshoptimizer.h>
+
+namespace vantage::engine {
+namespace {
+
+Simplified compact(const TriangleMesh& in, const std::vector<unsigned int>& indices) {
+    Simplified out;
+    std::vector<uint32_t> newIndex(in.positions.size(), UINT32_MAX);
+    for (size_t i = 0; i + 2 < indices.size(); i += 3) {
+        std::array<uint32_t, 3> t{};
+        for (int k = 0; k < 3; ++k) {
+            uint32_t v = indices[i + size_t(k)];
+            if (newIndex[v] == UINT32_MAX) {
+                newIndex[v] = uint32_t(out.mesh.positions.size());
+                out.mesh.positions.push_back(in.positions[v]);
+                out.sourceVertex.push_back(v);
+            }
+            t[size_t(k)] = newIndex[v];
+        }
+        if (t[0] != t[1] && t[1] != t[2] && t[0] != t[2]) out.mesh.triangles.push_back(t);
+    }
+    return out;
+}
+
+}  // namespace
+
+Simplified simplify(const TriangleMesh& mesh, size_t targetVertices) {
+    std::vector<unsigned int> indices;
+    indices.reserve(mesh.triangles.size() * 3);
+    for (const auto& t : mesh.triangles) indices.insert(indices.end(), t.begin(), t.end());
+    if (mesh.positions.size() <= targetVertices) return compact(mesh, indices);
+
+    // Triangles per vertex of this mesh (about 2 when closed, fewer with borders and parts).
+    const double ratio = double(targetVertices) / double(mesh.positions.size());
+    size_t targetIndices = size_t(double(indices.size()) * ratio) / 3 * 3;
+    std::vector<unsigned int> out(indices.size());
+    const float* xyz = &mesh.positions[0].x;
+    size_t n = meshopt_simplify(out.data(), indices.data(), indices.size(), xyz, mesh.positions.size(), sizeof(Vec3f),
+                                targetIndices, /*target_error=*/1.f, /*options=*/0, nullptr);
+    out.resize(n);
+    Simplified s = compact(mesh, out);
+    if (s.mesh.positions.size() > targetVertices + targetVertices / 4) {
+        // Borders and many small parts stop QEM early; sloppy clustering always reaches the size.
+        out.assign(indices.size(), 0);
+        n = meshopt_simplifySloppy(out.data(), indices.data(), indices.size(), xyz, mesh.positions.size(),
+                                   sizeof(Vec3f), targetIndices, 1.f, nullptr);
+        out.resize(n);
+        Simplified sloppy = compact(mesh, out);
+        if (!sloppy.mesh.triangles.empty()) s = std::move(sloppy);
+    }
+    return s;
+}
+
+}  // namespace vantage::engine

@@ -1,0 +1,22 @@
+// `vantage roi`: interest per welded vertex as JSON, and as a coloured PLY.
+#pragma once
+
+#include "vantage/engine/prepare.hpp"
+#include "vantage/engine/roi.hpp"
+
+#include <string>
+
+namespace vantage::server {
+
+/// The roi JSON of DESIGN.md: positions, interest, distinctness, extremity, limb_like,
+/// extreme_vertices, timings_ms.
+std::string roiJson(const engine::Surface&, const engine::RoiResult&);
+
+/// Binary little-endian PLY of the welded mesh with `interest` as a vertex property and as a
+/// blue-to-red colour.
+std::string roiPly(const engine::Surface&, const engine::RoiResult&);
+
+/// Blue (0) → cyan → green → yellow → red (1), 8-bit RGB.
+std::array<uint8_t, 3> heatColor(float t);
+
+}  // namespace vantage::server

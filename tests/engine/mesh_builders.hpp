@@ -1,0 +1,25 @@
+// Meshes with known answers, built in code: icospheres with radial displacement, grids, cubes.
+#pragma once
+
+#include "vantage/engine/mesh.hpp"
+
+#include <functional>
+
+namespace vantage::test {
+
+/// Unit icosphere: 12 vertices subdivided `levels` times (10·4^levels + 2 vertices).
+engine::TriangleMesh icosphere(int levels);
+
+/// Each vertex of a unit sphere moved to radius(direction) along its direction.
+engine::TriangleMesh displacedSphere(int levels, const std::function<float(engine::Vec3f)>& radius);
+
+/// A flat n × n grid of unit spacing in the XY plane.
+engine::TriangleMesh grid(int n);
+
+/// An axis-aligned unit cube, each face an n × n grid.
+engine::TriangleMesh cube(int n);
+
+/// Pearson correlation of two equally long sequences.
+double pearson(const std::vector<float>& a, const std::vector<float>& b);
+
+}  // namespace vantage::test

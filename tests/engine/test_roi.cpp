@@ -1,0 +1,234 @@
+// Regions of interest: known answers for each building block and for interest itself.
+#include "mesh_builders.hpp"
+
+#include "vantage/engine/extremity.hpp"
+#include "vantage/engine/geodesic.hpp"
+#include "vantage/engine/roi.hpp"
+#include "vantage/engine/simplify.hpp"
+#include "vantage/engine/spin_image.hpp"
+#include "vantage/engine/surface_map.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+#include <random>
+
+using namespace vantage::engine;
+using namespace vantage::test;
+
+namespace {
+
+std::vector<float> randomHistogram(std::mt19937& rng, int bins) {
+    std::uniform_real_distribution<float> u(0, 1);
+    std::vector<float> h(size_t(bins * bins));
+    float sum = 0;
+    for (float& v : h) sum += v = u(rng) < 0.3f ? u(rng) : 0.f;
+    for (float& v : h) v /= std::max(sum, 1e-6f);
+    return h;
+}
+
+float embeddedDistance(const std::vector<float>& a, const std::vector<float>& b) {
+    auto ea = diffusionEmbedding(a.data(), 16), eb = diffusionEmbedding(b.data(), 16);
+    return l1Distance(ea.data(), eb.data(), ea.size());
+}
+
+/// Angle in radians between a direction and a vertex position seen from the origin.
+float angleTo(Vec3f axis, Vec3f p) { return std::acos(std::clamp(dot(normalizedOr(axis, {}), normalizedOr(p, {})), -1.f, 1.f)); }
+
+float bump(Vec3f p, Vec3f axis, float height, float width) {
+    float a = angleTo(axis, p);
+    return height * std::exp(-a * a / (2 * width * width));
+}
+
+double meanWhere(const TriangleMesh& m, const std::vector<float>& v, const std::function<bool(Vec3f)>& inside) {
+    double s = 0;
+    size_t n = 0;
+    for (size_t i = 0; i < v.size(); ++i)
+        if (inside(m.positions[i])) s += v[i], ++n;
+    return n ? s / double(n) : 0;
+}
+
+}  // namespace
+
+TEST(RoiDiffusion, EmbeddingEqualsTheDirectDefinition) {
+    std::mt19937 rng(3);
+    for (int trial = 0; trial < 50; ++trial) {
+        auto a = randomHistogram(rng, 16), b = randomHistogram(rng, 16);
+        float direct = diffusionDistanceDirect(a.data(), b.data(), 16);
+        EXPECT_NEAR(embeddedDistance(a, b), direct, 1e-5f);
+        EXPECT_GT(direct, 0.f);
+    }
+    EXPECT_EQ(diffusionEmbeddingSize(16), size_t(256 + 64 + 16 + 4 + 1 + 1));
+}
+
+TEST(RoiDiffusion, IsAMetricOnSamples) {
+    std::mt19937 rng(5);
+    std::vector<std::vector<float>> h;
+    for (int i = 0; i < 12; ++i) h.push_back(randomHistogram(rng, 16));
+    for (size_t i = 0; i < h.size(); ++i) {
+        EXPECT_EQ(embeddedDistance(h[i], h[i]), 0.f);
+        for (size_t j = 0; j < h.size(); ++j) {
+            EXPECT_FLOAT_EQ(embeddedDistance(h[i], h[j]), embeddedDistance(h[j], h[i]));
+            for (size_t k = 0; k < h.size(); ++k)
+                EXPECT_LE(embeddedDistance(h[i], h[k]), embeddedDistance(h[i], h[j]) + embeddedDistance(h[j], h[k]) + 1e-5f);
+        }
+    }
+}
+
+TEST(RoiDiffusion, CrossBinShiftsCostLessThanFarMoves) {
+    // The point of a cross-bin distance: moving mass one bin is cheaper than moving it far.
+    std::vector<float> a(256, 0), near(256, 0), far(256, 0);
+    a[5 * 16 + 5] = near[5 * 16 + 6] = far[12 * 16 + 13] = 1;
+    EXPECT_LT(embeddedDistance(a, near), embeddedDistance(a, far));
+}
+
+TEST(RoiGeodesic, IcosphereMatchesGreatCircles) {
+    TriangleMesh s = icosphere(3);  // 642 vertices
+    DistanceMatrix g = allPairsGeodesics(s);
+    double err = 0;
+    size_t n = 0;
+    for (size_t i = 0; i < g.n; i += 7)
+        for (size_t j = 0; j < g.n; ++j) {
+            double exact = std::acos(std::clamp(double(dot(s.positions[i], s.positions[j])), -1.0, 1.0));
+            if (exact < 0.2) continue;
+            err += std::fabs(double(g(i, j)) * g.largest - exact) / exact;
+            ++n;
+        }
+    EXPECT_LE(err / double(n), 0.05);
+    EXPECT_NEAR(g.largest, M_PI, 0.05 * M_PI);
+}
+
+TEST(RoiGeodesic, FlatGridIsEuclideanWithinOneEdge) {
+    TriangleMesh m = grid(20);
+    DistanceMatrix g = allPairsGeodesics(m);
+    for (size_t i = 0; i < g.n; i += 3)
+        for (size_t j = 0; j < g.n; ++j)
+            ASSERT_LE(std::fabs(g(i, j) * g.largest - length(m.positions[i] - m.positions[j])), 1.0f) << i << " " << j;
+}
+
+TEST(RoiGeodesic, DisconnectedPartsAreBridged) {
+    TriangleMesh a = grid(5), b = grid(5);
+    for (auto& p : b.positions) p = p + Vec3f{10, 0, 0};
+    TriangleMesh both = a;
+    for (auto t : b.triangles) both.triangles.push_back({t[0] + 25, t[1] + 25, t[2] + 25});
+    both.positions.insert(both.positions.end(), b.positions.begin(), b.positions.end());
+    DistanceMatrix g = allPairsGeodesics(both);
+    for (float v : g.d) ASSERT_TRUE(std::isfinite(v));
+    // The parts are 6 apart: a path between them is at least that long, and the bridged pair
+    // (the nearest, (4,0) – (10,0)) is exactly that far.
+    for (size_t i = 0; i < 25; ++i)
+        for (size_t j = 25; j < 50; ++j) ASSERT_GE(g(i, j) * g.largest, 6.f - 1e-4f);
+    EXPECT_NEAR(g(4, 25) * g.largest, 6.f, 1e-4f);
+}
+
+TEST(RoiSpinImage, InvariantUnderRigidMotionScaleAndPermutation) {
+    TriangleMesh m = displacedSphere(3, [](Vec3f p) { return 1 + bump(p, {0, 0, 1}, 0.3f, 0.25f); });
+    auto base = spinImages(m, areaWeightedNormals(m));
+    // Rotate, scale by 7, translate, and reverse the vertex order.
+    Mat4f t = composeTrs({3, -2, 5}, {0.2f, 0.5f, -0.1f, 0.84f}, {7, 7, 7});
+    const size_t n = m.positions.size();
+    TriangleMesh moved;
+    for (size_t v = 0; v < n; ++v) moved.positions.push_back(transformPoint(t, m.positions[n - 1 - v]));
+    for (auto tri : m.triangles) moved.triangles.push_back({uint32_t(n - 1 - tri[0]), uint32_t(n - 1 - tri[1]), uint32_t(n - 1 - tri[2])});
+    auto other = spinImages(moved, areaWeightedNormals(moved));
+    std::vector<float> a, b;
+    for (size_t v = 0; v < n; v += 5)
+        for (size_t k = 0; k < 256; ++k) a.push_back(base[v * 256 + k]), b.push_back(other[(n - 1 - v) * 256 + k]);
+    EXPECT_GE(pearson(a, b), 0.99);
+
+    RoiOptions o;
+    auto ra = computeRoiOnMesh(m, o), rb = computeRoiOnMesh(moved, o);
+    std::vector<float> ia = ra.interest, ib(n);
+    for (size_t v = 0; v < n; ++v) ib[v] = rb.interest[n - 1 - v];
+    EXPECT_GE(pearson(ia, ib), 0.99);
+}
+
+TEST(RoiInterest, TheBumpOnASphereIsTheMostInteresting) {
+    const Vec3f axis{0.3f, 0.2f, 0.93f};
+    TriangleMesh m = displacedSphere(4, [&](Vec3f p) { return 1 + bump(p, axis, 0.35f, 0.2f); });
+    RoiResult r = computeRoiOnMesh(m);
+    size_t best = size_t(std::max_element(r.interest.begin(), r.interest.end()) - r.interest.begin());
+    EXPECT_LT(angleTo(axis, m.positions[best]), 0.5f);
+    double onBump = meanWhere(m, r.interest, [&](Vec3f p) { return angleTo(axis, p) < 0.4f; });
+    double elsewhere = meanWhere(m, r.interest, [&](Vec3f p) { return angleTo(axis, p) > 1.2f; });
+    EXPECT_GT(onBump, 1.5 * elsewhere);
+    for (float v : r.interest) ASSERT_TRUE(v >= 0 && v <= 1);
+    EXPECT_FALSE(r.limbLike);
+}
+
+TEST(RoiInterest, ADifferentBumpBeatsARepeatedTexture) {
+    // Twelve identical small bumps (the icosahedron's directions) and one larger, wider bump
+    // between them: a 3D texture is less interesting than the odd one out (§2.1).
+    TriangleMesh ico = icosphere(0);
+    const Vec3f odd = normalizedOr(ico.positions[0] + ico.positions[11] + ico.positions[5], {});
+    TriangleMesh m = displacedSphere(4, [&](Vec3f p) {
+        float r = 1;
+        for (const auto& d : ico.positions) r += bump(p, d, 0.12f, 0.12f);
+        return r + bump(p, odd, 0.3f, 0.2f);
+    });
+    RoiResult r = computeRoiOnMesh(m);
+    double oddMean = meanWhere(m, r.interest, [&](Vec3f p) { return angleTo(odd, p) < 0.25f; });
+    for (const auto& d : ico.positions) {
+        double texture = meanWhere(m, r.interest, [&](Vec3f p) { return angleTo(d, p) < 0.15f; });
+        EXPECT_GT(oddMean, texture) << "bump at " << d.x << "," << d.y << "," << d.z;
+    }
+}
+
+TEST(RoiExtremities, FourLimbsAreLimbLikeWithTipsAsExtremes) {
+    const std::vector<Vec3f> limbs = {{1, 0, 0}, {-1, 0, 0}, {0, 0, 1}, {0, 0, -1}};
+    TriangleMesh m = displacedSphere(4, [&](Vec3f p) {
+        float r = 0.6f;
+        for (const auto& d : limbs) r += 2.5f * std::pow(std::max(0.f, dot(p, d)), 40.f);
+        return r;
+    });
+    RoiResult r = computeRoiOnMesh(m);
+    EXPECT_TRUE(r.limbLike) << r.hullVolume << " / " << r.objectVolume;
+    ASSERT_FALSE(r.extremeVertices.empty());
+    std::vector<bool> tipFound(limbs.size(), false);
+    for (uint32_t v : r.extremeVertices) {
+        float bestAngle = 10;
+        size_t which = 0;
+        for (size_t k = 0; k < limbs.size(); ++k)
+            if (angleTo(limbs[k], m.positions[v]) < bestAngle) bestAngle = angleTo(limbs[k], m.positions[v]), which = k;
+        EXPECT_LT(bestAngle, 0.2f) << "extreme vertex " << v << " is not at a limb tip";
+        tipFound[which] = true;
+    }
+    for (size_t k = 0; k < limbs.size(); ++k) EXPECT_TRUE(tipFound[k]) << "no extreme vertex at limb " << k;
+}
+
+TEST(RoiExtremities, SphereAndCubeAreNotLimbLike) {
+    EXPECT_FALSE(computeRoiOnMesh(icosphere(3)).limbLike);
+    EXPECT_FALSE(computeRoiOnMesh(cube(12)).limbLike);
+}
+
+TEST(RoiExtremities, EnclosedVolumeOfClosedAndOpenShapes) {
+    // A unit cube encloses 1; with one face removed its watertight shell still does (nearly).
+    TriangleMesh c = cube(8);
+    EXPECT_NEAR(enclosedVolume(c, 64), 1.0, 0.05);
+    TriangleMesh open = c;
+    std::erase_if(open.triangles, [&](const auto& t) { return open.positions[t[0]].z > 0.49f && open.positions[t[1]].z > 0.49f && open.positions[t[2]].z > 0.49f; });
+    ASSERT_LT(open.triangles.size(), c.triangles.size());
+    double v = enclosedVolume(open, 64);
+    EXPECT_LT(v, 1.05);  // an open box is not inflated beyond its shell
+    EXPECT_NEAR(enclosedVolume(icosphere(3), 64), 4.0 / 3.0 * M_PI, 0.06 * 4.0 / 3.0 * M_PI);
+}
+
+TEST(RoiSimplify, ReachesTheWorkingSizeAndKeepsPositions) {
+    TriangleMesh m = icosphere(5);  // 10242 vertices
+    Simplified s = simplify(m, 2000);
+    EXPECT_LE(s.mesh.positions.size(), 2500u);
+    EXPECT_GE(s.mesh.positions.size(), 1000u);
+    for (size_t v = 0; v < s.mesh.positions.size(); ++v) ASSERT_EQ(s.mesh.positions[v], m.positions[s.sourceVertex[v]]);
+}
+
+TEST(RoiSurfaceMap, ClosestPointIsBarycentricOnTheSurface) {
+    TriangleMesh m = grid(4);
+    SurfaceLocator loc(m);
+    std::vector<float> x(m.positions.size());
+    for (size_t v = 0; v < x.size(); ++v) x[v] = m.positions[v].x;
+    auto mapped = loc.transfer(x, {{1.25f, 2.5f, 3}, {0, 0, 0}, {-5, 1, 0}});
+    EXPECT_NEAR(mapped[0], 1.25f, 1e-5);  // a linear function is reproduced exactly
+    EXPECT_NEAR(mapped[1], 0.f, 1e-6);
+    EXPECT_NEAR(mapped[2], 0.f, 1e-6);  // outside: the nearest border point
+}
