@@ -10,6 +10,8 @@ extern "C" {
 }
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <deque>
 
@@ -88,7 +90,12 @@ Hull convexHull(const std::vector<Vec3f>& points) {
     QHULL_LIB_CHECK
     qh_zero(qh, nullptr);
     char options[] = "qhull Qt";
-    int exitcode = qh_new_qhull(qh, 3, int(points.size()), coords.data(), False, options, nullptr, nullptr);
+    // Qhull reports to a stream; a library never prints, so its messages go to memory and away
+    // (a flat point set, which has no hull, is an ordinary outcome here).
+    char* messages = nullptr;
+    size_t messagesSize = 0;
+    FILE* sink = open_memstream(&messages, &messagesSize);
+    int exitcode = qh_new_qhull(qh, 3, int(points.size()), coords.data(), False, options, nullptr, sink);
     if (exitcode == 0) {
         qh_getarea(qh, qh->facet_list);
         hull.volume = qh->totvol;
@@ -99,6 +106,8 @@ Hull convexHull(const std::vector<Vec3f>& points) {
     qh_freeqhull(qh, !qh_ALL);
     int curlong, totlong;
     qh_memfreeshort(qh, &curlong, &totlong);
+    if (sink) fclose(sink);
+    free(messages);
     return hull;
 }
 

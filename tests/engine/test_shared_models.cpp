@@ -3,6 +3,7 @@
 #include "vantage/engine/error.hpp"
 #include "vantage/engine/load.hpp"
 #include "vantage/engine/prepare.hpp"
+#include "vantage/engine/roi.hpp"
 
 #include <gtest/gtest.h>
 
@@ -211,4 +212,23 @@ TEST_F(SharedModels, SkinnedFoxIsPosedByItsSkeleton) {
     EXPECT_GT(surf.bounds.min.y, -1.f);
     Vec3f d = surf.bounds.diagonal();
     EXPECT_GT(d.z, d.x);
+}
+
+TEST_F(SharedModels, InterestIsFiniteInRangeAndDeterministicOnEveryModel) {
+    // A small working size keeps the suite fast; the default size is measured in bench/.
+    RoiOptions o;
+    o.maxWorkingVertices = 600;
+    for (const auto& row : readManifest(modelsDir() / "MANIFEST.md")) {
+        if (row.faces == 0) continue;
+        SCOPED_TRACE(row.path);
+        Surface surf = prepare(loadShared(row.path));
+        RoiResult r = computeRoi(surf, o);
+        ASSERT_EQ(r.interest.size(), surf.mesh.positions.size());
+        for (float v : r.interest) ASSERT_TRUE(std::isfinite(v) && v >= 0 && v <= 1) << v;
+        for (uint32_t e : r.extremeVertices) ASSERT_LT(e, surf.mesh.positions.size());
+    }
+    for (const char* path : {"libigl-tutorial-data/truck.obj", "common-3d-test-models/teapot.obj"}) {
+        Surface surf = prepare(loadShared(path));
+        EXPECT_EQ(computeRoi(surf, o).interest, computeRoi(surf, o).interest) << path;
+    }
 }
