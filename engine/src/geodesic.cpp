@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <queue>
 
 namespace vantage::engine {
 namespace {
@@ -106,27 +105,94 @@ GeodesicGraph buildGeodesicGraph(const TriangleMesh& mesh) {
 
 namespace {
 
-/// Distance at c of a planar wavefront that has distance da at a and db at b (c across the
-/// edge a-b from its virtual source), or INFINITY when the source's ray to c misses the edge.
-/// This is the triangle update of fast marching: it removes the zig-zag bias of edge paths.
-float wavefrontUpdate(Vec3f a, Vec3f b, Vec3f c, float da, float db) {
+/// The edge a-b of a triangle and its third corner c, in the triangle's plane: a at the origin,
+/// b at (len, 0), c at (cx, cy) with cy > 0. Precomputed once for every corner.
+struct CornerFrame {
+    float len = 0, cx = 0, cy = 0;
+};
+
+CornerFrame cornerFrame(Vec3f a, Vec3f b, Vec3f c) {
     Vec3f e = b - a;
     float len = length(e);
-    if (!(len > 0) || std::fabs(da - db) >= len) return INFINITY;
+    if (!(len > 0)) return {};
     Vec3f ex = e * (1.f / len);
-    // c in the triangle's plane: x along a→b, y > 0 towards c.
-    float cx = dot(c - a, ex), cy = length(cross(c - a, ex));
-    // The virtual source s: |s − a| = da, |s − b| = db, on the far side (y < 0).
-    float sx = (da * da - db * db + len * len) / (2 * len);
+    return {len, dot(c - a, ex), length(cross(c - a, ex))};
+}
+
+/// Distance at the corner of a planar wavefront that has distance da at a and db at b, or
+/// INFINITY when the ray from its virtual source to the corner misses the edge a-b. This is the
+/// triangle update of fast marching: it removes the zig-zag bias of paths along edges.
+float wavefrontUpdate(const CornerFrame& f, float da, float db) {
+    if (!(f.len > 0) || std::fabs(da - db) >= f.len) return INFINITY;
+    float sx = (da * da - db * db + f.len * f.len) / (2 * f.len);
     float sy2 = da * da - sx * sx;
     if (sy2 < 0) return INFINITY;
-    float sy = -std::sqrt(sy2);
-    // The ray from s to c must cross the edge between a and b.
-    float t = -sy / (cy - sy);
-    float xCross = sx + (cx - sx) * t;
-    if (xCross < 0 || xCross > len) return INFINITY;
-    return std::sqrt((cx - sx) * (cx - sx) + (cy - sy) * (cy - sy));
+    float sy = -std::sqrt(sy2);  // the source lies across the edge from the corner
+    float xCross = sx + (f.cx - sx) * (-sy / (f.cy - sy));
+    if (xCross < 0 || xCross > f.len) return INFINITY;
+    return std::sqrt((f.cx - sx) * (f.cx - sx) + (f.cy - sy) * (f.cy - sy));
 }
+
+/// Binary min-heap of vertices keyed by their distance, with decrease-key: each vertex is in
+/// it at most once (a lazy heap with duplicates costs several times more here).
+class VertexHeap {
+  public:
+    VertexHeap(size_t n, const float* key) : pos_(n, kAbsent), key_(key) { heap_.reserve(n); }
+    bool empty() const { return heap_.empty(); }
+    bool settled(uint32_t v) const { return pos_[v] == kSettled; }
+    void pushOrDecrease(uint32_t v) {
+        if (pos_[v] == kAbsent) {
+            pos_[v] = int32_t(heap_.size());
+            heap_.push_back(v);
+        }
+        up(size_t(pos_[v]));
+    }
+    uint32_t pop() {
+        uint32_t top = heap_[0];
+        pos_[top] = kSettled;
+        uint32_t last = heap_.back();
+        heap_.pop_back();
+        if (!heap_.empty()) {
+            heap_[0] = last;
+            pos_[last] = 0;
+            down(0);
+        }
+        return top;
+    }
+
+  private:
+    static constexpr int32_t kAbsent = -1, kSettled = -2;
+    void up(size_t i) {
+        uint32_t v = heap_[i];
+        while (i > 0) {
+            size_t parent = (i - 1) / 2;
+            if (!(key_[v] < key_[heap_[parent]])) break;
+            heap_[i] = heap_[parent];
+            pos_[heap_[i]] = int32_t(i);
+            i = parent;
+        }
+        heap_[i] = v;
+        pos_[v] = int32_t(i);
+    }
+    void down(size_t i) {
+        uint32_t v = heap_[i];
+        const size_t n = heap_.size();
+        for (;;) {
+            size_t child = 2 * i + 1;
+            if (child >= n) break;
+            if (child + 1 < n && key_[heap_[child + 1]] < key_[heap_[child]]) ++child;
+            if (!(key_[heap_[child]] < key_[v])) break;
+            heap_[i] = heap_[child];
+            pos_[heap_[i]] = int32_t(i);
+            i = child;
+        }
+        heap_[i] = v;
+        pos_[v] = int32_t(i);
+    }
+    std::vector<uint32_t> heap_;
+    std::vector<int32_t> pos_;
+    const float* key_;
+};
 
 }  // namespace
 
@@ -135,48 +201,52 @@ DistanceMatrix allPairsGeodesics(const TriangleMesh& mesh) {
     m.n = mesh.positions.size();
     m.d.assign(m.n * m.n, INFINITY);
     const GeodesicGraph g = buildGeodesicGraph(mesh);
-    // Triangles around each vertex, CSR.
-    std::vector<uint32_t> triStart(m.n + 1, 0), triOf;
+    // Per triangle, the frame of each corner c against its opposite edge (c+1, c+2).
+    std::vector<std::array<CornerFrame, 3>> frames(mesh.triangles.size());
+    for (size_t t = 0; t < mesh.triangles.size(); ++t)
+        for (int c = 0; c < 3; ++c) {
+            const auto& tri = mesh.triangles[t];
+            frames[t][size_t(c)] = cornerFrame(mesh.positions[tri[size_t((c + 1) % 3)]],
+                                               mesh.positions[tri[size_t((c + 2) % 3)]], mesh.positions[tri[size_t(c)]]);
+        }
+    // Triangles around each vertex with the vertex's corner index, CSR.
+    std::vector<uint32_t> triStart(m.n + 1, 0);
     for (const auto& t : mesh.triangles)
         for (uint32_t v : t) ++triStart[v + 1];
     for (size_t i = 0; i < m.n; ++i) triStart[i + 1] += triStart[i];
-    triOf.resize(triStart[m.n]);
+    std::vector<std::pair<uint32_t, uint8_t>> around(triStart[m.n]);
     {
         std::vector<uint32_t> fill(triStart.begin(), triStart.end() - 1);
         for (uint32_t t = 0; t < mesh.triangles.size(); ++t)
-            for (uint32_t v : mesh.triangles[t]) triOf[fill[v]++] = t;
+            for (uint8_t k = 0; k < 3; ++k) around[fill[mesh.triangles[t][k]]++] = {t, k};
     }
     tbb::parallel_for(size_t(0), m.n, [&](size_t source) {
         float* dist = m.d.data() + source * m.n;
-        std::vector<char> done(m.n, 0);
-        using Item = std::pair<float, uint32_t>;
-        std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+        VertexHeap heap(m.n, dist);
         auto relax = [&](uint32_t w, float nd) {
-            if (nd < dist[w]) {
+            if (nd < dist[w] && !heap.settled(w)) {
                 dist[w] = nd;
-                heap.push({nd, w});
+                heap.pushOrDecrease(w);
             }
         };
         dist[source] = 0;
-        heap.push({0.f, uint32_t(source)});
+        heap.pushOrDecrease(uint32_t(source));
         while (!heap.empty()) {
-            auto [d, v] = heap.top();
-            heap.pop();
-            if (done[v] || d > dist[v]) continue;
-            done[v] = 1;
+            uint32_t v = heap.pop();
+            const float d = dist[v];
             for (uint32_t k = g.offset[v]; k < g.offset[v + 1]; ++k) relax(g.target[k], d + g.length[k]);
             // Wavefront updates across the triangles that now have two settled corners.
             for (uint32_t k = triStart[v]; k < triStart[v + 1]; ++k) {
-                const auto& t = mesh.triangles[triOf[k]];
-                for (int c = 0; c < 3; ++c) {
-                    uint32_t a = t[size_t(c)], b = t[size_t((c + 1) % 3)], o = t[size_t((c + 2) % 3)];
-                    if (done[a] && done[b] && !done[o] && (a == v || b == v))
-                        relax(o, wavefrontUpdate(mesh.positions[a], mesh.positions[b], mesh.positions[o], dist[a], dist[b]));
-                }
+                auto [t, c] = around[k];
+                const auto& tri = mesh.triangles[t];
+                uint32_t a = tri[(c + 1) % 3], b = tri[(c + 2) % 3];
+                bool aDone = heap.settled(a), bDone = heap.settled(b);
+                // Corner b faces edge (v, a); corner a faces edge (b, v).
+                if (aDone && !bDone) relax(b, wavefrontUpdate(frames[t][(c + 2) % 3], d, dist[a]));
+                if (bDone && !aDone) relax(a, wavefrontUpdate(frames[t][(c + 1) % 3], dist[b], d));
             }
         }
-    });
-    // Dijkstra from i and from j agree only up to rounding: keep the matrix exactly symmetric.
+    });    // Dijkstra from i and from j agree only up to rounding: keep the matrix exactly symmetric.
     for (size_t i = 0; i < m.n; ++i)
         for (size_t j = i + 1; j < m.n; ++j) m.d[i * m.n + j] = m.d[j * m.n + i] = std::min(m.d[i * m.n + j], m.d[j * m.n + i]);
     for (float v : m.d) m.largest = std::max(m.largest, v);
