@@ -8,6 +8,7 @@ find_package(draco CONFIG REQUIRED)
 find_package(Eigen3 CONFIG REQUIRED)
 find_package(spectra CONFIG REQUIRED)
 find_package(Qhull CONFIG REQUIRED)
+find_package(embree 3 CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 find_package(OpenImageIO CONFIG REQUIRED)
 

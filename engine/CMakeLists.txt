@@ -26,4 +26,4 @@ target_include_directories(vantage_engine PUBLIC include)
 target_link_libraries(vantage_engine
   PUBLIC vantage_options
   PRIVATE TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader meshoptimizer::meshoptimizer nlohmann_json::nlohmann_json
-          OpenImageIO::OpenImageIO TBB::tbb draco::draco Eigen3::Eigen Spectra::Spectra Qhull::qhull_r)
+          OpenImageIO::OpenImageIO TBB::tbb draco::draco Eigen3::Eigen Spectra::Spectra Qhull::qhull_r embree)

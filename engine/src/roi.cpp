@@ -131,6 +131,7 @@ RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& o) {
             coarse.mesh.positions[v] = mesh.positions[canonicalOrder[coarse.sourceVertex[v]]];
         if (coarse.mesh.triangles.empty() || coarse.mesh.positions.size() >= n) continue;
         DistanceMatrix cg = allPairsGeodesics(coarse.mesh);
+        timer.lap("geodesics_f" + std::to_string(divisor));
         auto cd = singleScaleDistinctness(coarse.mesh, areaWeightedNormals(coarse.mesh), cg, o);
         auto mapped = SurfaceLocator(coarse.mesh).transfer(cd, mesh.positions);
         for (size_t v = 0; v < n; ++v) sum[v] += mapped[v];

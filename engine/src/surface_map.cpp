@@ -1,10 +1,14 @@
-// Closest point on a triangle mesh with a grid searched in growing shells.
+// Closest point on a triangle mesh: Embree's BVH point queries with an exact point-triangle test.
 #include "vantage/engine/surface_map.hpp"
 
+#include "vantage/engine/error.hpp"
+
+#include <embree3/rtcore.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace vantage::engine {
 namespace {
@@ -49,76 +53,78 @@ float closestOnTriangle(Vec3f p, Vec3f a, Vec3f b, Vec3f c, std::array<float, 3>
 
 }  // namespace
 
-SurfaceLocator::SurfaceLocator(const TriangleMesh& mesh) : mesh_(mesh) {
-    Bounds3f box;
-    for (const auto& p : mesh.positions) box.add(p);
-    Vec3f size = box.diagonal();
-    // Cells about twice the typical triangle's size (from the area: flat meshes have no volume).
-    double area = 0;
-    for (const auto& t : mesh.triangles)
-        area += 0.5 * length(cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]));
-    cell_ = float(2 * std::sqrt(area / double(std::max<size_t>(mesh.triangles.size(), 1))));
-    float longest = std::max({size.x, size.y, size.z, 1e-30f});
-    if (!(cell_ > 0) || !std::isfinite(cell_)) cell_ = longest;
-    cell_ = std::clamp(cell_, longest / 256.f, longest);
-    origin_ = box.min;
-    for (int k = 0; k < 3; ++k) dims_[size_t(k)] = std::max(1, int(std::ceil(size[k] / cell_)) + 1);
-    const size_t nCells = size_t(dims_[0]) * size_t(dims_[1]) * size_t(dims_[2]);
-    std::vector<std::pair<uint32_t, uint32_t>> entries;  // (cell, triangle)
-    for (uint32_t t = 0; t < mesh.triangles.size(); ++t) {
-        Bounds3f tb;
-        for (uint32_t v : mesh.triangles[t]) tb.add(mesh.positions[v]);
-        int lo[3], hi[3];
-        for (int k = 0; k < 3; ++k) {
-            lo[k] = std::clamp(int((tb.min[k] - origin_[k]) / cell_), 0, dims_[size_t(k)] - 1);
-            hi[k] = std::clamp(int((tb.max[k] - origin_[k]) / cell_), 0, dims_[size_t(k)] - 1);
-        }
-        for (int z = lo[2]; z <= hi[2]; ++z)
-            for (int y = lo[1]; y <= hi[1]; ++y)
-                for (int x = lo[0]; x <= hi[0]; ++x)
-                    entries.push_back({uint32_t((size_t(z) * size_t(dims_[1]) + size_t(y)) * size_t(dims_[0]) + size_t(x)), t});
+struct SurfaceLocator::Bvh {
+    RTCDevice device = nullptr;
+    RTCScene scene = nullptr;
+    ~Bvh() {
+        if (scene) rtcReleaseScene(scene);
+        if (device) rtcReleaseDevice(device);
     }
-    std::sort(entries.begin(), entries.end());
-    cellStart_.assign(nCells + 1, 0);
-    for (const auto& e : entries) ++cellStart_[e.first + 1];
-    for (size_t c = 0; c < nCells; ++c) cellStart_[c + 1] += cellStart_[c];
-    cellTriangles_.resize(entries.size());
-    for (size_t i = 0; i < entries.size(); ++i) cellTriangles_[i] = entries[i].second;
+};
+
+namespace {
+
+struct Query {
+    const TriangleMesh* mesh;
+    Vec3f p;
+    float bestD2 = INFINITY;
+    SurfacePoint best;
+    bool found = false;
+};
+
+bool visitTriangle(RTCPointQueryFunctionArguments* args) {
+    auto& q = *static_cast<Query*>(args->userPtr);
+    const uint32_t t = args->primID;
+    const auto& tri = q.mesh->triangles[t];
+    std::array<float, 3> w;
+    float d2 = closestOnTriangle(q.p, q.mesh->positions[tri[0]], q.mesh->positions[tri[1]], q.mesh->positions[tri[2]], w);
+    if (d2 < q.bestD2 || (d2 == q.bestD2 && t < q.best.triangle) || !q.found) {
+        q.bestD2 = d2;
+        q.best = {t, w};
+        q.found = true;
+        args->query->radius = std::sqrt(d2);  // shrink the search to what can still be closer
+        return true;
+    }
+    return false;
 }
 
-SurfacePoint SurfaceLocator::closest(Vec3f p) const {
-    SurfacePoint best;
-    float bestD2 = INFINITY;
-    int c[3];
-    for (int k = 0; k < 3; ++k) c[k] = std::clamp(int((p[k] - origin_[k]) / cell_), 0, dims_[size_t(k)] - 1);
-    const int maxShell = std::max({dims_[0], dims_[1], dims_[2]});
-    for (int shell = 0; shell <= maxShell; ++shell) {
-        // Everything in shells beyond this one is at least (shell − 1) cells away.
-        if (shell > 1 && std::isfinite(bestD2) && float(shell - 1) * cell_ * float(shell - 1) * cell_ > bestD2) break;
-        bool any = false;
-        for (int z = std::max(0, c[2] - shell); z <= std::min(dims_[2] - 1, c[2] + shell); ++z)
-            for (int y = std::max(0, c[1] - shell); y <= std::min(dims_[1] - 1, c[1] + shell); ++y)
-                for (int x = std::max(0, c[0] - shell); x <= std::min(dims_[0] - 1, c[0] + shell); ++x) {
-                    bool onShell = std::max({std::abs(x - c[0]), std::abs(y - c[1]), std::abs(z - c[2])}) == shell;
-                    // Inside the shell's faces only the two x ends are on it: jump across.
-                    if (!onShell) {
-                        x = c[0] + shell - 1;
-                        continue;
-                    }
-                    any = true;
-                    size_t cell = (size_t(z) * size_t(dims_[1]) + size_t(y)) * size_t(dims_[0]) + size_t(x);
-                    for (uint32_t k = cellStart_[cell]; k < cellStart_[cell + 1]; ++k) {
-                        uint32_t t = cellTriangles_[k];
-                        const auto& tri = mesh_.triangles[t];
-                        std::array<float, 3> w;
-                        float d2 = closestOnTriangle(p, mesh_.positions[tri[0]], mesh_.positions[tri[1]],
-                                                     mesh_.positions[tri[2]], w);
-                        if (d2 < bestD2 || (d2 == bestD2 && t < best.triangle)) bestD2 = d2, best = {t, w};
-                    }
-                }
-        if (!any) break;  // the shell lies wholly outside the grid: nothing farther either
+}  // namespace
+
+SurfaceLocator::SurfaceLocator(const TriangleMesh& mesh) : mesh_(mesh), bvh_(std::make_unique<Bvh>()) {
+    if (mesh.triangles.empty()) return;
+    bvh_->device = rtcNewDevice(nullptr);
+    if (!bvh_->device) throw Error(ErrorCode::Internal, "Embree: cannot create a device");
+    bvh_->scene = rtcNewScene(bvh_->device);
+    RTCGeometry geom = rtcNewGeometry(bvh_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    // Embree allocates these buffers itself, with the padding its SIMD loads read past the end.
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                          3 * sizeof(float), mesh.positions.size()));
+    auto* i = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                             3 * sizeof(uint32_t), mesh.triangles.size()));
+    if (!v || !i) {
+        rtcReleaseGeometry(geom);
+        throw Error(ErrorCode::Internal, "Embree: cannot allocate geometry buffers");
     }
-    return best;
+    for (size_t k = 0; k < mesh.positions.size(); ++k)
+        v[3 * k] = mesh.positions[k].x, v[3 * k + 1] = mesh.positions[k].y, v[3 * k + 2] = mesh.positions[k].z;
+    std::memcpy(i, mesh.triangles.data(), mesh.triangles.size() * 3 * sizeof(uint32_t));
+    rtcCommitGeometry(geom);
+    rtcAttachGeometry(bvh_->scene, geom);
+    rtcReleaseGeometry(geom);
+    rtcCommitScene(bvh_->scene);
+}
+
+SurfaceLocator::~SurfaceLocator() = default;
+
+SurfacePoint SurfaceLocator::closest(Vec3f p) const {
+    Query q{&mesh_, p};
+    if (!bvh_->scene) return q.best;
+    RTCPointQuery query;
+    query.x = p.x, query.y = p.y, query.z = p.z, query.time = 0, query.radius = INFINITY;
+    RTCPointQueryContext context;
+    rtcInitPointQueryContext(&context);
+    rtcPointQuery(bvh_->scene, &query, &context, &visitTriangle, &q);
+    return q.best;
 }
 
 std::vector<float> SurfaceLocator::transfer(const std::vector<float>& values, const std::vector<Vec3f>& points) const {

@@ -6,7 +6,7 @@
 
 #include <array>
 #include <cstdint>
-#include <unordered_map>
+#include <memory>
 #include <vector>
 
 namespace vantage::engine {
@@ -17,20 +17,23 @@ struct SurfacePoint {
     std::array<float, 3> weight{1, 0, 0};
 };
 
-/// A uniform grid over a mesh's triangles for closest-point queries.
+/// Closest-point queries on a mesh, through an Embree BVH and its point queries. The mesh
+/// must outlive the locator.
 class SurfaceLocator {
   public:
     explicit SurfaceLocator(const TriangleMesh&);
+    ~SurfaceLocator();
+    SurfaceLocator(const SurfaceLocator&) = delete;
+    SurfaceLocator& operator=(const SurfaceLocator&) = delete;
+    /// The closest surface point; ties go to the lowest triangle index (deterministic).
     SurfacePoint closest(Vec3f) const;
     /// The value at each point, interpolated from per-vertex `values` of the mesh.
     std::vector<float> transfer(const std::vector<float>& values, const std::vector<Vec3f>& points) const;
 
   private:
+    struct Bvh;
     const TriangleMesh& mesh_;
-    float cell_ = 1;
-    Vec3f origin_;
-    std::array<int, 3> dims_{1, 1, 1};
-    std::vector<uint32_t> cellStart_, cellTriangles_;  // CSR over cells
+    std::unique_ptr<Bvh> bvh_;
 };
 
 }  // namespace vantage::engine

@@ -1,0 +1,126 @@
+// Regions of interest on the shared scans, 2CylinderEngine and a ~500k-vertex subdivided bunny:
+// per-stage time and peak memory, one row per model, each model in a child process so that its
+// peak is its own. bench_roi [--working-vertices N] [--compare M] (M: also run at M working
+// vertices and print the Pearson correlation of the two interest fields on the same vertices).
+#include "vantage/engine/load.hpp"
+#include "vantage/engine/prepare.hpp"
+#include "vantage/engine/roi.hpp"
+
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+namespace fs = std::filesystem;
+using namespace vantage::engine;
+
+namespace {
+
+Surface loadSurface(const fs::path& path) {
+    MemoryFileSet files;
+    for (const auto& e : fs::directory_iterator(path.parent_path())) {
+        if (!e.is_regular_file() || e.file_size() > (256u << 20)) continue;
+        std::ifstream in(e.path(), std::ios::binary);
+        files.add(e.path().filename().string(), std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), {}));
+    }
+    return prepare(loadScene(files, path.filename().string()));
+}
+
+/// Two rounds of midpoint subdivision (each triangle into four): 35k → ~560k vertices.
+Surface subdivided(Surface s, int rounds) {
+    for (int r = 0; r < rounds; ++r) {
+        std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
+        auto midpoint = [&](uint32_t a, uint32_t b) {
+            auto key = std::make_pair(std::min(a, b), std::max(a, b));
+            auto [it, added] = mid.try_emplace(key, uint32_t(s.mesh.positions.size()));
+            if (added) s.mesh.positions.push_back((s.mesh.positions[a] + s.mesh.positions[b]) * 0.5f);
+            return it->second;
+        };
+        std::vector<std::array<uint32_t, 3>> next;
+        for (auto [a, b, c] : s.mesh.triangles) {
+            uint32_t ab = midpoint(a, b), bc = midpoint(b, c), ca = midpoint(c, a);
+            next.insert(next.end(), {{a, ab, ca}, {b, bc, ab}, {c, ca, bc}, {ab, bc, ca}});
+        }
+        s.mesh.triangles = std::move(next);
+    }
+    s.normals = areaWeightedNormals(s.mesh);
+    return s;
+}
+
+double pearson(const std::vector<float>& a, const std::vector<float>& b) {
+    double ma = 0, mb = 0;
+    for (size_t i = 0; i < a.size(); ++i) ma += a[i], mb += b[i];
+    ma /= double(a.size()), mb /= double(b.size());
+    double sab = 0, saa = 0, sbb = 0;
+    for (size_t i = 0; i < a.size(); ++i)
+        sab += (a[i] - ma) * (b[i] - mb), saa += (a[i] - ma) * (a[i] - ma), sbb += (b[i] - mb) * (b[i] - mb);
+    return sab / std::sqrt(saa * sbb);
+}
+
+void runOne(const std::string& name, const fs::path& path, int subdivisions, size_t working, size_t compare) {
+    Surface s = loadSurface(path);
+    if (subdivisions) s = subdivided(std::move(s), subdivisions);
+    RoiOptions o;
+    o.maxWorkingVertices = working;
+    auto t0 = std::chrono::steady_clock::now();
+    RoiResult r = computeRoi(s, o);
+    double total = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    std::printf("%-28s %8zu %8.0f %6.0f MB  limb=%d", name.c_str(), s.mesh.positions.size(), total,
+                double(usage.ru_maxrss) / 1024.0, int(r.limbLike));
+    for (const auto& [stage, ms] : r.timingsMs) std::printf("  %s=%.0f", stage.c_str(), ms);
+    if (compare) {
+        o.maxWorkingVertices = compare;
+        RoiResult big = computeRoi(s, o);
+        std::printf("  pearson(%zu vs %zu)=%.3f", working, compare, pearson(r.interest, big.interest));
+    }
+    std::printf("\n");
+    std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    size_t working = RoiOptions{}.maxWorkingVertices, compare = 0;
+    std::vector<std::string> only;
+    for (int i = 1; i < argc; ++i) {
+        if (!std::strcmp(argv[i], "--working-vertices") && i + 1 < argc) working = std::stoul(argv[++i]);
+        else if (!std::strcmp(argv[i], "--compare") && i + 1 < argc) compare = std::stoul(argv[++i]);
+        else only.push_back(argv[i]);
+    }
+    fs::path root = std::getenv("VANTAGE_SHARED_MODELS") ? fs::path(std::getenv("VANTAGE_SHARED_MODELS"))
+                                                          : fs::path(VANTAGE_SOURCE_DIR) / ".." / "shared" / "models";
+    struct Case {
+        std::string name, path;
+        int subdivisions;
+    };
+    std::vector<Case> cases = {{"stanford-bunny", "common-3d-test-models/stanford-bunny.obj", 0},
+                               {"armadillo", "odedstein-meshes/armadillo.obj", 0},
+                               {"cow", "common-3d-test-models/cow.obj", 0},
+                               {"spot", "common-3d-test-models/spot/spot_triangulated.obj", 0},
+                               {"2CylinderEngine", "assimp-test-models/2CylinderEngine/2CylinderEngine.glb", 0},
+                               {"bunny-subdivided-x2", "common-3d-test-models/stanford-bunny.obj", 2}};
+    std::printf("%-28s %8s %8s %9s\n", "model", "vertices", "roi ms", "peak");
+    for (const auto& c : cases) {
+        if (!only.empty() && std::find(only.begin(), only.end(), c.name) == only.end()) continue;
+        std::fflush(stdout);
+        pid_t child = fork();
+        if (child == 0) {
+            runOne(c.name, root / c.path, c.subdivisions, working, compare);
+            _exit(0);
+        }
+        int status = 0;
+        waitpid(child, &status, 0);
+        if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) std::printf("%-28s failed\n", c.name.c_str());
+    }
+    return 0;
+}
