@@ -9,6 +9,7 @@
 #include "vantage/engine/surface_map.hpp"
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <cmath>
 #include <numeric>
@@ -231,4 +232,17 @@ TEST(RoiSurfaceMap, ClosestPointIsBarycentricOnTheSurface) {
     EXPECT_NEAR(mapped[0], 1.25f, 1e-5);  // a linear function is reproduced exactly
     EXPECT_NEAR(mapped[1], 0.f, 1e-6);
     EXPECT_NEAR(mapped[2], 0.f, 1e-6);  // outside: the nearest border point
+}
+
+TEST(RoiInterest, IndependentOfTheThreadCount) {
+    TriangleMesh m = displacedSphere(3, [](Vec3f p) { return 1 + bump(p, {0, 1, 0}, 0.3f, 0.3f); });
+    RoiResult many = computeRoiOnMesh(m);
+    RoiResult one;
+    {
+        tbb::global_control single(tbb::global_control::max_allowed_parallelism, 1);
+        one = computeRoiOnMesh(m);
+    }
+    EXPECT_EQ(many.interest, one.interest);
+    EXPECT_EQ(many.distinctness, one.distinctness);
+    EXPECT_EQ(many.extremeVertices, one.extremeVertices);
 }
