@@ -13,7 +13,6 @@ extern "C" {
 #include <cstdio>
 #include <cstdlib>
 #include <cmath>
-#include <deque>
 
 namespace vantage::engine {
 namespace {
@@ -111,17 +110,20 @@ Hull convexHull(const std::vector<Vec3f>& points) {
     return hull;
 }
 
-double enclosedVolume(const TriangleMesh& mesh, int resolution) {
+double enclosedVolume(const TriangleMesh& mesh, int resolution, int closing) {
     Bounds3f box;
     for (const auto& p : mesh.positions) box.add(p);
     Vec3f size = box.diagonal();
     float longest = std::max({size.x, size.y, size.z});
     if (!(longest > 0)) return 0;
     const float voxel = longest / float(resolution);
-    // One empty voxel of margin on each side, so the outside is connected around the model.
-    const int nx = int(std::ceil(size.x / voxel)) + 3, ny = int(std::ceil(size.y / voxel)) + 3,
-              nz = int(std::ceil(size.z / voxel)) + 3;
-    const Vec3f origin = box.min - Vec3f{voxel, voxel, voxel};
+    // Empty margin on each side, wider than the closing's dilation, so that the outside stays
+    // connected around the model.
+    closing = std::max(0, closing);
+    const int margin = closing + 1;
+    const int nx = int(std::ceil(size.x / voxel)) + 1 + 2 * margin, ny = int(std::ceil(size.y / voxel)) + 1 + 2 * margin,
+              nz = int(std::ceil(size.z / voxel)) + 1 + 2 * margin;
+    const Vec3f origin = box.min - Vec3f{voxel, voxel, voxel} * float(margin);
     std::vector<uint8_t> state(size_t(nx) * size_t(ny) * size_t(nz), 0);  // 1 surface, 2 outside
     auto index = [&](int x, int y, int z) { return (size_t(z) * size_t(ny) + size_t(y)) * size_t(nx) + size_t(x); };
     for (const auto& t : mesh.triangles) {
@@ -137,28 +139,62 @@ double enclosedVolume(const TriangleMesh& mesh, int resolution) {
                 state[index(x, y, z)] = 1;
             }
     }
-    std::deque<std::array<int, 3>> queue{{0, 0, 0}};
-    state[index(0, 0, 0)] = 2;
+    const int d[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    // Morphological closing, so that holes smaller than about 2·closing voxels do not let the
+    // outside in: dilate the surface (3: grown), flood the outside around the grown surface,
+    // then grow the outside back by the same amount (the erosion of the closed solid).
+    std::vector<uint8_t> grown = state;
+    for (int step = 0; step < closing; ++step) {
+        std::vector<uint8_t> next = grown;
+        for (int z = 0; z < nz; ++z)
+            for (int y = 0; y < ny; ++y)
+                for (int x = 0; x < nx; ++x) {
+                    if (!grown[index(x, y, z)]) continue;
+                    for (const auto& s : d) {
+                        int X = x + s[0], Y = y + s[1], Z = z + s[2];
+                        if (X >= 0 && Y >= 0 && Z >= 0 && X < nx && Y < ny && Z < nz) next[index(X, Y, Z)] = 1;
+                    }
+                }
+        grown.swap(next);
+    }
+    std::vector<uint8_t> outside(state.size(), 0);
+    std::vector<std::array<int, 3>> queue{{0, 0, 0}};
+    outside[index(0, 0, 0)] = 1;
     while (!queue.empty()) {
-        auto [x, y, z] = queue.front();
-        queue.pop_front();
-        const int d[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+        auto [x, y, z] = queue.back();
+        queue.pop_back();
         for (const auto& s : d) {
             int X = x + s[0], Y = y + s[1], Z = z + s[2];
             if (X < 0 || Y < 0 || Z < 0 || X >= nx || Y >= ny || Z >= nz) continue;
-            uint8_t& st = state[index(X, Y, Z)];
-            if (st == 0) {
-                st = 2;
+            size_t k = index(X, Y, Z);
+            if (!outside[k] && !grown[k]) {
+                outside[k] = 1;
                 queue.push_back({X, Y, Z});
             }
         }
     }
+    for (int step = 0; step < closing; ++step) {
+        std::vector<uint8_t> next = outside;
+        for (int z = 0; z < nz; ++z)
+            for (int y = 0; y < ny; ++y)
+                for (int x = 0; x < nx; ++x) {
+                    size_t k = index(x, y, z);
+                    if (!outside[k]) continue;
+                    for (const auto& s : d) {
+                        int X = x + s[0], Y = y + s[1], Z = z + s[2];
+                        if (X >= 0 && Y >= 0 && Z >= 0 && X < nx && Y < ny && Z < nz && !state[index(X, Y, Z)])
+                            next[index(X, Y, Z)] = 1;
+                    }
+                }
+        outside.swap(next);
+    }
     double inside = 0;
-    for (uint8_t s : state) inside += s == 0 ? 1.0 : (s == 1 ? 0.5 : 0.0);
+    for (size_t k = 0; k < state.size(); ++k) inside += outside[k] ? 0.0 : (state[k] ? 0.5 : 1.0);
     return inside * double(voxel) * voxel * voxel;
 }
 
-std::vector<uint32_t> extremeVertices(const TriangleMesh& mesh, const DistanceMatrix& geo, const Hull& mdsHull) {
+std::vector<uint32_t> extremeVertices(const TriangleMesh& mesh, const DistanceMatrix& geo, const Hull& mdsHull,
+                                      float neighbourhood) {
     const size_t n = mesh.positions.size();
     std::vector<double> sum(n, 0.0);
     for (size_t i = 0; i < n; ++i) {
@@ -178,6 +214,11 @@ std::vector<uint32_t> extremeVertices(const TriangleMesh& mesh, const DistanceMa
     for (uint32_t v : mdsHull.vertices) {
         if (v >= n || ring[v].empty() || sum[v] <= mean) continue;
         bool strict = std::all_of(ring[v].begin(), ring[v].end(), [&](uint32_t w) { return sum[v] > sum[w]; });
+        if (strict && neighbourhood > 0) {
+            const float* r = geo.row(v);
+            for (size_t w = 0; w < n && strict; ++w)
+                if (w != v && r[w] <= neighbourhood && sum[w] >= sum[v]) strict = false;
+        }
         if (strict) out.push_back(v);
     }
     return out;

@@ -78,12 +78,13 @@ std::pair<TriangleMesh, std::vector<uint32_t>> canonicalMesh(const TriangleMesh&
 }  // namespace
 
 std::vector<float> singleScaleDistinctness(const TriangleMesh& mesh, const std::vector<Vec3f>& normals,
-                                           const DistanceMatrix& geodesics, const RoiOptions& o) {
+                                           const DistanceMatrix& geodesics, const RoiOptions& o, float binScale) {
     const size_t n = mesh.positions.size();
     std::vector<float> out(n, 0.f);
     if (n < 2) return out;
     SpinImageOptions spin;
     spin.bins = o.spinBins;
+    spin.binSize = medianEdgeLength(mesh) * binScale;
     const std::vector<float> images = spinImages(mesh, normals, spin);
     DiffusionOptions diff{o.diffusionLevels, o.diffusionSigma};
     const size_t m = diffusionEmbeddingSize(o.spinBins, diff);
@@ -119,7 +120,10 @@ RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& o) {
     timer.lap("geodesics");
 
     // Multi-scale distinctness: F, F/2, F/4, the coarser ones carried back by closest point.
-    std::vector<float> d = singleScaleDistinctness(mesh, normals, geo, o);
+    const float binScale = o.descriptorReferenceVertices && n > o.descriptorReferenceVertices
+                               ? std::sqrt(float(n) / float(o.descriptorReferenceVertices))
+                               : 1.f;
+    std::vector<float> d = singleScaleDistinctness(mesh, normals, geo, o, binScale);
     timer.lap("distinctness_f");
     std::vector<float> sum = d;
     int scales = 1;
@@ -132,7 +136,7 @@ RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& o) {
         if (coarse.mesh.triangles.empty() || coarse.mesh.positions.size() >= n) continue;
         DistanceMatrix cg = allPairsGeodesics(coarse.mesh);
         timer.lap("geodesics_f" + std::to_string(divisor));
-        auto cd = singleScaleDistinctness(coarse.mesh, areaWeightedNormals(coarse.mesh), cg, o);
+        auto cd = singleScaleDistinctness(coarse.mesh, areaWeightedNormals(coarse.mesh), cg, o, binScale);
         auto mapped = SurfaceLocator(coarse.mesh).transfer(cd, mesh.positions);
         for (size_t v = 0; v < n; ++v) sum[v] += mapped[v];
         ++scales;
@@ -168,11 +172,11 @@ RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& o) {
     // and to the self-intersections MDS can cause.
     TriangleMesh straightened{mds, mesh.triangles};
     r.hullVolume = hull.volume;
-    r.objectVolume = enclosedVolume(straightened, o.volumeResolution);
+    r.objectVolume = enclosedVolume(straightened, o.volumeResolution, o.volumeClosing);
     r.limbLike = r.objectVolume > 0 && r.hullVolume / r.objectVolume > o.limbRatio;
     r.extremity.assign(n, 0.f);
     if (r.limbLike) {
-        r.extremeVertices = extremeVertices(mesh, geo, hull);
+        r.extremeVertices = extremeVertices(mesh, geo, hull, o.extremeNeighbourhood);
         if (!r.extremeVertices.empty()) {
             std::vector<float> geodExt;
             std::vector<uint32_t> nearestExt;

@@ -213,6 +213,13 @@ TEST(RoiExtremities, EnclosedVolumeOfClosedAndOpenShapes) {
     double v = enclosedVolume(open, 64);
     EXPECT_LT(v, 1.05);  // an open box is not inflated beyond its shell
     EXPECT_NEAR(enclosedVolume(icosphere(3), 64), 4.0 / 3.0 * M_PI, 0.06 * 4.0 / 3.0 * M_PI);
+    // A sphere with a small hole (a few triangles at a pole) still encloses the ball: the
+    // closing seals the hole instead of letting the outside in.
+    TriangleMesh holed = icosphere(4);
+    std::erase_if(holed.triangles, [&](const auto& t) { return holed.positions[t[0]].z > 0.99f; });
+    ASSERT_LT(holed.triangles.size(), icosphere(4).triangles.size());
+    EXPECT_NEAR(enclosedVolume(holed, 64), 4.0 / 3.0 * M_PI, 0.06 * 4.0 / 3.0 * M_PI);
+    EXPECT_LT(enclosedVolume(holed, 64, 0), 0.5);  // without closing only the shell is left
 }
 
 TEST(RoiSimplify, ReachesTheWorkingSizeAndKeepsPositions) {

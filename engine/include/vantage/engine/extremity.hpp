@@ -22,13 +22,17 @@ struct Hull {
 Hull convexHull(const std::vector<Vec3f>&);
 
 /// Volume enclosed by a mesh that need not be closed: the surface is voxelised (`resolution`
-/// voxels along the longest side), the outside flood-filled from the border, and every voxel not
+/// voxels along the longest side), closed morphologically by `closing` voxels so that holes up to
+/// about twice that do not leak, the outside flood-filled from the border, and every voxel not
 /// reached counts, shell voxels by half. For a closed mesh this approaches the divergence-theorem
-/// volume; for an open one it is the volume of its watertight shell.
-double enclosedVolume(const TriangleMesh&, int resolution = 64);
+/// volume; for one with small holes it is the volume the holes' rims enclose.
+double enclosedVolume(const TriangleMesh&, int resolution = 64, int closing = 2);
 
 /// Eq. 4: hull vertices whose summed geodesic distance exceeds that of every 1-ring neighbour
-/// and the mesh's mean (a prominence condition the paper leaves implicit).
-std::vector<uint32_t> extremeVertices(const TriangleMesh&, const DistanceMatrix&, const Hull& mdsHull);
+/// and the mesh's mean (a prominence condition the paper leaves implicit); with
+/// `neighbourhood` > 0 also of every vertex within that normalised geodesic radius, so the
+/// result does not depend on how finely the mesh is sampled.
+std::vector<uint32_t> extremeVertices(const TriangleMesh&, const DistanceMatrix&, const Hull& mdsHull,
+                                      float neighbourhood = 0);
 
 }  // namespace vantage::engine

@@ -24,7 +24,14 @@ struct RoiOptions {
     float associationSigma = 0.05f;    // σ in Eq. 5 and 6
     float limbRatio = 1.5f;            // V_CH / V_O, §2.2
     size_t maxWorkingVertices = 4000;  // the finest scale; the others are F/2 and F/4
+    // Spin-image bins are the median edge of each scale's mesh (§2.1) as long as the finest mesh
+    // has at most this many vertices; a finer working mesh keeps the bins of this resolution
+    // (median edge × sqrt(#V / this)), so more vertices sample the same features instead of
+    // describing smaller ones. 0: the paper's rule at any size.
+    size_t descriptorReferenceVertices = 4000;
     int volumeResolution = 64;         // voxels along the longest side, for V_O
+    int volumeClosing = 2;             // voxels of morphological closing, for open meshes
+    float extremeNeighbourhood = 0.05f;  // Eq. 4's maximum over this geodesic radius too (0: 1-ring only)
 };
 
 /// Interest and its parts on one mesh: each vector has one value per vertex, in [0, 1].
@@ -38,8 +45,9 @@ struct RoiResult {
 
 /// Single-scale distinctness (Eq. 2–3) of every vertex of `mesh`, given its normals and its
 /// normalised geodesic matrix.
+/// binScale multiplies the median edge length that is the spin-image bin size.
 std::vector<float> singleScaleDistinctness(const TriangleMesh& mesh, const std::vector<Vec3f>& normals,
-                                           const DistanceMatrix& geodesics, const RoiOptions&);
+                                           const DistanceMatrix& geodesics, const RoiOptions&, float binScale = 1);
 
 /// Interest on `mesh` itself (it is the working mesh): distinctness averaged over the mesh and
 /// its F/2 and F/4 simplifications, association (Eq. 5), extremities (Eq. 6), Eq. 7.
