@@ -134,64 +134,62 @@ float wavefrontUpdate(const CornerFrame& f, float da, float db) {
 }
 
 /// Binary min-heap of vertices keyed by their distance, with decrease-key: each vertex is in
-/// it at most once (a lazy heap with duplicates costs several times more here).
+/// it at most once (a lazy heap with duplicates costs several times more here). Keys are kept
+/// beside the vertices, so sifting reads one array.
 class VertexHeap {
   public:
-    VertexHeap(size_t n, const float* key) : pos_(n, kAbsent), key_(key) { heap_.reserve(n); }
+    explicit VertexHeap(size_t n) : pos_(n, kAbsent) { heap_.reserve(n); }
     bool empty() const { return heap_.empty(); }
     bool settled(uint32_t v) const { return pos_[v] == kSettled; }
-    void pushOrDecrease(uint32_t v) {
+    void pushOrDecrease(uint32_t v, float key) {
         if (pos_[v] == kAbsent) {
             pos_[v] = int32_t(heap_.size());
-            heap_.push_back(v);
+            heap_.push_back({key, v});
         }
-        up(size_t(pos_[v]));
+        up(size_t(pos_[v]), {key, v});
     }
     uint32_t pop() {
-        uint32_t top = heap_[0];
+        uint32_t top = heap_[0].vertex;
         pos_[top] = kSettled;
-        uint32_t last = heap_.back();
+        Entry last = heap_.back();
         heap_.pop_back();
-        if (!heap_.empty()) {
-            heap_[0] = last;
-            pos_[last] = 0;
-            down(0);
-        }
+        if (!heap_.empty()) down(0, last);
         return top;
     }
 
   private:
+    struct Entry {
+        float key;
+        uint32_t vertex;
+    };
     static constexpr int32_t kAbsent = -1, kSettled = -2;
-    void up(size_t i) {
-        uint32_t v = heap_[i];
+    void place(size_t i, Entry e) {
+        heap_[i] = e;
+        pos_[e.vertex] = int32_t(i);
+    }
+    void up(size_t i, Entry e) {
         while (i > 0) {
             size_t parent = (i - 1) / 2;
-            if (!(key_[v] < key_[heap_[parent]])) break;
-            heap_[i] = heap_[parent];
-            pos_[heap_[i]] = int32_t(i);
+            if (!(e.key < heap_[parent].key)) break;
+            place(i, heap_[parent]);
             i = parent;
         }
-        heap_[i] = v;
-        pos_[v] = int32_t(i);
+        place(i, e);
     }
-    void down(size_t i) {
-        uint32_t v = heap_[i];
+    void down(size_t i, Entry e) {
         const size_t n = heap_.size();
         for (;;) {
             size_t child = 2 * i + 1;
             if (child >= n) break;
-            if (child + 1 < n && key_[heap_[child + 1]] < key_[heap_[child]]) ++child;
-            if (!(key_[heap_[child]] < key_[v])) break;
-            heap_[i] = heap_[child];
-            pos_[heap_[i]] = int32_t(i);
+            if (child + 1 < n && heap_[child + 1].key < heap_[child].key) ++child;
+            if (!(heap_[child].key < e.key)) break;
+            place(i, heap_[child]);
             i = child;
         }
-        heap_[i] = v;
-        pos_[v] = int32_t(i);
+        place(i, e);
     }
-    std::vector<uint32_t> heap_;
+    std::vector<Entry> heap_;
     std::vector<int32_t> pos_;
-    const float* key_;
 };
 
 }  // namespace
@@ -222,15 +220,15 @@ DistanceMatrix allPairsGeodesics(const TriangleMesh& mesh) {
     }
     tbb::parallel_for(size_t(0), m.n, [&](size_t source) {
         float* dist = m.d.data() + source * m.n;
-        VertexHeap heap(m.n, dist);
+        VertexHeap heap(m.n);
         auto relax = [&](uint32_t w, float nd) {
             if (nd < dist[w] && !heap.settled(w)) {
                 dist[w] = nd;
-                heap.pushOrDecrease(w);
+                heap.pushOrDecrease(w, nd);
             }
         };
         dist[source] = 0;
-        heap.pushOrDecrease(uint32_t(source));
+        heap.pushOrDecrease(uint32_t(source), 0.f);
         while (!heap.empty()) {
             uint32_t v = heap.pop();
             const float d = dist[v];
