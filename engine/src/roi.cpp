@@ -75,6 +75,26 @@ std::pair<TriangleMesh, std::vector<uint32_t>> canonicalMesh(const TriangleMesh&
     return {std::move(out), std::move(order)};
 }
 
+/// Geodesics between the vertices of a coarser scale, read from the finer mesh's matrix (the
+/// coarse vertices are vertices of it, and its geodesics are the closer to the surface's):
+/// one all-pairs computation serves the three scales. Renormalised by the coarse set's largest.
+DistanceMatrix subMatrix(const DistanceMatrix& fine, const std::vector<uint32_t>& sourceVertex,
+                         const std::vector<uint32_t>& order) {
+    DistanceMatrix m;
+    m.n = sourceVertex.size();
+    m.d.resize(m.n * m.n);
+    for (size_t i = 0; i < m.n; ++i) {
+        const float* row = fine.row(order[sourceVertex[i]]);
+        for (size_t j = 0; j < m.n; ++j) m.d[i * m.n + j] = row[order[sourceVertex[j]]];
+    }
+    float largest = 0;
+    for (float v : m.d) largest = std::max(largest, v);
+    m.largest = largest * fine.largest;
+    if (largest > 0)
+        for (float& v : m.d) v /= largest;
+    return m;
+}
+
 }  // namespace
 
 std::vector<float> singleScaleDistinctness(const TriangleMesh& mesh, const std::vector<Vec3f>& normals,
@@ -134,7 +154,7 @@ RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& o) {
         for (size_t v = 0; v < coarse.mesh.positions.size(); ++v)
             coarse.mesh.positions[v] = mesh.positions[canonicalOrder[coarse.sourceVertex[v]]];
         if (coarse.mesh.triangles.empty() || coarse.mesh.positions.size() >= n) continue;
-        DistanceMatrix cg = allPairsGeodesics(coarse.mesh);
+        DistanceMatrix cg = subMatrix(geo, coarse.sourceVertex, canonicalOrder);
         timer.lap("geodesics_f" + std::to_string(divisor));
         auto cd = singleScaleDistinctness(coarse.mesh, areaWeightedNormals(coarse.mesh), cg, o, binScale);
         auto mapped = SurfaceLocator(coarse.mesh).transfer(cd, mesh.positions);
