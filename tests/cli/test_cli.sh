@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# The vantage CLI's contract: one-line errors with a code and a non-zero exit, no partial output
+# files, JSON on success. test_cli.sh VANTAGE_BINARY [SHARED_MODELS_DIR]
+set -u
+vantage=$1
+models=${2:-}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+passes=0
+check() {  # check NAME CONDITION...
+  local name=$1
+  shift
+  if "$@"; then passes=$((passes + 1)); else echo "FAILED: $name"; failures=$((failures + 1)); fi
+}
+one_error_line() {  # one_error_line CODE FILE
+  [ "$(wc -l < "$2")" -eq 1 ] && grep -q "^vantage: error: $1: " "$2"
+}
+
+"$vantage" inspect "$work/missing.glb" > /dev/null 2> "$work/err"; rc=$?
+check "missing file exits non-zero" test $rc -ne 0
+check "missing file: one error line" one_error_line invalid_input "$work/err"
+
+printf 'glTF\002\000\000\000\377\377\000\000' > "$work/truncated.glb"
+"$vantage" inspect "$work/truncated.glb" --json "$work/out.json" > /dev/null 2> "$work/err"; rc=$?
+check "truncated GLB exits non-zero" test $rc -ne 0
+check "truncated GLB: one error line" one_error_line invalid_input "$work/err"
+check "no partial output on failure" test ! -e "$work/out.json" -a ! -e "$work/out.json.part"
+
+printf '{"asset":{"version":"2.0"},"buffers":[{"byteLength":4,"uri":"../../etc/passwd"}]}' > "$work/escape.gltf"
+"$vantage" inspect "$work/escape.gltf" > /dev/null 2> "$work/err"; rc=$?
+check "escaping URI exits non-zero" test $rc -ne 0
+check "escaping URI is named" grep -q "etc/passwd" "$work/err"
+
+printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n' > "$work/tri.obj"
+"$vantage" inspect "$work/tri.obj" --json "$work/tri.json" 2> "$work/err"; rc=$?
+check "valid OBJ succeeds" test $rc -eq 0
+check "inspect JSON written" grep -q '"triangles": 1' "$work/tri.json"
+
+printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\n' > "$work/points.obj"
+"$vantage" roi "$work/points.obj" --json "$work/roi.json" > /dev/null 2> "$work/err"; rc=$?
+check "no triangles is unprocessable" one_error_line unprocessable "$work/err"
+check "roi exits non-zero without triangles" test $rc -ne 0
+
+if [ -n "$models" ] && [ -f "$models/npm-bunny/bunny.obj" ]; then
+  "$vantage" roi "$models/npm-bunny/bunny.obj" --json "$work/bunny.json" --ply "$work/bunny.ply" --working-vertices 500 2> "$work/err"; rc=$?
+  check "roi on the bunny succeeds" test $rc -eq 0
+  check "roi JSON has interest" grep -q '"interest":' "$work/bunny.json"
+  check "PLY header" grep -aq "property float interest" "$work/bunny.ply"
+else
+  echo "shared models absent: roi on a real model skipped"
+fi
+
+echo "$passes passed, $failures failed"
+[ "$failures" -eq 0 ]
