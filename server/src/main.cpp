@@ -65,6 +65,10 @@ int runRoi(const std::string& model, const std::string& json, const std::string&
 int main(int argc, char** argv) {
     CLI::App app{"Vantage: thumbnails from the regions of interest of 3D models"};
     app.require_subcommand(1);
+    // Bad options get the same one-line form as every other error.
+    app.failure_message([](const CLI::App*, const CLI::Error& e) {
+        return std::string("vantage: error: bad_option: ") + e.what() + "\n";
+    });
 
     std::string model, json;
     auto* inspect = app.add_subcommand("inspect", "What a model loads into: meshes, triangles, materials, bounds");

@@ -42,6 +42,10 @@ printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\n' > "$work/points.obj"
 check "no triangles is unprocessable" one_error_line unprocessable "$work/err"
 check "roi exits non-zero without triangles" test $rc -ne 0
 
+"$vantage" roi "$work/tri.obj" --working-vertices 10 > /dev/null 2> "$work/err"; rc=$?
+check "bad option exits non-zero" test $rc -ne 0
+check "bad option: one error line" one_error_line bad_option "$work/err"
+
 if [ -n "$models" ] && [ -f "$models/npm-bunny/bunny.obj" ]; then
   "$vantage" roi "$models/npm-bunny/bunny.obj" --json "$work/bunny.json" --ply "$work/bunny.ply" --working-vertices 500 2> "$work/err"; rc=$?
   check "roi on the bunny succeeds" test $rc -eq 0
