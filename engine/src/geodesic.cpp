@@ -199,24 +199,26 @@ DistanceMatrix allPairsGeodesics(const TriangleMesh& mesh) {
     m.n = mesh.positions.size();
     m.d.assign(m.n * m.n, INFINITY);
     const GeodesicGraph g = buildGeodesicGraph(mesh);
-    // Per triangle, the frame of each corner c against its opposite edge (c+1, c+2).
-    std::vector<std::array<CornerFrame, 3>> frames(mesh.triangles.size());
-    for (size_t t = 0; t < mesh.triangles.size(); ++t)
-        for (int c = 0; c < 3; ++c) {
-            const auto& tri = mesh.triangles[t];
-            frames[t][size_t(c)] = cornerFrame(mesh.positions[tri[size_t((c + 1) % 3)]],
-                                               mesh.positions[tri[size_t((c + 2) % 3)]], mesh.positions[tri[size_t(c)]]);
-        }
-    // Triangles around each vertex with the vertex's corner index, CSR.
-    std::vector<uint32_t> triStart(m.n + 1, 0);
+    // For each vertex v and each triangle (v, a, b) around it: the frames of corner b against
+    // the edge (v, a) and of corner a against the edge (b, v), stored contiguously per vertex
+    // so the wavefront step reads one run of memory.
+    struct Fan {
+        uint32_t a, b;
+        CornerFrame bFromVA, aFromBV;
+    };
+    std::vector<uint32_t> fanStart(m.n + 1, 0);
     for (const auto& t : mesh.triangles)
-        for (uint32_t v : t) ++triStart[v + 1];
-    for (size_t i = 0; i < m.n; ++i) triStart[i + 1] += triStart[i];
-    std::vector<std::pair<uint32_t, uint8_t>> around(triStart[m.n]);
+        for (uint32_t v : t) ++fanStart[v + 1];
+    for (size_t i = 0; i < m.n; ++i) fanStart[i + 1] += fanStart[i];
+    std::vector<Fan> fans(fanStart[m.n]);
     {
-        std::vector<uint32_t> fill(triStart.begin(), triStart.end() - 1);
-        for (uint32_t t = 0; t < mesh.triangles.size(); ++t)
-            for (uint8_t k = 0; k < 3; ++k) around[fill[mesh.triangles[t][k]]++] = {t, k};
+        std::vector<uint32_t> fill(fanStart.begin(), fanStart.end() - 1);
+        for (const auto& t : mesh.triangles)
+            for (int k = 0; k < 3; ++k) {
+                uint32_t v = t[size_t(k)], a = t[size_t((k + 1) % 3)], b = t[size_t((k + 2) % 3)];
+                const Vec3f &pv = mesh.positions[v], &pa = mesh.positions[a], &pb = mesh.positions[b];
+                fans[fill[v]++] = {a, b, cornerFrame(pv, pa, pb), cornerFrame(pb, pv, pa)};
+            }
     }
     tbb::parallel_for(size_t(0), m.n, [&](size_t source) {
         float* dist = m.d.data() + source * m.n;
@@ -234,17 +236,16 @@ DistanceMatrix allPairsGeodesics(const TriangleMesh& mesh) {
             const float d = dist[v];
             for (uint32_t k = g.offset[v]; k < g.offset[v + 1]; ++k) relax(g.target[k], d + g.length[k]);
             // Wavefront updates across the triangles that now have two settled corners.
-            for (uint32_t k = triStart[v]; k < triStart[v + 1]; ++k) {
-                auto [t, c] = around[k];
-                const auto& tri = mesh.triangles[t];
-                uint32_t a = tri[(c + 1) % 3], b = tri[(c + 2) % 3];
-                bool aDone = heap.settled(a), bDone = heap.settled(b);
-                // Corner b faces edge (v, a); corner a faces edge (b, v).
-                if (aDone && !bDone) relax(b, wavefrontUpdate(frames[t][(c + 2) % 3], d, dist[a]));
-                if (bDone && !aDone) relax(a, wavefrontUpdate(frames[t][(c + 1) % 3], dist[b], d));
+            for (uint32_t k = fanStart[v]; k < fanStart[v + 1]; ++k) {
+                const Fan& f = fans[k];
+                bool aDone = heap.settled(f.a), bDone = heap.settled(f.b);
+                if (aDone == bDone) continue;
+                if (aDone) relax(f.b, wavefrontUpdate(f.bFromVA, d, dist[f.a]));
+                else relax(f.a, wavefrontUpdate(f.aFromBV, dist[f.b], d));
             }
         }
-    });    // Dijkstra from i and from j agree only up to rounding: keep the matrix exactly symmetric.
+    });
+    // Dijkstra from i and from j agree only up to rounding: keep the matrix exactly symmetric.
     for (size_t i = 0; i < m.n; ++i)
         for (size_t j = i + 1; j < m.n; ++j) m.d[i * m.n + j] = m.d[j * m.n + i] = std::min(m.d[i * m.n + j], m.d[j * m.n + i]);
     for (float v : m.d) m.largest = std::max(m.largest, v);
