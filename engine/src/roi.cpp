@@ -219,11 +219,12 @@ RoiResult computeRoi(const Surface& surface, const RoiOptions& o) {
     RoiResult w = computeRoiOnMesh(working.mesh, o);
     start = std::chrono::steady_clock::now();
     SurfaceLocator locator(working.mesh);
+    const auto at = locator.locate(surface.mesh.positions);  // once, for the four fields
     RoiResult r;
-    r.interest = locator.transfer(w.interest, surface.mesh.positions);
-    r.distinctness = locator.transfer(w.distinctness, surface.mesh.positions);
-    r.association = locator.transfer(w.association, surface.mesh.positions);
-    r.extremity = locator.transfer(w.extremity, surface.mesh.positions);
+    r.interest = locator.interpolate(w.interest, at);
+    r.distinctness = locator.interpolate(w.distinctness, at);
+    r.association = locator.interpolate(w.association, at);
+    r.extremity = locator.interpolate(w.extremity, at);
     r.limbLike = w.limbLike;
     r.hullVolume = w.hullVolume;
     r.objectVolume = w.objectVolume;

@@ -127,15 +127,25 @@ SurfacePoint SurfaceLocator::closest(Vec3f p) const {
     return q.best;
 }
 
-std::vector<float> SurfaceLocator::transfer(const std::vector<float>& values, const std::vector<Vec3f>& points) const {
-    std::vector<float> out(points.size(), 0.f);
+std::vector<SurfacePoint> SurfaceLocator::locate(const std::vector<Vec3f>& points) const {
+    std::vector<SurfacePoint> out(points.size());
     if (mesh_.triangles.empty()) return out;
-    tbb::parallel_for(size_t(0), points.size(), [&](size_t i) {
-        SurfacePoint s = closest(points[i]);
-        const auto& tri = mesh_.triangles[s.triangle];
-        out[i] = s.weight[0] * values[tri[0]] + s.weight[1] * values[tri[1]] + s.weight[2] * values[tri[2]];
-    });
+    tbb::parallel_for(size_t(0), points.size(), [&](size_t i) { out[i] = closest(points[i]); });
     return out;
+}
+
+std::vector<float> SurfaceLocator::interpolate(const std::vector<float>& values, const std::vector<SurfacePoint>& at) const {
+    std::vector<float> out(at.size(), 0.f);
+    if (mesh_.triangles.empty()) return out;
+    for (size_t i = 0; i < at.size(); ++i) {
+        const auto& tri = mesh_.triangles[at[i].triangle];
+        out[i] = at[i].weight[0] * values[tri[0]] + at[i].weight[1] * values[tri[1]] + at[i].weight[2] * values[tri[2]];
+    }
+    return out;
+}
+
+std::vector<float> SurfaceLocator::transfer(const std::vector<float>& values, const std::vector<Vec3f>& points) const {
+    return interpolate(values, locate(points));
 }
 
 }  // namespace vantage::engine

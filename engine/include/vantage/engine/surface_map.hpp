@@ -27,7 +27,11 @@ class SurfaceLocator {
     SurfaceLocator& operator=(const SurfaceLocator&) = delete;
     /// The closest surface point; ties go to the lowest triangle index (deterministic).
     SurfacePoint closest(Vec3f) const;
-    /// The value at each point, interpolated from per-vertex `values` of the mesh.
+    /// The closest surface point of each point (in parallel).
+    std::vector<SurfacePoint> locate(const std::vector<Vec3f>& points) const;
+    /// Per-vertex `values` of the mesh at located points.
+    std::vector<float> interpolate(const std::vector<float>& values, const std::vector<SurfacePoint>& at) const;
+    /// locate + interpolate, for one set of values.
     std::vector<float> transfer(const std::vector<float>& values, const std::vector<Vec3f>& points) const;
 
   private:
