@@ -7,8 +7,8 @@
 #include <cmath>
 #include <unordered_map>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
+#if defined(__x86_64__)
+#include <immintrin.h>
 #endif
 
 namespace vantage::engine {
@@ -161,7 +161,29 @@ float diffusionDistanceDirect(const float* h1, const float* h2, int bins, const 
     return total;
 }
 
-float l1Distance(const float* a, const float* b, size_t n) {
+namespace {
+
+// Both kernels sum lane k of every 8-float block into accumulator k, then add lanes k and k+4
+// and sum the four pairs as (0+1)+(2+3): the same additions in the same order, so the AVX2 and
+// SSE2 paths give identical bits and results do not depend on the processor.
+
+#if defined(__x86_64__)
+__attribute__((target("avx2"))) float l1Avx2(const float* a, const float* b, size_t n) {
+    const __m256 signMask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7FFFFFFF));
+    __m256 acc = _mm256_setzero_ps();
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8)
+        acc = _mm256_add_ps(acc, _mm256_and_ps(signMask, _mm256_sub_ps(_mm256_loadu_ps(a + i), _mm256_loadu_ps(b + i))));
+    __m128 pairs = _mm_add_ps(_mm256_castps256_ps128(acc), _mm256_extractf128_ps(acc, 1));
+    alignas(16) float lanes[4];
+    _mm_store_ps(lanes, pairs);
+    float total = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+    for (; i < n; ++i) total += std::fabs(a[i] - b[i]);
+    return total;
+}
+#endif
+
+float l1Sse2(const float* a, const float* b, size_t n) {
     size_t i = 0;
     float total = 0;
 #if defined(__SSE2__)
@@ -177,6 +199,16 @@ float l1Distance(const float* a, const float* b, size_t n) {
 #endif
     for (; i < n; ++i) total += std::fabs(a[i] - b[i]);
     return total;
+}
+
+}  // namespace
+
+float l1Distance(const float* a, const float* b, size_t n) {
+#if defined(__x86_64__)
+    static const bool avx2 = __builtin_cpu_supports("avx2");
+    if (avx2) return l1Avx2(a, b, n);
+#endif
+    return l1Sse2(a, b, n);
 }
 
 }  // namespace vantage::engine

@@ -253,3 +253,23 @@ TEST(RoiInterest, IndependentOfTheThreadCount) {
     EXPECT_EQ(many.distinctness, one.distinctness);
     EXPECT_EQ(many.extremeVertices, one.extremeVertices);
 }
+
+TEST(RoiDiffusion, L1KernelSumsInOneFixedOrder) {
+    // Lane k of each 8-float block into accumulator k, lanes k and k+4 paired, then
+    // (0+1)+(2+3), then the tail: whichever SIMD path the processor takes gives these bits.
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<float> u(-1, 1);
+    for (size_t n : {size_t(342), size_t(13), size_t(7), size_t(64)}) {
+        std::vector<float> a(n), b(n);
+        for (size_t i = 0; i < n; ++i) a[i] = u(rng), b[i] = u(rng);
+        float acc[8] = {};
+        size_t i = 0;
+        for (; i + 8 <= n; i += 8)
+            for (int k = 0; k < 8; ++k) acc[k] += std::fabs(a[i + size_t(k)] - b[i + size_t(k)]);
+        float lanes[4];
+        for (int k = 0; k < 4; ++k) lanes[k] = acc[k] + acc[k + 4];
+        float expected = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+        for (; i < n; ++i) expected += std::fabs(a[i] - b[i]);
+        EXPECT_EQ(l1Distance(a.data(), b.data(), n), expected) << n;
+    }
+}
