@@ -31,7 +31,10 @@ struct RoiOptions {
     size_t descriptorReferenceVertices = 4000;
     int volumeResolution = 64;         // voxels along the longest side, for V_O
     int volumeClosing = 2;             // voxels of morphological closing, for open meshes
-    float extremeNeighbourhood = 0.05f;  // Eq. 4's maximum over this geodesic radius too (0: 1-ring only)
+    // Eq. 4's maximum must also hold over this normalised geodesic radius (0: the 1-ring only).
+    // Two tips closer than twice the extremity width σ (Eq. 6) would make one patch, so a tip
+    // must dominate 2σ around it; this keeps the extreme set independent of the sampling.
+    float extremeNeighbourhood = 0.1f;
 };
 
 /// Interest and its parts on one mesh: each vector has one value per vertex, in [0, 1].
