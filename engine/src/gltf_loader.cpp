@@ -220,11 +220,8 @@ float clamp01(double v, float fallback) { return std::isfinite(v) ? float(std::c
 
 class GltfConverter {
   public:
-    GltfConverter(const tinygltf::Model& model, const FileSet& files, const LoadLimits& limits, Scene& scene,
-                  FsContext& fs)
-        : model_(model), limits_(limits), scene_(scene), fs_(fs), counter_(limits) {
-        (void)files;
-    }
+    GltfConverter(const tinygltf::Model& model, const LoadLimits& limits, Scene& scene, FsContext& fs)
+        : model_(model), limits_(limits), scene_(scene), fs_(fs), counter_(limits) {}
 
     void run() {
         checkRequiredExtensions();
@@ -807,7 +804,7 @@ Scene loadGltf(std::span<const uint8_t> bytes, bool binary, const FileSet& files
     Scene scene;
     scene.format = binary ? ModelFormat::Glb : ModelFormat::Gltf;
     splitLines(warn, scene.warnings);
-    GltfConverter(model, files, limits, scene, fs).run();
+    GltfConverter(model, limits, scene, fs).run();
     return scene;
 }
 

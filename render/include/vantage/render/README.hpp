@@ -1,1 +1,0 @@
-// Render layer: Embree scene, camera, sampler, integrator, denoise, encode (to come).
