@@ -2,6 +2,7 @@ add_executable(bench_load bench_load.cpp)
 target_link_libraries(bench_load PRIVATE vantage_engine benchmark::benchmark)
 target_compile_definitions(bench_load PRIVATE VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-add_executable(bench_roi bench_roi.cpp)
+add_executable(bench_roi bench_roi.cpp ${PROJECT_SOURCE_DIR}/tests/engine/mesh_builders.cpp)
+target_include_directories(bench_roi PRIVATE ${PROJECT_SOURCE_DIR}/tests/engine)
 target_link_libraries(bench_roi PRIVATE vantage_engine)
 target_compile_definitions(bench_roi PRIVATE VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

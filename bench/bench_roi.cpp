@@ -6,6 +6,8 @@
 #include "vantage/engine/prepare.hpp"
 #include "vantage/engine/roi.hpp"
 
+#include "mesh_builders.hpp"  // the tests' mesh tools: subdivision, Pearson
+
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -17,7 +19,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <map>
 
 namespace fs = std::filesystem;
 using namespace vantage::engine;
@@ -34,35 +35,11 @@ Surface loadSurface(const fs::path& path) {
     return prepare(loadScene(files, path.filename().string()));
 }
 
-/// Two rounds of midpoint subdivision (each triangle into four): 35k → ~560k vertices.
+/// Midpoint subdivision (each triangle into four) `rounds` times: 35k → ~560k vertices for two.
 Surface subdivided(Surface s, int rounds) {
-    for (int r = 0; r < rounds; ++r) {
-        std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
-        auto midpoint = [&](uint32_t a, uint32_t b) {
-            auto key = std::make_pair(std::min(a, b), std::max(a, b));
-            auto [it, added] = mid.try_emplace(key, uint32_t(s.mesh.positions.size()));
-            if (added) s.mesh.positions.push_back((s.mesh.positions[a] + s.mesh.positions[b]) * 0.5f);
-            return it->second;
-        };
-        std::vector<std::array<uint32_t, 3>> next;
-        for (auto [a, b, c] : s.mesh.triangles) {
-            uint32_t ab = midpoint(a, b), bc = midpoint(b, c), ca = midpoint(c, a);
-            next.insert(next.end(), {{a, ab, ca}, {b, bc, ab}, {c, ca, bc}, {ab, bc, ca}});
-        }
-        s.mesh.triangles = std::move(next);
-    }
+    vantage::test::subdivideMidpoints(s.mesh, rounds);
     s.normals = areaWeightedNormals(s.mesh);
     return s;
-}
-
-double pearson(const std::vector<float>& a, const std::vector<float>& b) {
-    double ma = 0, mb = 0;
-    for (size_t i = 0; i < a.size(); ++i) ma += a[i], mb += b[i];
-    ma /= double(a.size()), mb /= double(b.size());
-    double sab = 0, saa = 0, sbb = 0;
-    for (size_t i = 0; i < a.size(); ++i)
-        sab += (a[i] - ma) * (b[i] - mb), saa += (a[i] - ma) * (a[i] - ma), sbb += (b[i] - mb) * (b[i] - mb);
-    return sab / std::sqrt(saa * sbb);
 }
 
 void runOne(const std::string& name, const fs::path& path, int subdivisions, size_t working, size_t compare) {
@@ -81,7 +58,7 @@ void runOne(const std::string& name, const fs::path& path, int subdivisions, siz
     if (compare) {
         o.maxWorkingVertices = compare;
         RoiResult big = computeRoi(s, o);
-        std::printf("  pearson(%zu vs %zu)=%.3f", working, compare, pearson(r.interest, big.interest));
+        std::printf("  pearson(%zu vs %zu)=%.3f", working, compare, vantage::test::pearson(r.interest, big.interest));
     }
     std::printf("\n");
     std::fflush(stdout);

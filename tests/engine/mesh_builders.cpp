@@ -8,22 +8,15 @@ namespace vantage::test {
 using engine::TriangleMesh;
 using engine::Vec3f;
 
-TriangleMesh icosphere(int levels) {
-    const float t = (1 + std::sqrt(5.f)) / 2;
-    TriangleMesh m;
-    m.positions = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                   {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-    m.triangles = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-                   {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
-                   {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
-    for (auto& p : m.positions) p = engine::normalizedOr(p, {});
-    for (int l = 0; l < levels; ++l) {
+void subdivideMidpoints(TriangleMesh& m, int rounds, bool onUnitSphere) {
+    for (int l = 0; l < rounds; ++l) {
         std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
         auto midpoint = [&](uint32_t a, uint32_t b) {
             auto key = std::make_pair(std::min(a, b), std::max(a, b));
             auto it = mid.find(key);
             if (it != mid.end()) return it->second;
-            m.positions.push_back(engine::normalizedOr(m.positions[a] + m.positions[b], {}));
+            Vec3f p = (m.positions[a] + m.positions[b]) * 0.5f;
+            m.positions.push_back(onUnitSphere ? engine::normalizedOr(p, {}) : p);
             return mid[key] = uint32_t(m.positions.size() - 1);
         };
         std::vector<std::array<uint32_t, 3>> next;
@@ -33,6 +26,18 @@ TriangleMesh icosphere(int levels) {
         }
         m.triangles = std::move(next);
     }
+}
+
+TriangleMesh icosphere(int levels) {
+    const float t = (1 + std::sqrt(5.f)) / 2;
+    TriangleMesh m;
+    m.positions = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+                   {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+    m.triangles = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+                   {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
+                   {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+    for (auto& p : m.positions) p = engine::normalizedOr(p, {});
+    subdivideMidpoints(m, levels, /*onUnitSphere=*/true);
     return m;
 }
 

@@ -7,6 +7,10 @@
 
 namespace vantage::test {
 
+/// Splits every triangle into four at its edge midpoints, `rounds` times; with `onUnitSphere`
+/// the new vertices are pushed out to the unit sphere.
+void subdivideMidpoints(engine::TriangleMesh&, int rounds, bool onUnitSphere = false);
+
 /// Unit icosphere: 12 vertices subdivided `levels` times (10·4^levels + 2 vertices).
 engine::TriangleMesh icosphere(int levels);
 
