@@ -6,3 +6,7 @@ add_executable(bench_roi bench_roi.cpp ${PROJECT_SOURCE_DIR}/tests/engine/mesh_b
 target_include_directories(bench_roi PRIVATE ${PROJECT_SOURCE_DIR}/tests/engine)
 target_link_libraries(bench_roi PRIVATE vantage_engine)
 target_compile_definitions(bench_roi PRIVATE VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(bench_views bench_views.cpp)
+target_link_libraries(bench_views PRIVATE vantage_engine)
+target_compile_definitions(bench_views PRIVATE VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -7,6 +7,7 @@
 #include "vantage/engine/roi.hpp"
 
 #include "mesh_builders.hpp"  // the tests' mesh tools: subdivision, Pearson
+#include "shared_models.hpp"
 
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -18,22 +19,11 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 
 namespace fs = std::filesystem;
 using namespace vantage::engine;
 
 namespace {
-
-Surface loadSurface(const fs::path& path) {
-    MemoryFileSet files;
-    for (const auto& e : fs::directory_iterator(path.parent_path())) {
-        if (!e.is_regular_file() || e.file_size() > (256u << 20)) continue;
-        std::ifstream in(e.path(), std::ios::binary);
-        files.add(e.path().filename().string(), std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), {}));
-    }
-    return prepare(loadScene(files, path.filename().string()));
-}
 
 /// Midpoint subdivision (each triangle into four) `rounds` times: 35k → ~560k vertices for two.
 Surface subdivided(Surface s, int rounds) {
@@ -43,7 +33,7 @@ Surface subdivided(Surface s, int rounds) {
 }
 
 void runOne(const std::string& name, const fs::path& path, int subdivisions, size_t working, size_t compare) {
-    Surface s = loadSurface(path);
+    Surface s = vantage::bench::loadSurface(path);
     if (subdivisions) s = subdivided(std::move(s), subdivisions);
     RoiOptions o;
     o.maxWorkingVertices = working;
@@ -74,8 +64,7 @@ int main(int argc, char** argv) {
         else if (!std::strcmp(argv[i], "--compare") && i + 1 < argc) compare = std::stoul(argv[++i]);
         else only.push_back(argv[i]);
     }
-    fs::path root = std::getenv("VANTAGE_SHARED_MODELS") ? fs::path(std::getenv("VANTAGE_SHARED_MODELS"))
-                                                          : fs::path(VANTAGE_SOURCE_DIR) / ".." / "shared" / "models";
+    const fs::path root = vantage::bench::sharedModels();
     struct Case {
         std::string name, path;
         int subdivisions;

@@ -1,4 +1,5 @@
 add_library(vantage_engine STATIC
+  src/embree_scene.cpp
   src/error.cpp
   src/extremity.cpp
   src/file_set.cpp
@@ -19,6 +20,8 @@ add_library(vantage_engine STATIC
   src/simplify.cpp
   src/spin_image.cpp
   src/surface_map.cpp
+  src/symmetry.cpp
+  src/views.cpp
 )
 add_library(vantage::engine ALIAS vantage_engine)
 target_include_directories(vantage_engine PUBLIC include)

@@ -2,6 +2,7 @@ add_library(vantage_server STATIC
   src/directory_file_set.cpp
   src/inspect_command.cpp
   src/roi_command.cpp
+  src/views_command.cpp
 )
 target_include_directories(vantage_server PUBLIC src)
 target_link_libraries(vantage_server

@@ -232,6 +232,8 @@ RoiResult computeRoi(const Surface& surface, const RoiOptions& o) {
     r.timingsMs = w.timingsMs;
     r.timingsMs["simplify"] = simplifyMs;
     r.timingsMs["map_back"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    r.working.interest = std::move(w.interest);
+    r.working.mesh = working.mesh;  // a copy: the locator above refers to it until the return
     return r;
 }
 

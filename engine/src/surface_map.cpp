@@ -1,14 +1,12 @@
 // Closest point on a triangle mesh: Embree's BVH point queries with an exact point-triangle test.
 #include "vantage/engine/surface_map.hpp"
 
-#include "vantage/engine/error.hpp"
+#include "embree_scene.hpp"
 
-#include <embree3/rtcore.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 
 namespace vantage::engine {
 namespace {
@@ -53,13 +51,8 @@ float closestOnTriangle(Vec3f p, Vec3f a, Vec3f b, Vec3f c, std::array<float, 3>
 
 }  // namespace
 
-struct SurfaceLocator::Bvh {
-    RTCDevice device = nullptr;
-    RTCScene scene = nullptr;
-    ~Bvh() {
-        if (scene) rtcReleaseScene(scene);
-        if (device) rtcReleaseDevice(device);
-    }
+struct SurfaceLocator::Bvh : EmbreeScene {
+    using EmbreeScene::EmbreeScene;
 };
 
 namespace {
@@ -90,34 +83,13 @@ bool visitTriangle(RTCPointQueryFunctionArguments* args) {
 
 }  // namespace
 
-SurfaceLocator::SurfaceLocator(const TriangleMesh& mesh) : mesh_(mesh), bvh_(std::make_unique<Bvh>()) {
-    if (mesh.triangles.empty()) return;
-    bvh_->device = rtcNewDevice(nullptr);
-    if (!bvh_->device) throw Error(ErrorCode::Internal, "Embree: cannot create a device");
-    bvh_->scene = rtcNewScene(bvh_->device);
-    RTCGeometry geom = rtcNewGeometry(bvh_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    // Embree allocates these buffers itself, with the padding its SIMD loads read past the end.
-    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                          3 * sizeof(float), mesh.positions.size()));
-    auto* i = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                             3 * sizeof(uint32_t), mesh.triangles.size()));
-    if (!v || !i) {
-        rtcReleaseGeometry(geom);
-        throw Error(ErrorCode::Internal, "Embree: cannot allocate geometry buffers");
-    }
-    for (size_t k = 0; k < mesh.positions.size(); ++k)
-        v[3 * k] = mesh.positions[k].x, v[3 * k + 1] = mesh.positions[k].y, v[3 * k + 2] = mesh.positions[k].z;
-    std::memcpy(i, mesh.triangles.data(), mesh.triangles.size() * 3 * sizeof(uint32_t));
-    rtcCommitGeometry(geom);
-    rtcAttachGeometry(bvh_->scene, geom);
-    rtcReleaseGeometry(geom);
-    rtcCommitScene(bvh_->scene);
-}
+SurfaceLocator::SurfaceLocator(const TriangleMesh& mesh) : mesh_(mesh), bvh_(std::make_unique<Bvh>(mesh)) {}
 
 SurfaceLocator::~SurfaceLocator() = default;
 
 SurfacePoint SurfaceLocator::closest(Vec3f p) const {
-    Query q{&mesh_, p};
+    Query q;
+    q.mesh = &mesh_, q.p = p;
     if (!bvh_->scene) return q.best;
     RTCPointQuery query;
     query.x = p.x, query.y = p.y, query.z = p.z, query.time = 0, query.radius = INFINITY;

@@ -2,13 +2,16 @@
 #include "directory_file_set.hpp"
 #include "inspect_command.hpp"
 #include "roi_command.hpp"
+#include "views_command.hpp"
 
 #include "vantage/engine/error.hpp"
 #include "vantage/engine/load.hpp"
 #include "vantage/engine/prepare.hpp"
+#include "vantage/engine/views.hpp"
 
 #include <CLI/CLI.hpp>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -60,6 +63,20 @@ int runRoi(const std::string& model, const std::string& json, const std::string&
     return 0;
 }
 
+int runViews(const std::string& model, const std::string& json, size_t workingVertices, const engine::ViewOptions& options) {
+    engine::Scene scene = loadModelFile(model, {});
+    auto start = std::chrono::steady_clock::now();
+    engine::Surface surface = engine::prepare(scene);
+    engine::RoiOptions roiOptions;
+    roiOptions.maxWorkingVertices = workingVertices;
+    engine::RoiResult roi = engine::computeRoi(surface, roiOptions);
+    double roiMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    engine::ViewResult views = engine::selectViews(surface, roi, options);
+    views.timingsMs["prepare_and_roi"] = roiMs;
+    writeOutput(json, server::viewsJson(views));
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -84,6 +101,19 @@ int main(int argc, char** argv) {
     roi->add_option("--working-vertices", workingVertices, "vertices of the finest working mesh")
         ->check(CLI::Range(size_t(64), size_t(50000)));
 
+    engine::ViewOptions viewOptions;
+    bool noSymmetry = false, noRefine = false;
+    auto* views = app.add_subcommand("views", "The chosen viewpoints (viewpoint selection, §4 of the paper)");
+    views->add_option("MODEL", model, "a .glb, .gltf or .obj file")->required();
+    views->add_option("--json", json, "write the JSON here (default: stdout)");
+    views->add_option("--working-vertices", workingVertices, "vertices of the finest working mesh")
+        ->check(CLI::Range(size_t(64), size_t(50000)));
+    views->add_option("--max-views", viewOptions.maxViews, "at most this many views")->check(CLI::Range(1, 64));
+    views->add_option("--min-elevation", viewOptions.minElevationDeg, "lowest camera elevation, degrees (-90: the paper's)")
+        ->check(CLI::Range(-90.f, 90.f));
+    views->add_flag("--no-symmetry", noSymmetry, "keep the interest on both sides of symmetry planes");
+    views->add_flag("--no-refine", noRefine, "skip the local refinement of each chosen view");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -92,6 +122,11 @@ int main(int argc, char** argv) {
     try {
         if (*inspect) return runInspect(model, json);
         if (*roi) return runRoi(model, json, ply, workingVertices);
+        if (*views) {
+            viewOptions.symmetry.enabled = !noSymmetry;
+            viewOptions.refine = !noRefine;
+            return runViews(model, json, workingVertices, viewOptions);
+        }
     } catch (const engine::Error& e) {
         std::cerr << "vantage: error: " << engine::errorCodeName(e.code()) << ": " << e.what() << "\n";
         return 1;

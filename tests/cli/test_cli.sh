@@ -51,6 +51,13 @@ if [ -n "$models" ] && [ -f "$models/npm-bunny/bunny.obj" ]; then
   check "roi on the bunny succeeds" test $rc -eq 0
   check "roi JSON has interest" grep -q '"interest":' "$work/bunny.json"
   check "PLY header" grep -aq "property float interest" "$work/bunny.ply"
+  "$vantage" views "$models/npm-bunny/bunny.obj" --json "$work/views.json" --working-vertices 500 --max-views 2 2> "$work/err"; rc=$?
+  check "views on the bunny succeeds" test $rc -eq 0
+  check "views JSON has views" grep -q '"azimuth_deg"' "$work/views.json"
+  check "views JSON has symmetry planes" grep -q '"symmetry_planes"' "$work/views.json"
+  "$vantage" views "$models/npm-bunny/bunny.obj" --min-elevation 100 > /dev/null 2> "$work/err"; rc=$?
+  check "views: bad elevation exits non-zero" test $rc -ne 0
+  check "views: bad elevation, one error line" one_error_line bad_option "$work/err"
 else
   echo "shared models absent: roi on a real model skipped"
 fi

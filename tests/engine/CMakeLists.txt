@@ -8,6 +8,7 @@ add_executable(engine_tests
   test_prepare.cpp
   test_roi.cpp
   test_shared_models.cpp
+  test_views.cpp
 )
 # Draco's and meshoptimizer's encoders write the compressed test inputs.
 # TinyGLTF must precede draco on the link line (LinkOrder test; DEPENDENCIES.md trap 3).

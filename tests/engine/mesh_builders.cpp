@@ -1,5 +1,6 @@
 #include "mesh_builders.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -98,6 +99,16 @@ double pearson(const std::vector<float>& a, const std::vector<float>& b) {
         sbb += (b[i] - mb) * (b[i] - mb);
     }
     return sab / std::sqrt(saa * sbb);
+}
+
+float angleTo(engine::Vec3f axis, engine::Vec3f p) {
+    using namespace engine;
+    return std::acos(std::clamp(dot(normalizedOr(axis, {}), normalizedOr(p, {})), -1.f, 1.f));
+}
+
+float bump(engine::Vec3f p, engine::Vec3f axis, float height, float width) {
+    float a = angleTo(axis, p);
+    return height * std::exp(-a * a / (2 * width * width));
 }
 
 }  // namespace vantage::test

@@ -23,6 +23,12 @@ engine::TriangleMesh grid(int n);
 /// An axis-aligned unit cube, each face an n × n grid.
 engine::TriangleMesh cube(int n);
 
+/// Angle in radians between a direction and a point seen from the origin.
+float angleTo(engine::Vec3f axis, engine::Vec3f p);
+
+/// A Gaussian bump of `height` and angular `width` (radians) around `axis`, for displacedSphere.
+float bump(engine::Vec3f p, engine::Vec3f axis, float height, float width);
+
 /// Pearson correlation of two equally long sequences.
 double pearson(const std::vector<float>& a, const std::vector<float>& b);
 

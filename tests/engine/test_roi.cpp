@@ -34,14 +34,6 @@ float embeddedDistance(const std::vector<float>& a, const std::vector<float>& b)
     return l1Distance(ea.data(), eb.data(), ea.size());
 }
 
-/// Angle in radians between a direction and a vertex position seen from the origin.
-float angleTo(Vec3f axis, Vec3f p) { return std::acos(std::clamp(dot(normalizedOr(axis, {}), normalizedOr(p, {})), -1.f, 1.f)); }
-
-float bump(Vec3f p, Vec3f axis, float height, float width) {
-    float a = angleTo(axis, p);
-    return height * std::exp(-a * a / (2 * width * width));
-}
-
 double meanWhere(const TriangleMesh& m, const std::vector<float>& v, const std::function<bool(Vec3f)>& inside) {
     double s = 0;
     size_t n = 0;

@@ -4,6 +4,7 @@
 #include "vantage/engine/load.hpp"
 #include "vantage/engine/prepare.hpp"
 #include "vantage/engine/roi.hpp"
+#include "vantage/engine/views.hpp"
 
 #include <gtest/gtest.h>
 
@@ -214,7 +215,7 @@ TEST_F(SharedModels, SkinnedFoxIsPosedByItsSkeleton) {
     EXPECT_GT(d.z, d.x);
 }
 
-TEST_F(SharedModels, InterestIsFiniteInRangeAndDeterministicOnEveryModel) {
+TEST_F(SharedModels, InterestAndViewsAreSaneAndDeterministicOnEveryModel) {
     // A small working size keeps the suite fast; the default size is measured in bench/.
     RoiOptions o;
     o.maxWorkingVertices = 600;
@@ -226,9 +227,23 @@ TEST_F(SharedModels, InterestIsFiniteInRangeAndDeterministicOnEveryModel) {
         ASSERT_EQ(r.interest.size(), surf.mesh.positions.size());
         for (float v : r.interest) ASSERT_TRUE(std::isfinite(v) && v >= 0 && v <= 1) << v;
         for (uint32_t e : r.extremeVertices) ASSERT_LT(e, surf.mesh.positions.size());
+        ViewResult views = selectViews(surf, r);
+        ASSERT_GE(views.views.size(), 1u);
+        ASSERT_LE(views.views.size(), 4u);
+        for (const View& v : views.views) {
+            ASSERT_TRUE(isFinite(v.direction) && isFinite(v.position));
+            EXPECT_NEAR(length(v.direction), 1.f, 1e-4f);
+            EXPECT_GE(v.elevationDeg, -10.01f);
+            EXPECT_TRUE(v.interestGain > 0 && v.interestGain <= 1) << v.interestGain;
+        }
+        EXPECT_LE(views.coveredInterest, 1.0001f);
     }
     for (const char* path : {"libigl-tutorial-data/truck.obj", "common-3d-test-models/teapot.obj"}) {
         Surface surf = prepare(loadShared(path));
-        EXPECT_EQ(computeRoi(surf, o).interest, computeRoi(surf, o).interest) << path;
+        RoiResult a = computeRoi(surf, o), b = computeRoi(surf, o);
+        EXPECT_EQ(a.interest, b.interest) << path;
+        ViewResult va = selectViews(surf, a), vb = selectViews(surf, b);
+        ASSERT_EQ(va.views.size(), vb.views.size()) << path;
+        for (size_t i = 0; i < va.views.size(); ++i) EXPECT_EQ(va.views[i].direction, vb.views[i].direction) << path;
     }
 }

@@ -44,6 +44,12 @@ struct RoiResult {
     double hullVolume = 0, objectVolume = 0;  // V_CH and V_O, both of the MDS mesh (normalised units)
     std::vector<uint32_t> extremeVertices;    // indices into the mesh the result is for
     std::map<std::string, double> timingsMs;  // per stage
+    // computeRoi only: the working mesh the values were computed on (its vertices are surface
+    // vertices) with its own interest, for the stages that also work at that size (views).
+    struct Working {
+        TriangleMesh mesh;
+        std::vector<float> interest;
+    } working;
 };
 
 /// Single-scale distinctness (Eq. 2–3) of every vertex of `mesh`, given its normals and its

@@ -1,0 +1,281 @@
+// Viewpoint selection (§4): known answers on meshes built in code.
+#include "mesh_builders.hpp"
+
+#include "vantage/engine/error.hpp"
+#include "vantage/engine/roi.hpp"
+#include "vantage/engine/symmetry.hpp"
+#include "vantage/engine/views.hpp"
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+
+using namespace vantage::engine;
+using namespace vantage::test;
+
+namespace {
+
+constexpr float kDeg = 3.14159265f / 180;
+
+Sphere boundOf(const TriangleMesh& m) { return minimalBoundingSphere(m.positions); }
+
+ViewResult viewsOf(const TriangleMesh& m, const std::vector<float>& interest, const ViewOptions& o = {}) {
+    return selectViews(m, boundOf(m), m, interest, o);
+}
+
+/// Interest = the displacement of the given bumps, normalised to [0, 1]: what the ROI stage
+/// finds on such a sphere, without its noise, so the tests speak of §4 alone.
+std::vector<float> bumpInterest(const TriangleMesh& m, const std::vector<Vec3f>& axes, float width) {
+    std::vector<float> v(m.positions.size(), 0.f);
+    for (size_t i = 0; i < v.size(); ++i)
+        for (Vec3f a : axes) v[i] = std::max(v[i], bump(m.positions[i], a, 1, width));
+    return v;
+}
+
+/// A grid of n × n quads spanning origin + [0,1]·u + [0,1]·v, facing u × v.
+void addGrid(TriangleMesh& m, Vec3f origin, Vec3f u, Vec3f v, int n, const std::function<float(Vec3f)>& lift = {}) {
+    const auto base = uint32_t(m.positions.size());
+    Vec3f normal = normalizedOr(cross(u, v), {});
+    for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) {
+            Vec3f p = origin + u * (float(i) / float(n)) + v * (float(j) / float(n));
+            m.positions.push_back(lift ? p + normal * lift(p) : p);
+        }
+    auto at = [&](int i, int j) { return base + uint32_t(j * (n + 1) + i); };
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            m.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+            m.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+        }
+}
+
+/// A deep, open-topped box (x, z in [-1, 1], y in [0, 4]), its surfaces facing inwards, with a
+/// bump in the middle of the floor.
+TriangleMesh deepCup() {
+    TriangleMesh m;
+    addGrid(m, {-1, 0, -1}, {0, 0, 2}, {2, 0, 0}, 24, [](Vec3f p) { return 0.3f * std::exp(-(p.x * p.x + p.z * p.z) / 0.08f); });
+    addGrid(m, {-1, 0, -1}, {2, 0, 0}, {0, 4, 0}, 12);   // z = -1, facing +z
+    addGrid(m, {1, 0, 1}, {-2, 0, 0}, {0, 4, 0}, 12);    // z = +1, facing -z
+    addGrid(m, {-1, 0, 1}, {0, 0, -2}, {0, 4, 0}, 12);   // x = -1, facing +x
+    addGrid(m, {1, 0, -1}, {0, 0, 2}, {0, 4, 0}, 12);    // x = +1, facing -x
+    return m;
+}
+
+Vec3f rotate(Vec3f p, Vec3f axis, float angle) {  // Rodrigues
+    axis = normalizedOr(axis, {0, 1, 0});
+    return p * std::cos(angle) + cross(axis, p) * std::sin(angle) + axis * (dot(axis, p) * (1 - std::cos(angle)));
+}
+
+Vec3f reflect(Vec3f d, Vec3f n) { return d - n * (2 * dot(d, n)); }
+
+}  // namespace
+
+TEST(Views, CandidatesAreUniformUnitDirections) {
+    auto dirs = fibonacciDirections(200, {0, 1, 0});
+    ASSERT_EQ(dirs.size(), 200u);
+    Vec3f mean{};
+    for (Vec3f d : dirs) {
+        EXPECT_NEAR(length(d), 1.f, 1e-5f);
+        mean += d;
+    }
+    EXPECT_LT(length(mean) / 200, 0.01f);
+    // Every direction has a neighbour within about the mean spacing, none closer than half of it.
+    const float spacing = std::sqrt(4 * 3.14159265f / 200);
+    for (size_t i = 0; i < dirs.size(); ++i) {
+        float nearest = 10;
+        for (size_t j = 0; j < dirs.size(); ++j)
+            if (j != i) nearest = std::min(nearest, angleTo(dirs[i], dirs[j]));
+        EXPECT_GT(nearest, 0.5f * spacing);
+        EXPECT_LT(nearest, 1.5f * spacing);
+    }
+}
+
+TEST(Views, FirstViewLooksAtTheOnlyBump) {
+    const Vec3f axis = normalizedOr(Vec3f{0.5f, 0.3f, 0.8f}, {});
+    TriangleMesh m = displacedSphere(4, [&](Vec3f p) { return 1 + bump(p, axis, 0.35f, 0.2f); });
+    // The interest the ROI stage computes, end to end.
+    RoiResult roi = computeRoiOnMesh(m);
+    ViewResult r = viewsOf(m, roi.interest);
+    ASSERT_FALSE(r.views.empty());
+    EXPECT_LE(angleTo(axis, r.views[0].direction), 10 * kDeg) << r.views[0].azimuthDeg << " " << r.views[0].elevationDeg;
+    EXPECT_NEAR(length(r.views[0].position - r.center), 2 * r.radius, 1e-3f * r.radius);
+}
+
+TEST(Views, TwoDifferentBumpsOnOppositeSidesGetOneViewEach) {
+    const Vec3f a = normalizedOr(Vec3f{1, 0.05f, 0.3f}, {});
+    const Vec3f b = a * -1.f;
+    TriangleMesh m = displacedSphere(4, [&](Vec3f p) { return 1 + bump(p, a, 0.35f, 0.2f) + bump(p, b, 0.25f, 0.12f); });
+    ViewResult r = viewsOf(m, bumpInterest(m, {a, b}, 0.25f));
+    ASSERT_GE(r.views.size(), 2u);
+    // Either may come first (they carry the same interest); one view each.
+    const bool aFirst = angleTo(a, r.views[0].direction) < angleTo(b, r.views[0].direction);
+    EXPECT_LE(angleTo(aFirst ? a : b, r.views[0].direction), 15 * kDeg);
+    EXPECT_LE(angleTo(aFirst ? b : a, r.views[1].direction), 15 * kDeg);
+}
+
+TEST(Views, ABumpInADeepCupIsSeenOnlyFromAboveTheOpening) {
+    TriangleMesh cup = deepCup();
+    std::vector<float> interest(cup.positions.size(), 0.f);
+    std::vector<size_t> onBump;
+    for (size_t i = 0; i < cup.positions.size(); ++i)
+        if (cup.positions[i].y > 0.05f && cup.positions[i].y < 0.5f && std::fabs(cup.positions[i].x) < 0.9f &&
+            std::fabs(cup.positions[i].z) < 0.9f)
+            interest[i] = 1, onBump.push_back(i);
+    ASSERT_GT(onBump.size(), 10u);
+
+    Occluder occluder(cup);
+    const Sphere s = boundOf(cup);
+    const auto normals = areaWeightedNormals(cup);
+    auto seen = [&](float elevationDeg) {
+        Vec3f d{std::cos(elevationDeg * kDeg) * 0.6f, std::sin(elevationDeg * kDeg), std::cos(elevationDeg * kDeg) * 0.8f};
+        auto w = occluder.weights(s.center + d * (2 * s.radius), cup.positions, normals, 1e-3f * s.radius);
+        double sum = 0;
+        for (size_t i : onBump) sum += w[i];
+        return sum;
+    };
+    EXPECT_EQ(seen(0), 0.0);  // the walls hide it
+    EXPECT_EQ(seen(30), 0.0);
+    EXPECT_GT(seen(85), 0.5 * double(onBump.size()));
+
+    ViewResult r = viewsOf(cup, interest);
+    ASSERT_FALSE(r.views.empty());
+    EXPECT_GT(r.views[0].elevationDeg, 65.f);
+}
+
+TEST(Views, ASymmetryPlaneIsFoundAndNoTwoViewsMirrorEachOther) {
+    // Two identical bumps mirrored in x = 0 and a different one on that plane, so x = 0 is the
+    // only symmetry; the whole shape turned so the plane is not an axis plane.
+    const Vec3f left = normalizedOr(Vec3f{-0.9f, 0.3f, 0.3f}, {}), right = normalizedOr(Vec3f{0.9f, 0.3f, 0.3f}, {});
+    const Vec3f back = normalizedOr(Vec3f{0, -0.3f, -1}, {});
+    TriangleMesh m = displacedSphere(4, [&](Vec3f p) {
+        return 1 + bump(p, left, 0.3f, 0.18f) + bump(p, right, 0.3f, 0.18f) + bump(p, back, 0.2f, 0.3f);
+    });
+    std::vector<float> interest = bumpInterest(m, {left, right}, 0.25f);
+    const Vec3f turnAxis{0.3f, 1, 0.2f};
+    const float turn = 25 * kDeg;
+    for (Vec3f& p : m.positions) p = rotate(p, turnAxis, turn);
+    const Vec3f trueNormal = rotate({1, 0, 0}, turnAxis, turn);
+
+    ViewResult r = viewsOf(m, interest);
+    ASSERT_EQ(r.symmetryPlanes.size(), 1u);
+    EXPECT_LE(std::acos(std::min(1.f, std::fabs(dot(r.symmetryPlanes[0].normal, trueNormal)))), 2 * kDeg);
+    EXPECT_NEAR(r.symmetryPlanes[0].offset, 0.f, 0.02f);
+    auto mirrorPairs = [&](const ViewResult& v) {
+        int pairs = 0;
+        for (size_t i = 0; i < v.views.size(); ++i)
+            for (size_t j = i + 1; j < v.views.size(); ++j)
+                pairs += angleTo(reflect(v.views[i].direction, trueNormal), v.views[j].direction) < 15 * kDeg;
+        return pairs;
+    };
+    EXPECT_EQ(mirrorPairs(r), 0);
+    const Vec3f kept = r.symmetryPlanes[0].normal;  // oriented towards the viewer's side
+    for (const View& v : r.views) EXPECT_GT(dot(v.direction, kept), -0.035f);
+    // The paper's way, zeroing the far side, gives no mirror pair either.
+    ViewOptions paper;
+    paper.symmetry.handling = SymmetryHandling::ZeroFarSide;
+    ViewResult zeroed = viewsOf(m, interest, paper);
+    EXPECT_EQ(mirrorPairs(zeroed), 0);
+    for (const View& v : zeroed.views) EXPECT_GT(dot(v.direction, kept), -0.035f);
+    // Without the symmetry step the two bumps get a view each: mirror images.
+    ViewOptions o;
+    o.symmetry.enabled = false;
+    EXPECT_GE(mirrorPairs(viewsOf(m, interest, o)), 1);
+}
+
+TEST(Views, AnAsymmetricShapeHasNoSymmetryPlane) {
+    TriangleMesh m = displacedSphere(4, [&](Vec3f p) {
+        return 1 + bump(p, normalizedOr(Vec3f{1, 0.2f, 0.1f}, {}), 0.3f, 0.2f) +
+               bump(p, normalizedOr(Vec3f{-0.2f, 0.9f, 0.4f}, {}), 0.2f, 0.15f) +
+               bump(p, normalizedOr(Vec3f{-0.5f, -0.5f, -0.7f}, {}), 0.25f, 0.25f);
+    });
+    EXPECT_TRUE(detectSymmetryPlanes(m, boundOf(m).radius).empty());
+}
+
+TEST(Views, RefinementNeverLowersAViewAndTheStoppingRulesHold) {
+    const Vec3f a = normalizedOr(Vec3f{0.7f, 0.4f, 0.6f}, {});
+    TriangleMesh m = displacedSphere(4, [&](Vec3f p) { return 1 + bump(p, a, 0.3f, 0.25f) + bump(p, a * -1.f, 0.2f, 0.3f); });
+    RoiResult roi = computeRoiOnMesh(m);
+    for (int maxViews : {1, 2, 4}) {
+        ViewOptions o;
+        o.maxViews = maxViews;
+        ViewResult r = viewsOf(m, roi.interest, o);
+        ASSERT_GE(r.views.size(), 1u);
+        ASSERT_LE(int(r.views.size()), maxViews);
+        float before = 0;
+        for (size_t i = 0; i < r.views.size(); ++i) {
+            const View& v = r.views[i];
+            EXPECT_GE(v.interestGain, v.candidateGain);
+            if (i > 0) {
+                EXPECT_GT(v.candidateGain, o.gainStop);  // rule 2 did not hold yet
+            }
+            if (i + 1 < r.views.size()) before += v.interestGain;
+            EXPECT_GE(v.elevationDeg, o.minElevationDeg - 1e-3f);
+        }
+        EXPECT_LT(before, o.coverageStop);  // rule 1 did not hold before the last view
+        EXPECT_NEAR(r.coveredInterest, before + r.views.back().interestGain, 1e-4f);
+    }
+}
+
+TEST(Views, TheElevationFloorKeepsCamerasAboveItUnlessOpened) {
+    const Vec3f down{0, -1, 0};
+    TriangleMesh m = displacedSphere(4, [&](Vec3f p) { return 1 + bump(p, down, 0.3f, 0.2f); });
+    std::vector<float> interest = bumpInterest(m, {down}, 0.25f);
+    ViewOptions o;
+    o.symmetry.enabled = false;
+    for (const View& v : viewsOf(m, interest, o).views) EXPECT_GE(v.elevationDeg, -10.001f);
+    o.minElevationDeg = -90;
+    ViewResult open = viewsOf(m, interest, o);
+    EXPECT_LE(angleTo(down, open.views[0].direction), 10 * kDeg);
+    EXPECT_NEAR(open.views[0].elevationDeg, -90.f, 10.f);
+}
+
+TEST(Views, AnglesAreReadFromUpAndFront) {
+    const Vec3f axis{1, 0, 0};  // +X: azimuth 90°, elevation 0
+    TriangleMesh m = displacedSphere(4, [&](Vec3f p) { return 1 + bump(p, axis, 0.3f, 0.2f); });
+    ViewOptions o;
+    o.symmetry.enabled = false;
+    ViewResult r = viewsOf(m, bumpInterest(m, {axis}, 0.2f), o);
+    EXPECT_NEAR(r.views[0].azimuthDeg, 90.f, 5.f);
+    EXPECT_NEAR(r.views[0].elevationDeg, 0.f, 5.f);
+}
+
+TEST(Views, DeterministicAndIndependentOfTheThreadCount) {
+    const Vec3f a = normalizedOr(Vec3f{0.2f, 0.5f, 0.8f}, {});
+    TriangleMesh m = displacedSphere(4, [&](Vec3f p) { return 1 + bump(p, a, 0.3f, 0.2f) + bump(p, a * -1.f, 0.1f, 0.4f); });
+    std::vector<float> interest = bumpInterest(m, {a, a * -1.f}, 0.3f);
+    ViewResult many = viewsOf(m, interest), again = viewsOf(m, interest), one;
+    {
+        tbb::global_control single(tbb::global_control::max_allowed_parallelism, 1);
+        one = viewsOf(m, interest);
+    }
+    for (const ViewResult* other : {&again, &one}) {
+        ASSERT_EQ(many.views.size(), other->views.size());
+        for (size_t i = 0; i < many.views.size(); ++i) {
+            EXPECT_EQ(many.views[i].direction, other->views[i].direction);
+            EXPECT_EQ(many.views[i].score, other->views[i].score);
+        }
+        ASSERT_EQ(many.symmetryPlanes.size(), other->symmetryPlanes.size());
+        for (size_t i = 0; i < many.symmetryPlanes.size(); ++i)
+            EXPECT_EQ(many.symmetryPlanes[i].normal, other->symmetryPlanes[i].normal);
+    }
+}
+
+TEST(Views, NoInterestAnywhereStillGivesAView) {
+    TriangleMesh m = icosphere(3);
+    ViewResult r = viewsOf(m, std::vector<float>(m.positions.size(), 0.f));
+    ASSERT_GE(r.views.size(), 1u);
+    EXPECT_NEAR(length(r.views[0].direction), 1.f, 1e-5f);
+}
+
+TEST(Views, BadOptionsAreRejected) {
+    TriangleMesh m = icosphere(1);
+    std::vector<float> interest(m.positions.size(), 1.f);
+    ViewOptions o;
+    o.minElevationDeg = 30, o.maxElevationDeg = 10;
+    EXPECT_THROW(viewsOf(m, interest, o), Error);
+    o = {};
+    o.maxViews = 0;
+    EXPECT_THROW(viewsOf(m, interest, o), Error);
+    EXPECT_THROW(viewsOf(m, std::vector<float>(3, 1.f)), Error);
+}
