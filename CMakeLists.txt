@@ -33,9 +33,12 @@ endif()
 
 enable_testing()
 add_subdirectory(engine)
+if(NOT VANTAGE_FUZZ)
+  # The core libraries: the sanitizer build (VANTAGE_ENGINE_ONLY) tests them too.
+  add_subdirectory(render)
+endif()
 if(NOT VANTAGE_ENGINE_ONLY AND NOT VANTAGE_FUZZ)
   add_subdirectory(api)
-  add_subdirectory(render)
   add_subdirectory(server)
   if(VANTAGE_BENCH)
     add_subdirectory(bench)

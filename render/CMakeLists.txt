@@ -1,5 +1,14 @@
-# The path tracer arrives with its own issue; the target exists so the layering is in place.
-add_library(vantage_render INTERFACE)
+add_library(vantage_render STATIC
+  src/bsdf.cpp
+  src/denoise.cpp
+  src/encode.cpp
+  src/environment.cpp
+  src/heatmap.cpp
+  src/render_scene.cpp
+  src/renderer.cpp
+)
 add_library(vantage::render ALIAS vantage_render)
-target_include_directories(vantage_render INTERFACE include)
-target_link_libraries(vantage_render INTERFACE vantage_engine)
+target_include_directories(vantage_render PUBLIC include)
+target_link_libraries(vantage_render
+  PUBLIC vantage_options vantage_engine
+  PRIVATE embree TBB::tbb OpenImageIO::OpenImageIO)

@@ -6,7 +6,7 @@ add_library(vantage_server STATIC
 )
 target_include_directories(vantage_server PUBLIC src)
 target_link_libraries(vantage_server
-  PUBLIC vantage_options vantage_engine vantage_api
+  PUBLIC vantage_options vantage_engine vantage_render vantage_api
   PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(vantage src/main.cpp)

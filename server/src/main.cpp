@@ -8,10 +8,14 @@
 #include "vantage/engine/load.hpp"
 #include "vantage/engine/prepare.hpp"
 #include "vantage/engine/views.hpp"
+#include "vantage/render/heatmap.hpp"
+#include "vantage/render/render.hpp"
 
 #include <CLI/CLI.hpp>
 
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -52,12 +56,35 @@ int runInspect(const std::string& model, const std::string& json) {
     return 0;
 }
 
-int runRoi(const std::string& model, const std::string& json, const std::string& ply, size_t workingVertices) {
+/// The image format named by a file's extension.
+render::ImageFormat formatOf(const std::string& file) {
+    std::string ext = std::filesystem::path(file).extension().string();
+    if (ext.empty()) throw engine::Error(engine::ErrorCode::InvalidInput, "'" + file + "' has no image extension (.png, .jpg, .webp, .exr)");
+    return render::parseImageFormat(ext.substr(1));
+}
+
+void writeImage(const std::string& file, const render::FloatImage& image) {
+    render::ImageFormat format = formatOf(file);
+    std::vector<uint8_t> bytes = render::encodeImage(image, format);
+    writeOutput(file, std::string(bytes.begin(), bytes.end()));
+}
+
+int runRoi(const std::string& model, const std::string& json, const std::string& ply, const std::string& heatmap,
+           size_t workingVertices) {
     engine::Scene scene = loadModelFile(model, {});
     engine::Surface surface = engine::prepare(scene);
     engine::RoiOptions options;
     options.maxWorkingVertices = workingVertices;
     engine::RoiResult roi = engine::computeRoi(surface, options);
+    if (!heatmap.empty()) {
+        formatOf(heatmap);  // a bad name fails before the work
+        engine::ViewResult views = engine::selectViews(surface, roi);
+        engine::Scene painted = render::heatmapScene(surface, roi.interest);
+        render::Renderer renderer(painted);
+        render::RenderOptions o;
+        o.width = o.height = 512;
+        writeImage(heatmap, renderer.render(renderer.frame(views.views.at(0).direction, o), o).image);
+    }
     if (!ply.empty()) writeOutput(ply, server::roiPly(surface, roi));
     writeOutput(json, server::roiJson(surface, roi));
     return 0;
@@ -77,6 +104,27 @@ int runViews(const std::string& model, const std::string& json, size_t workingVe
     return 0;
 }
 
+engine::Vec3f parseDirection(const std::string& text) {
+    float x, y, z;
+    char tail;
+    if (std::sscanf(text.c_str(), "%f,%f,%f%c", &x, &y, &z, &tail) != 3 || !std::isfinite(x) || !std::isfinite(y) ||
+        !std::isfinite(z) || x * x + y * y + z * z == 0)
+        throw engine::Error(engine::ErrorCode::InvalidInput, "--dir wants three numbers X,Y,Z, not all zero; got '" + text + "'");
+    return {x, y, z};
+}
+
+int runRender(const std::string& model, const std::string& out, const std::string& dir, render::RenderOptions o) {
+    formatOf(out);
+    engine::Vec3f direction = parseDirection(dir);
+    engine::Scene scene = loadModelFile(model, {});
+    render::Renderer renderer(scene);
+    render::RenderResult r = renderer.render(renderer.frame(direction, o), o);
+    writeImage(out, r.image);
+    std::fprintf(stderr, "rendered %dx%d, %d spp, %.0f ms, %.2f Mrays/s\n", o.width, o.height, r.stats.samplesPerPixel,
+                 r.stats.milliseconds, double(r.stats.rays) / (r.stats.milliseconds * 1e3));
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -92,7 +140,7 @@ int main(int argc, char** argv) {
     inspect->add_option("MODEL", model, "a .glb, .gltf or .obj file (its files are read from beside it)")->required();
     inspect->add_option("--json", json, "write the JSON here (default: stdout)");
 
-    std::string ply;
+    std::string ply, heatmap;
     size_t workingVertices = engine::RoiOptions{}.maxWorkingVertices;
     auto* roi = app.add_subcommand("roi", "Interest per vertex (regions of interest, §2 of the paper)");
     roi->add_option("MODEL", model, "a .glb, .gltf or .obj file")->required();
@@ -100,6 +148,7 @@ int main(int argc, char** argv) {
     roi->add_option("--ply", ply, "also write the welded mesh with interest as a property and a colour");
     roi->add_option("--working-vertices", workingVertices, "vertices of the finest working mesh")
         ->check(CLI::Range(size_t(64), size_t(50000)));
+    roi->add_option("--heatmap", heatmap, "also render the surface coloured by interest from the best view (.png, ...)");
 
     engine::ViewOptions viewOptions;
     bool noSymmetry = false, noRefine = false;
@@ -114,6 +163,21 @@ int main(int argc, char** argv) {
     views->add_flag("--no-symmetry", noSymmetry, "keep the interest on both sides of symmetry planes");
     views->add_flag("--no-refine", noRefine, "skip the local refinement of each chosen view");
 
+    render::RenderOptions renderOptions;
+    std::string output, direction;
+    int size = 0;
+    bool opaque = false;
+    auto* renderCmd = app.add_subcommand("render", "One path-traced view of a model");
+    renderCmd->add_option("MODEL", model, "a .glb, .gltf or .obj file")->required();
+    renderCmd->add_option("-o,--output", output, "the image: .png, .jpg, .webp or .exr")->required();
+    renderCmd->add_option("--dir", direction, "X,Y,Z: from the model's centre towards the camera")->required();
+    renderCmd->add_option("--size", size, "width and height in pixels")->check(CLI::Range(1, 8192));
+    renderCmd->add_option("--width", renderOptions.width, "width in pixels")->check(CLI::Range(1, 8192));
+    renderCmd->add_option("--height", renderOptions.height, "height in pixels")->check(CLI::Range(1, 8192));
+    renderCmd->add_option("--spp", renderOptions.samplesPerPixel, "samples per pixel")->check(CLI::Range(1, 65536));
+    renderCmd->add_option("--path-length", renderOptions.maxPathLength, "bounces per path")->check(CLI::Range(1, 64));
+    renderCmd->add_flag("--opaque", opaque, "a white background instead of a transparent one");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -121,7 +185,12 @@ int main(int argc, char** argv) {
     }
     try {
         if (*inspect) return runInspect(model, json);
-        if (*roi) return runRoi(model, json, ply, workingVertices);
+        if (*roi) return runRoi(model, json, ply, heatmap, workingVertices);
+        if (*renderCmd) {
+            if (size) renderOptions.width = renderOptions.height = size;
+            renderOptions.transparentBackground = !opaque;
+            return runRender(model, output, direction, renderOptions);
+        }
         if (*views) {
             viewOptions.symmetry.enabled = !noSymmetry;
             viewOptions.refine = !noRefine;

@@ -1,23 +1,14 @@
 // roi JSON and PLY.
 #include "roi_command.hpp"
 
+#include "vantage/render/heatmap.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cstring>
 
 namespace vantage::server {
-
-std::array<uint8_t, 3> heatColor(float t) {
-    t = std::clamp(std::isfinite(t) ? t : 0.f, 0.f, 1.f);
-    const float stops[5][3] = {{0, 0, 1}, {0, 1, 1}, {0, 1, 0}, {1, 1, 0}, {1, 0, 0}};
-    float x = t * 4;
-    int i = std::min(3, int(x));
-    float f = x - float(i);
-    std::array<uint8_t, 3> c{};
-    for (int k = 0; k < 3; ++k) c[size_t(k)] = uint8_t(std::lround(255 * (stops[i][k] * (1 - f) + stops[i + 1][k] * f)));
-    return c;
-}
 
 std::string roiJson(const engine::Surface& s, const engine::RoiResult& r) {
     using nlohmann::json;
@@ -47,7 +38,7 @@ std::string roiPly(const engine::Surface& s, const engine::RoiResult& r) {
         const auto& p = s.mesh.positions[v];
         float xyzi[4] = {p.x, p.y, p.z, r.interest[v]};
         put(xyzi, sizeof xyzi);
-        auto c = heatColor(r.interest[v]);
+        auto c = render::heatColor(r.interest[v]);
         put(c.data(), 3);
     }
     for (const auto& t : s.mesh.triangles) {

@@ -16,7 +16,4 @@ std::string roiJson(const engine::Surface&, const engine::RoiResult&);
 /// blue-to-red colour.
 std::string roiPly(const engine::Surface&, const engine::RoiResult&);
 
-/// Blue (0) → cyan → green → yellow → red (1), 8-bit RGB.
-std::array<uint8_t, 3> heatColor(float t);
-
 }  // namespace vantage::server

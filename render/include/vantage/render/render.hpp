@@ -1,3 +1,102 @@
-// The render layer (Embree scene, camera, sampler, integrator, denoiser, encoding) arrives with
-// its own issue; this header marks the layer's include folder until then.
+// The render layer: a unidirectional path tracer on Embree for the engine's scene, with glTF
+// metallic-roughness materials, a studio environment, a guided à-trous denoiser, tone mapping
+// and in-memory image encoding through OpenImageIO.
 #pragma once
+
+#include "vantage/engine/scene.hpp"
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace vantage::render {
+
+using engine::Vec3f;
+
+enum class ToneMap { PbrNeutral, Aces, Linear };
+enum class ImageFormat { Png, Jpeg, Webp, Exr };
+enum class Lighting { Studio, Uniform };
+
+/// "png", "jpeg"/"jpg", "webp", "exr"; throws InvalidInput otherwise.
+ImageFormat parseImageFormat(const std::string&);
+const char* mimeType(ImageFormat);
+
+struct RenderOptions {
+    int width = 256, height = 256;
+    int samplesPerPixel = 32;
+    int maxPathLength = 8;           // bounces, camera ray included
+    float margin = 0.05f;            // of the frame, between the silhouette and the border
+    float verticalFovDeg = 30;       // the lens; framing sets the distance
+    bool denoise = true;             // applied when samplesPerPixel <= denoiseMaxSpp
+    int denoiseMaxSpp = 256;
+    bool transparentBackground = true;
+    Vec3f backgroundColor{1, 1, 1};  // linear RGB, when not transparent
+    Vec3f up{0, 1, 0};
+    Lighting lighting = Lighting::Studio;
+    float lightIntensity = 1;        // scales the studio environment
+    Vec3f uniformRadiance{1, 1, 1};  // the sky of Lighting::Uniform
+    double timeBudgetMs = 0;         // 0: none; else stops after the pass that crosses it
+    const std::atomic<bool>* cancel = nullptr;  // checked per tile; throws Cancelled
+};
+
+/// A perspective camera looking from `eye` at `target`.
+struct CameraView {
+    Vec3f eye, target, up;
+    float verticalFovDeg = 30;
+};
+
+/// Linear radiance with straight (not premultiplied) alpha, rows top to bottom.
+struct FloatImage {
+    int width = 0, height = 0;
+    std::vector<float> rgba;  // width × height × 4
+};
+
+struct RenderStats {
+    uint64_t rays = 0;       // camera, bounce and shadow rays
+    int samplesPerPixel = 0;  // as rendered (fewer when the time budget ran out)
+    double milliseconds = 0;
+};
+
+struct RenderResult {
+    FloatImage image;
+    RenderStats stats;
+    CameraView camera;
+};
+
+/// The scene's BVH (Embree instances of per-mesh scenes) and its materials. The scene must
+/// outlive the renderer. Rendering is deterministic: the same bytes for any thread count.
+class Renderer {
+  public:
+    explicit Renderer(const engine::Scene&);
+    ~Renderer();
+    Renderer(const Renderer&) = delete;
+    Renderer& operator=(const Renderer&) = delete;
+
+    /// A camera on `direction` from the scene's centre, framing the silhouette to the margin.
+    CameraView frame(Vec3f direction, const RenderOptions&) const;
+    RenderResult render(const CameraView&, const RenderOptions&) const;
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+struct EncodeOptions {
+    ToneMap toneMap = ToneMap::PbrNeutral;
+    float exposure = 0;   // stops
+    int jpegQuality = 90;
+    bool transparent = true;          // PNG/WebP/EXR keep alpha; JPEG composites on the colour
+    Vec3f backgroundColor{1, 1, 1};   // linear
+};
+
+/// Tone-mapped, sRGB-encoded 8-bit PNG/JPEG/WebP, or linear half-float EXR, in memory.
+std::vector<uint8_t> encodeImage(const FloatImage&, ImageFormat, const EncodeOptions& = {});
+
+/// Khronos PBR Neutral and ACES (Narkowicz's fit), per channel on linear RGB; sRGB transfer.
+Vec3f toneMap(Vec3f linear, ToneMap);
+float linearToSrgb(float);
+float srgbToLinear(float);
+
+}  // namespace vantage::render

@@ -1,0 +1,166 @@
+#include "bsdf.hpp"
+
+namespace vantage::render {
+namespace {
+
+float ggxD(float cosH, float alpha) {
+    float a2 = alpha * alpha, d = cosH * cosH * (a2 - 1) + 1;
+    return a2 / (kPi * d * d);
+}
+
+float ggxLambda(float cosTheta, float alpha) {
+    float c2 = cosTheta * cosTheta;
+    if (c2 <= 0) return 1e30f;
+    float t2 = std::max(0.f, 1 - c2) / c2;
+    return 0.5f * (-1 + std::sqrt(1 + alpha * alpha * t2));
+}
+
+float schlickWeight(float cosTheta) {
+    float m = std::clamp(1 - cosTheta, 0.f, 1.f), m2 = m * m;
+    return m2 * m2 * m;
+}
+
+float alphaOf(float roughness) {
+    float r = std::clamp(roughness, 0.02f, 1.f);
+    return r * r;
+}
+
+/// Visible-normal sampling (Heitz 2018), in the local frame with wo.z > 0.
+Vec3f sampleVisibleNormal(Vec3f wo, float alpha, Vec2f u) {
+    Vec3f vh = normalize({alpha * wo.x, alpha * wo.y, wo.z});
+    float lensq = vh.x * vh.x + vh.y * vh.y;
+    Vec3f t1 = lensq > 0 ? Vec3f{-vh.y, vh.x, 0} * (1 / std::sqrt(lensq)) : Vec3f{1, 0, 0};
+    Vec3f t2 = cross(vh, t1);
+    float r = std::sqrt(u.x), phi = 2 * kPi * u.y;
+    float p1 = r * std::cos(phi), p2 = r * std::sin(phi);
+    float s = 0.5f * (1 + vh.z);
+    p2 = (1 - s) * std::sqrt(std::max(0.f, 1 - p1 * p1)) + s * p2;
+    Vec3f nh = t1 * p1 + t2 * p2 + vh * std::sqrt(std::max(0.f, 1 - p1 * p1 - p2 * p2));
+    return normalize({alpha * nh.x, alpha * nh.y, std::max(1e-6f, nh.z)});
+}
+
+}  // namespace
+
+EnergyTables::EnergyTables() {
+    constexpr int kSamples = 256;  // a 16 × 16 stratified grid per entry
+    for (int ri = 0; ri < kSize; ++ri) {
+        float roughness = (float(ri) + 0.5f) / kSize;
+        float alpha = alphaOf(roughness);
+        double avg = 0;
+        for (int mi = 0; mi < kSize; ++mi) {
+            float mu = (float(mi) + 0.5f) / kSize;
+            Vec3f wo{std::sqrt(1 - mu * mu), 0, mu};
+            double a = 0, b = 0;
+            for (int k = 0; k < kSamples; ++k) {
+                Vec2f u{(float(k % 16) + 0.5f) / 16, (float(k / 16) + 0.5f) / 16};
+                Vec3f h = sampleVisibleNormal(wo, alpha, u);
+                Vec3f wi = h * (2 * dot(wo, h)) - wo;
+                if (wi.z <= 0) continue;
+                // weight = F · G2 / G1(wo) for this estimator
+                float g2 = 1 / (1 + ggxLambda(wo.z, alpha) + ggxLambda(wi.z, alpha));
+                float g1 = 1 / (1 + ggxLambda(wo.z, alpha));
+                float w = g2 / g1, fw = schlickWeight(dot(wo, h));
+                a += w * (1 - fw), b += w * fw;
+            }
+            ab_[size_t(ri * kSize + mi)] = {float(a / kSamples), float(b / kSamples)};
+            avg += 2 * double(mu) * (a + b) / kSamples / kSize;
+        }
+        average_[size_t(ri)] = float(avg);
+    }
+}
+
+Vec2f EnergyTables::singleScatter(float cosTheta, float roughness) const {
+    float x = std::clamp(cosTheta * kSize - 0.5f, 0.f, float(kSize - 1));
+    float y = std::clamp(roughness * kSize - 0.5f, 0.f, float(kSize - 1));
+    int x0 = int(x), y0 = int(y), x1 = std::min(x0 + 1, kSize - 1), y1 = std::min(y0 + 1, kSize - 1);
+    float fx = x - float(x0), fy = y - float(y0);
+    auto at = [&](int xi, int yi) { return ab_[size_t(yi * kSize + xi)]; };
+    Vec2f a = at(x0, y0), b = at(x1, y0), c = at(x0, y1), d = at(x1, y1);
+    auto mix = [](Vec2f p, Vec2f q, float t) { return Vec2f{p.x + (q.x - p.x) * t, p.y + (q.y - p.y) * t}; };
+    return mix(mix(a, b, fx), mix(c, d, fx), fy);
+}
+
+float EnergyTables::average(float roughness) const {
+    float y = std::clamp(roughness * kSize - 0.5f, 0.f, float(kSize - 1));
+    int y0 = int(y), y1 = std::min(y0 + 1, kSize - 1);
+    float f = y - float(y0);
+    return average_[size_t(y0)] * (1 - f) + average_[size_t(y1)] * f;
+}
+
+Bsdf::Bsdf(const Material& m, const Frame& shading, Vec3f wo, const EnergyTables& tables)
+    : frame_(shading), tables_(tables) {
+    wo_ = frame_.toLocal(wo);
+    wo_.z = std::max(wo_.z, 1e-4f);
+    wo_ = normalize(wo_);
+    roughness_ = std::clamp(m.roughness, 0.02f, 1.f);
+    alpha_ = alphaOf(roughness_);
+    const float metal = std::clamp(m.metallic, 0.f, 1.f);
+    f0_ = lerp({0.04f, 0.04f, 0.04f}, m.baseColor, metal);
+    Vec2f ab = tables_.singleScatter(wo_.z, roughness_);
+    e1o_ = ab.x + ab.y;
+    eAvg_ = tables_.average(roughness_);
+    // Kulla-Conty: the energy single scattering loses, coloured by the average Fresnel.
+    Vec3f fAvg = f0_ * (20.f / 21) + Vec3f{1, 1, 1} * (1.f / 21);
+    auto msFactor = [&](float f) { return f * f * eAvg_ / std::max(1e-4f, 1 - f * (1 - eAvg_)); };
+    msScale_ = {msFactor(fAvg.x), msFactor(fAvg.y), msFactor(fAvg.z)};
+    specularAlbedo_ = f0_ * ab.x + Vec3f{ab.y, ab.y, ab.y} + msScale_ * (1 - e1o_);
+    Vec3f left = Vec3f{1, 1, 1} - specularAlbedo_;
+    left = {std::max(0.f, left.x), std::max(0.f, left.y), std::max(0.f, left.z)};
+    diffuseAlbedo_ = mul(m.baseColor * (1 - metal), left);
+    diffuse_ = diffuseAlbedo_ * (1 / kPi);
+    float s = luminance(specularAlbedo_), d = luminance(diffuseAlbedo_);
+    specularChance_ = s + d > 0 ? std::clamp(s / (s + d), 0.05f, 0.95f) : 0.5f;
+    if (d <= 0) specularChance_ = 1;
+}
+
+Vec3f Bsdf::specular(Vec3f wi) const {
+    if (wi.z <= 0) return {};
+    Vec3f h = normalize(wo_ + wi);
+    float d = ggxD(h.z, alpha_);
+    float g2 = 1 / (1 + ggxLambda(wo_.z, alpha_) + ggxLambda(wi.z, alpha_));
+    float fw = schlickWeight(dot(wo_, h));
+    Vec3f f = f0_ * (1 - fw) + Vec3f{fw, fw, fw};
+    Vec3f single = f * (d * g2 / (4 * wo_.z * wi.z));
+    Vec2f ab = tables_.singleScatter(wi.z, roughness_);
+    float ms = (1 - e1o_) * (1 - (ab.x + ab.y)) / (kPi * std::max(1e-4f, 1 - eAvg_));
+    return single + msScale_ * ms;
+}
+
+float Bsdf::specularPdf(Vec3f wi) const {
+    if (wi.z <= 0) return 0;
+    Vec3f h = normalize(wo_ + wi);
+    float g1 = 1 / (1 + ggxLambda(wo_.z, alpha_));
+    return g1 * ggxD(h.z, alpha_) / (4 * wo_.z);
+}
+
+Vec3f Bsdf::eval(Vec3f wiWorld) const {
+    Vec3f wi = frame_.toLocal(wiWorld);
+    if (wi.z <= 0) return {};
+    return (specular(wi) + diffuse_) * wi.z;
+}
+
+float Bsdf::pdf(Vec3f wiWorld) const {
+    Vec3f wi = frame_.toLocal(wiWorld);
+    if (wi.z <= 0) return 0;
+    return specularChance_ * specularPdf(wi) + (1 - specularChance_) * wi.z / kPi;
+}
+
+Bsdf::Sample Bsdf::sample(Vec2f u, float uLobe) const {
+    Sample s;
+    Vec3f wi;
+    if (uLobe < specularChance_) {
+        Vec3f h = sampleVisibleNormal(wo_, alpha_, u);
+        wi = h * (2 * dot(wo_, h)) - wo_;
+    } else {
+        wi = cosineHemisphere(u);
+    }
+    if (wi.z <= 1e-6f) return s;
+    s.pdf = specularChance_ * specularPdf(wi) + (1 - specularChance_) * wi.z / kPi;
+    if (!(s.pdf > 0)) return s;
+    s.wi = frame_.toWorld(wi);
+    s.weight = (specular(wi) + diffuse_) * (wi.z / s.pdf);
+    s.valid = std::isfinite(s.weight.x + s.weight.y + s.weight.z);
+    return s;
+}
+
+}  // namespace vantage::render

@@ -1,0 +1,71 @@
+// glTF metallic-roughness BSDF: GGX (Trowbridge-Reitz) specular with Smith height-correlated
+// masking and Schlick Fresnel, multiple-scattering energy compensation (Kulla and Conty 2017)
+// so that rough metal keeps its energy, and a Lambert base weighted by what the specular lobe
+// leaves, so that no material reflects more than it receives.
+#pragma once
+
+#include "render_math.hpp"
+
+#include <array>
+
+namespace vantage::render {
+
+/// Directional albedo tables of the GGX lobe over (cos θ, perceptual roughness), computed once
+/// per renderer by deterministic quadrature: with Schlick's Fresnel the single-scattering
+/// albedo is F0·a + b.
+class EnergyTables {
+  public:
+    static constexpr int kSize = 32;
+    EnergyTables();
+    /// a and b at (cosTheta, roughness), bilinear.
+    Vec2f singleScatter(float cosTheta, float roughness) const;
+    /// Average over the hemisphere of a + b (the F0 = 1 albedo), cosine-weighted.
+    float average(float roughness) const;
+
+  private:
+    std::array<Vec2f, kSize * kSize> ab_{};
+    std::array<float, kSize> average_{};
+};
+
+struct Material {
+    Vec3f baseColor{1, 1, 1};
+    float metallic = 0, roughness = 1;
+};
+
+/// The BSDF at one shading point for one outgoing direction `wo` (towards the viewer).
+class Bsdf {
+  public:
+    Bsdf(const Material&, const Frame& shading, Vec3f wo, const EnergyTables&);
+
+    /// f · |cos θi| for the incoming direction wi (world).
+    Vec3f eval(Vec3f wi) const;
+    /// Solid-angle density with which sample() picks wi.
+    float pdf(Vec3f wi) const;
+
+    struct Sample {
+        Vec3f wi, weight;  // weight = f · cos / pdf
+        float pdf = 0;
+        bool valid = false;
+    };
+    Sample sample(Vec2f u, float uLobe) const;
+
+    /// Hemispherical reflectance towards wo: the denoiser's albedo guide.
+    Vec3f albedo() const { return diffuseAlbedo_ + specularAlbedo_; }
+
+  private:
+    Vec3f specular(Vec3f wiLocal) const;
+    float specularPdf(Vec3f wiLocal) const;
+
+    Frame frame_;
+    Vec3f wo_;  // local
+    float alpha_;
+    Vec3f f0_, diffuse_;         // diffuse_ = diffuse colour × (1 − specular albedo(wo)) / π
+    Vec3f msScale_;              // Kulla-Conty lobe scale, per channel
+    float eAvg_, e1o_;           // F0 = 1 albedo: hemispherical average, towards wo
+    const EnergyTables& tables_;
+    float roughness_;
+    Vec3f diffuseAlbedo_, specularAlbedo_;
+    float specularChance_;
+};
+
+}  // namespace vantage::render

@@ -1,0 +1,59 @@
+#include "denoise.hpp"
+
+#include <tbb/parallel_for.h>
+
+namespace vantage::render {
+
+void denoise(GuideBuffers& g, int iterations) {
+    const int w = g.width, h = g.height;
+    const size_t n = size_t(w) * size_t(h);
+    auto demodulate = [](Vec3f a) { return Vec3f{std::max(a.x, 0.02f), std::max(a.y, 0.02f), std::max(a.z, 0.02f)}; };
+    std::vector<Vec3f> irr(n), next(n);
+    std::vector<float> var = g.variance, nextVar(n);
+    for (size_t i = 0; i < n; ++i) {
+        Vec3f a = demodulate(g.albedo[i]);
+        irr[i] = {g.color[i].x / a.x, g.color[i].y / a.y, g.color[i].z / a.z};
+        float l = luminance(a);
+        var[i] /= std::max(l * l, 1e-4f);
+    }
+    const float kernel[3] = {3.f / 8, 1.f / 4, 1.f / 16};  // B3 spline
+    for (int it = 0, step = 1; it < iterations; ++it, step *= 2) {
+        tbb::parallel_for(0, h, [&](int y) {
+            for (int x = 0; x < w; ++x) {
+                const size_t p = size_t(y) * size_t(w) + size_t(x);
+                if (g.coverage[p] <= 0) {
+                    next[p] = irr[p], nextVar[p] = var[p];
+                    continue;
+                }
+                const float lp = luminance(irr[p]);
+                const float sigmaL = 4 * std::sqrt(std::max(var[p], 0.f)) + 1e-3f;
+                Vec3f sum{};
+                float wsum = 0, vsum = 0;
+                for (int dy = -2; dy <= 2; ++dy)
+                    for (int dx = -2; dx <= 2; ++dx) {
+                        int qx = x + dx * step, qy = y + dy * step;
+                        if (qx < 0 || qy < 0 || qx >= w || qy >= h) continue;
+                        const size_t q = size_t(qy) * size_t(w) + size_t(qx);
+                        if (g.coverage[q] <= 0) continue;
+                        float k = kernel[std::abs(dx)] * kernel[std::abs(dy)];
+                        float wn = std::pow(std::max(0.f, dot(g.normal[p], g.normal[q])), 64.f);
+                        float wz = std::exp(-std::fabs(g.depth[p] - g.depth[q]) / (0.02f * g.depth[p] * float(step) + 1e-6f));
+                        Vec3f da = g.albedo[p] - g.albedo[q];
+                        float wa = std::exp(-dot(da, da) / 0.01f);
+                        float wl = std::exp(-std::fabs(lp - luminance(irr[q])) / sigmaL);
+                        float wt = k * wn * wz * wa * wl;
+                        sum += irr[q] * wt;
+                        wsum += wt;
+                        vsum += wt * wt * var[q];
+                    }
+                next[p] = wsum > 0 ? sum * (1 / wsum) : irr[p];
+                nextVar[p] = wsum > 0 ? vsum / (wsum * wsum) : var[p];
+            }
+        });
+        std::swap(irr, next);
+        std::swap(var, nextVar);
+    }
+    for (size_t i = 0; i < n; ++i) g.color[i] = mul(irr[i], demodulate(g.albedo[i]));
+}
+
+}  // namespace vantage::render

@@ -1,0 +1,23 @@
+// An edge-avoiding à-trous wavelet filter (Dammertz et al. 2010) guided by the first hit's
+// albedo, normal and depth, with a colour weight scaled by each pixel's own sample variance
+// (as SVGF does), on demodulated irradiance so that texture detail is kept. Open Image Denoise
+// would do better; it is not in Debian.
+#pragma once
+
+#include "render_math.hpp"
+
+#include <vector>
+
+namespace vantage::render {
+
+struct GuideBuffers {
+    int width = 0, height = 0;
+    std::vector<Vec3f> color;     // radiance per pixel (straight, over the pixel's hits)
+    std::vector<Vec3f> albedo, normal;
+    std::vector<float> depth, coverage, variance;  // variance of the pixel mean's luminance
+};
+
+/// Filters `g.color` in place.
+void denoise(GuideBuffers& g, int iterations = 5);
+
+}  // namespace vantage::render

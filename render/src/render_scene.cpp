@@ -1,0 +1,303 @@
+#include "render_scene.hpp"
+
+#include "vantage/engine/error.hpp"
+#include "vantage/render/render.hpp"
+
+#include <cstring>
+
+namespace vantage::render {
+namespace {
+
+using engine::Error;
+using engine::ErrorCode;
+
+using engine::transformPoint;
+using engine::transformVector;
+
+/// Stochastic transparency for blended materials: a hash of the hit, so that the same ray
+/// always makes the same choice (deterministic), and different rays average to the alpha.
+float blendThreshold(uint32_t prim, float u, float v, float dx) {
+    uint32_t bits[3];
+    std::memcpy(&bits[0], &u, 4), std::memcpy(&bits[1], &v, 4), std::memcpy(&bits[2], &dx, 4);
+    return Sampler::unit(Sampler::hash(prim * 0x9E3779B9u ^ Sampler::hash(bits[0] ^ Sampler::hash(bits[1] ^ Sampler::hash(bits[2])))));
+}
+
+void alphaFilter(const RTCFilterFunctionNArguments* args) {
+    const auto& g = *static_cast<const RenderScene::GeometryData*>(args->geometryUserPtr);
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] != -1) continue;
+        uint32_t prim = RTCHitN_primID(args->hit, args->N, i);
+        float u = RTCHitN_u(args->hit, args->N, i), v = RTCHitN_v(args->hit, args->N, i);
+        float alpha = g.scene->alphaAt(g, prim, u, v);
+        bool pass = g.material->alphaMode == engine::AlphaMode::Mask
+                        ? alpha < g.material->alphaCutoff
+                        : alpha < blendThreshold(prim, u, v, RTCRayN_dir_x(args->ray, args->N, i));
+        if (pass) args->valid[i] = 0;
+    }
+}
+
+float wrapCoord(float t, engine::Wrap mode) {
+    switch (mode) {
+        case engine::Wrap::ClampToEdge: return std::clamp(t, 0.f, 1.f);
+        case engine::Wrap::MirroredRepeat: {
+            float f = t - 2 * std::floor(t / 2);
+            return f > 1 ? 2 - f : f;
+        }
+        case engine::Wrap::Repeat: break;
+    }
+    return t - std::floor(t);
+}
+
+}  // namespace
+
+RenderScene::RenderScene(const engine::Scene& scene) : scene_(scene) {
+    for (int i = 0; i < 256; ++i) srgbToLinear_[size_t(i)] = srgbToLinear(float(i) / 255);
+    device_ = rtcNewDevice(nullptr);
+    if (!device_) throw Error(ErrorCode::Internal, "Embree: cannot create a device");
+    meshScenes_.assign(scene.meshes.size(), nullptr);
+    geometries_.resize(scene.meshes.size());
+    for (size_t m = 0; m < scene.meshes.size(); ++m) {
+        const auto& mesh = scene.meshes[m];
+        auto& geoms = geometries_[m];
+        geoms.reserve(mesh.primitives.size());
+        RTCScene ms = nullptr;
+        for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+            const auto& prim = mesh.primitives[p];
+            const engine::Material* mat = prim.material >= 0 && size_t(prim.material) < scene.materials.size()
+                                              ? &scene.materials[size_t(prim.material)]
+                                              : &defaultMaterial_;
+            geoms.push_back({this, &prim, mat});
+            if (prim.triangles.empty() || prim.positions.empty()) continue;
+            if (!ms) ms = rtcNewScene(device_);
+            RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+            // Embree allocates these with the padding its SIMD loads read past the end (16 bytes).
+            auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                                  3 * sizeof(float), prim.positions.size()));
+            auto* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                       3 * sizeof(uint32_t), prim.triangles.size()));
+            if (!v || !idx) {
+                rtcReleaseGeometry(geom);
+                throw Error(ErrorCode::Internal, "Embree: cannot allocate geometry buffers");
+            }
+            for (size_t k = 0; k < prim.positions.size(); ++k)
+                v[3 * k] = prim.positions[k].x, v[3 * k + 1] = prim.positions[k].y, v[3 * k + 2] = prim.positions[k].z;
+            std::memcpy(idx, prim.triangles.data(), prim.triangles.size() * 3 * sizeof(uint32_t));
+            rtcSetGeometryUserData(geom, &geoms.back());
+            if (mat->alphaMode != engine::AlphaMode::Opaque) {
+                rtcSetGeometryIntersectFilterFunction(geom, alphaFilter);
+                rtcSetGeometryOccludedFilterFunction(geom, alphaFilter);
+            }
+            rtcCommitGeometry(geom);
+            rtcAttachGeometryByID(ms, geom, unsigned(p));
+            rtcReleaseGeometry(geom);
+        }
+        if (ms) rtcCommitScene(ms);
+        meshScenes_[m] = ms;
+    }
+
+    size_t worldVertices = 0;
+    for (const auto& inst : scene.instances)
+        if (inst.mesh >= 0 && size_t(inst.mesh) < scene.meshes.size())
+            for (const auto& prim : scene.meshes[size_t(inst.mesh)].primitives) worldVertices += prim.positions.size();
+    const size_t stride = std::max<size_t>(1, worldVertices / 250000);
+    size_t counter = 0;
+    for (size_t i = 0; i < scene.instances.size(); ++i) {
+        const auto& inst = scene.instances[i];
+        if (inst.mesh < 0 || size_t(inst.mesh) >= meshScenes_.size() || !meshScenes_[size_t(inst.mesh)]) continue;
+        if (!top_) top_ = rtcNewScene(device_);
+        InstanceData d;
+        d.toWorld = inst.transform;
+        d.mesh = inst.mesh;
+        const auto& m = inst.transform;
+        Vec3f c0{m(0, 0), m(1, 0), m(2, 0)}, c1{m(0, 1), m(1, 1), m(2, 1)}, c2{m(0, 2), m(1, 2), m(2, 2)};
+        // Rows of the cofactor matrix = det · M^-T: normals transform by it (then normalise).
+        Vec3f r0 = cross(c1, c2), r1 = cross(c2, c0), r2 = cross(c0, c1);
+        d.normalRows = {Vec3f{r0.x, r1.x, r2.x}, Vec3f{r0.y, r1.y, r2.y}, Vec3f{r0.z, r1.z, r2.z}};
+        d.handedness = dot(c0, r0) < 0 ? -1.f : 1.f;
+        instances_.push_back(d);
+        RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_INSTANCE);
+        rtcSetGeometryInstancedScene(geom, meshScenes_[size_t(inst.mesh)]);
+        rtcSetGeometryTransform(geom, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, inst.transform.m.data());
+        rtcCommitGeometry(geom);
+        rtcAttachGeometryByID(top_, geom, unsigned(instances_.size() - 1));
+        rtcReleaseGeometry(geom);
+        for (const auto& prim : scene.meshes[size_t(inst.mesh)].primitives)
+            for (const auto& p : prim.positions)
+                if (counter++ % stride == 0) framingPoints_.push_back(transformPoint(inst.transform, p));
+    }
+    if (top_) rtcCommitScene(top_);
+}
+
+RenderScene::~RenderScene() {
+    if (top_) rtcReleaseScene(top_);
+    for (RTCScene s : meshScenes_)
+        if (s) rtcReleaseScene(s);
+    if (device_) rtcReleaseDevice(device_);
+}
+
+bool RenderScene::intersect(Vec3f org, Vec3f dir, float tmax, RTCRayHit& rh) const {
+    if (!top_) return false;
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    rh = {};
+    rh.ray.org_x = org.x, rh.ray.org_y = org.y, rh.ray.org_z = org.z;
+    rh.ray.dir_x = dir.x, rh.ray.dir_y = dir.y, rh.ray.dir_z = dir.z;
+    rh.ray.tnear = 0, rh.ray.tfar = tmax, rh.ray.mask = ~0u;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(top_, &context, &rh);
+    return rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+}
+
+bool RenderScene::occluded(Vec3f org, Vec3f dir, float tmax) const {
+    if (!top_) return false;
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRay ray{};
+    ray.org_x = org.x, ray.org_y = org.y, ray.org_z = org.z;
+    ray.dir_x = dir.x, ray.dir_y = dir.y, ray.dir_z = dir.z;
+    ray.tnear = 0, ray.tfar = tmax, ray.mask = ~0u;
+    rtcOccluded1(top_, &context, &ray);
+    return ray.tfar < 0;
+}
+
+Vec2f RenderScene::texcoord(const engine::Primitive& p, int set, const std::array<uint32_t, 3>& t,
+                            const std::array<float, 3>& w) const {
+    const auto& uv = set == 1 && !p.texcoords1.empty() ? p.texcoords1 : p.texcoords0;
+    if (uv.empty()) return {0, 0};
+    return {uv[t[0]].x * w[0] + uv[t[1]].x * w[1] + uv[t[2]].x * w[2], uv[t[0]].y * w[0] + uv[t[1]].y * w[1] + uv[t[2]].y * w[2]};
+}
+
+Vec4f RenderScene::sampleTexture(const engine::TextureRef& ref, const engine::Primitive& p, const std::array<uint32_t, 3>& t,
+                                 const std::array<float, 3>& w, bool srgb) const {
+    if (!ref.present() || size_t(ref.texture) >= scene_.textures.size()) return {1, 1, 1, 1};
+    const auto& tex = scene_.textures[size_t(ref.texture)];
+    if (tex.image < 0 || size_t(tex.image) >= scene_.images.size()) return {1, 1, 1, 1};
+    const auto& img = scene_.images[size_t(tex.image)];
+    if (img.width <= 0 || img.height <= 0 || img.channels <= 0) return {1, 1, 1, 1};
+    Vec2f uv = texcoord(p, ref.texCoord, t, w);
+    // KHR_texture_transform: scale, then rotate, then offset.
+    const auto& x = ref.transform;
+    float su = uv.x * x.scale.x, sv = uv.y * x.scale.y, c = std::cos(x.rotation), s = std::sin(x.rotation);
+    uv = {c * su + s * sv + x.offset.x, -s * su + c * sv + x.offset.y};
+    float fu = wrapCoord(uv.x, tex.sampler.wrapS) * float(img.width) - 0.5f;
+    float fv = wrapCoord(uv.y, tex.sampler.wrapT) * float(img.height) - 0.5f;
+    auto texel = [&](int xi, int yi) {
+        auto wrapIndex = [](int i, int n, engine::Wrap mode) {
+            if (mode == engine::Wrap::ClampToEdge) return std::clamp(i, 0, n - 1);
+            i %= n;
+            return i < 0 ? i + n : i;
+        };
+        xi = wrapIndex(xi, img.width, tex.sampler.wrapS);
+        yi = wrapIndex(yi, img.height, tex.sampler.wrapT);
+        const uint8_t* px = &img.pixels[(size_t(yi) * size_t(img.width) + size_t(xi)) * size_t(img.channels)];
+        Vec4f out{1, 1, 1, 1};
+        float* o = &out.x;
+        if (img.channels <= 2) {  // grey (+ alpha)
+            float g = srgb ? srgbToLinear_[px[0]] : float(px[0]) / 255;
+            out = {g, g, g, img.channels == 2 ? float(px[1]) / 255 : 1.f};
+        } else {
+            for (int k = 0; k < 3; ++k) o[k] = srgb ? srgbToLinear_[px[k]] : float(px[k]) / 255;
+            if (img.channels >= 4) out.w = float(px[3]) / 255;
+        }
+        return out;
+    };
+    if (tex.sampler.magFilter == engine::Filter::Nearest) return texel(int(std::floor(fu + 0.5f)), int(std::floor(fv + 0.5f)));
+    int x0 = int(std::floor(fu)), y0 = int(std::floor(fv));
+    float ax = fu - float(x0), ay = fv - float(y0);
+    Vec4f a = texel(x0, y0), b = texel(x0 + 1, y0), cc = texel(x0, y0 + 1), d = texel(x0 + 1, y0 + 1);
+    auto mix = [](Vec4f p, Vec4f q, float f) {
+        return Vec4f{p.x + (q.x - p.x) * f, p.y + (q.y - p.y) * f, p.z + (q.z - p.z) * f, p.w + (q.w - p.w) * f};
+    };
+    return mix(mix(a, b, ax), mix(cc, d, ax), ay);
+}
+
+float RenderScene::alphaAt(const GeometryData& g, uint32_t triangle, float u, float v) const {
+    const auto& p = *g.primitive;
+    const auto& t = p.triangles[triangle];
+    std::array<float, 3> w{1 - u - v, u, v};
+    float a = g.material->baseColorFactor.w * sampleTexture(g.material->baseColorTexture, p, t, w, true).w;
+    if (!p.colors.empty()) a *= p.colors[t[0]].w * w[0] + p.colors[t[1]].w * w[1] + p.colors[t[2]].w * w[2];
+    return a;
+}
+
+ShadingPoint RenderScene::shade(const RTCRayHit& rh, Vec3f org, Vec3f dir) const {
+    const InstanceData& inst = instances_[rh.hit.instID[0]];
+    const GeometryData& g = geometries_[size_t(inst.mesh)][rh.hit.geomID];
+    const auto& p = *g.primitive;
+    const auto& m = *g.material;
+    const auto& t = p.triangles[rh.hit.primID];
+    const std::array<float, 3> w{1 - rh.hit.u - rh.hit.v, rh.hit.u, rh.hit.v};
+    ShadingPoint sp;
+    sp.position = org + dir * rh.ray.tfar;
+    Vec3f a = transformPoint(inst.toWorld, p.positions[t[0]]), b = transformPoint(inst.toWorld, p.positions[t[1]]),
+          c = transformPoint(inst.toWorld, p.positions[t[2]]);
+    Vec3f ng = normalize(cross(b - a, c - a));
+    auto toWorldNormal = [&](Vec3f n) {
+        return normalize({dot(inst.normalRows[0], n), dot(inst.normalRows[1], n), dot(inst.normalRows[2], n)});
+    };
+    Vec3f n = ng;
+    if (!p.normals.empty()) {
+        Vec3f local = p.normals[t[0]] * w[0] + p.normals[t[1]] * w[1] + p.normals[t[2]] * w[2];
+        if (length(local) > 1e-8f) n = toWorldNormal(local);
+        if (dot(n, ng) < 0) n = n * -1.f;  // shading normals on the winding's side
+    }
+    const bool back = dot(ng, dir) > 0;  // two-sided: shade the side the ray sees
+    if (m.normalTexture.present()) {
+        Vec3f tangent;
+        float sign = 1;
+        if (!p.tangents.empty()) {
+            Vec4f t4 = p.tangents[t[0]];
+            Vec3f tl = Vec3f{p.tangents[t[0]].x, p.tangents[t[0]].y, p.tangents[t[0]].z} * w[0] +
+                       Vec3f{p.tangents[t[1]].x, p.tangents[t[1]].y, p.tangents[t[1]].z} * w[1] +
+                       Vec3f{p.tangents[t[2]].x, p.tangents[t[2]].y, p.tangents[t[2]].z} * w[2];
+            tangent = transformVector(inst.toWorld, tl);
+            sign = t4.w < 0 ? -1.f : 1.f;
+        } else {  // from the triangle's texture-space derivatives
+            Vec2f u0 = texcoord(p, m.normalTexture.texCoord, t, {1, 0, 0}), u1 = texcoord(p, m.normalTexture.texCoord, t, {0, 1, 0}),
+                  u2 = texcoord(p, m.normalTexture.texCoord, t, {0, 0, 1});
+            float du1 = u1.x - u0.x, dv1 = u1.y - u0.y, du2 = u2.x - u0.x, dv2 = u2.y - u0.y;
+            float det = du1 * dv2 - du2 * dv1;
+            if (std::fabs(det) > 1e-12f) {
+                tangent = ((b - a) * dv2 - (c - a) * dv1) * (1 / det);
+                Vec3f bit = ((c - a) * du1 - (b - a) * du2) * (1 / det);
+                sign = dot(cross(ng, tangent), bit) < 0 ? -1.f : 1.f;
+            }
+        }
+        tangent = tangent - n * dot(n, tangent);
+        if (length(tangent) > 1e-8f) {
+            tangent = normalize(tangent);
+            Vec3f bitangent = cross(n, tangent) * (sign * inst.handedness);
+            Vec4f tn = sampleTexture(m.normalTexture, p, t, w, false);
+            Vec3f ts{(tn.x * 2 - 1) * m.normalScale, (tn.y * 2 - 1) * m.normalScale, tn.z * 2 - 1};
+            Vec3f mapped = normalize(tangent * ts.x + bitangent * ts.y + n * std::max(ts.z, 1e-3f));
+            if (dot(mapped, ng) > 0) n = mapped;
+        }
+    }
+    if (back) ng = ng * -1.f, n = n * -1.f;
+    // A shading normal facing away from the viewer would shade black: bend it back.
+    Vec3f wo = dir * -1.f;
+    if (dot(n, wo) <= 1e-3f) n = normalize(n + ng * (1e-3f - dot(n, wo) + 0.01f));
+    sp.geometricNormal = ng;
+    sp.shading = Frame(n);
+
+    Vec4f base = m.baseColorFactor;
+    Vec4f bt = sampleTexture(m.baseColorTexture, p, t, w, true);
+    Vec3f color{base.x * bt.x, base.y * bt.y, base.z * bt.z};
+    if (!p.colors.empty()) {
+        Vec4f c0 = p.colors[t[0]], c1 = p.colors[t[1]], c2 = p.colors[t[2]];
+        color = mul(color, Vec3f{c0.x, c0.y, c0.z} * w[0] + Vec3f{c1.x, c1.y, c1.z} * w[1] + Vec3f{c2.x, c2.y, c2.z} * w[2]);
+    }
+    sp.material.baseColor = {std::clamp(color.x, 0.f, 1.f), std::clamp(color.y, 0.f, 1.f), std::clamp(color.z, 0.f, 1.f)};
+    Vec4f mr = sampleTexture(m.metallicRoughnessTexture, p, t, w, false);
+    float metallic = m.metallicFactor * mr.z, roughness = m.roughnessFactor * mr.y;
+    if (m.metallicTexture.present()) metallic *= sampleTexture(m.metallicTexture, p, t, w, false).x;
+    if (m.roughnessTexture.present()) roughness *= sampleTexture(m.roughnessTexture, p, t, w, false).x;
+    sp.material.metallic = std::clamp(metallic, 0.f, 1.f);
+    sp.material.roughness = std::clamp(roughness, 0.f, 1.f);
+    Vec4f e = sampleTexture(m.emissiveTexture, p, t, w, true);
+    sp.emission = mul(m.emissiveFactor, Vec3f{e.x, e.y, e.z}) * m.emissiveStrength;
+    return sp;
+}
+
+}  // namespace vantage::render

@@ -1,0 +1,74 @@
+// The engine's scene on Embree for rendering: one scene per mesh (a geometry per primitive),
+// placed by instances; alpha-masked and blended materials through intersection filters; and
+// what a hit looks like: its shading frame and material inputs from textures and factors.
+#pragma once
+
+#include "bsdf.hpp"
+#include "render_math.hpp"
+
+#include "vantage/engine/scene.hpp"
+
+#include <embree3/rtcore.h>
+
+#include <array>
+#include <vector>
+
+namespace vantage::render {
+
+/// What a ray hit, ready to shade.
+struct ShadingPoint {
+    Vec3f position;
+    Vec3f geometricNormal;  // unit, on the side the ray came from
+    Frame shading{Vec3f{0, 0, 1}};
+    Material material;
+    Vec3f emission;
+};
+
+class RenderScene {
+  public:
+    explicit RenderScene(const engine::Scene&);
+    ~RenderScene();
+    RenderScene(const RenderScene&) = delete;
+    RenderScene& operator=(const RenderScene&) = delete;
+
+    /// Closest hit along org + t·dir, t in (0, tmax).
+    bool intersect(Vec3f org, Vec3f dir, float tmax, RTCRayHit& hit) const;
+    bool occluded(Vec3f org, Vec3f dir, float tmax) const;
+    ShadingPoint shade(const RTCRayHit&, Vec3f org, Vec3f dir) const;
+
+    /// World-space vertices (every instance), for framing; at most about 250k, evenly strided.
+    const std::vector<Vec3f>& framingPoints() const { return framingPoints_; }
+    bool empty() const { return top_ == nullptr; }
+
+    struct InstanceData {
+        engine::Mat4f toWorld;
+        std::array<Vec3f, 3> normalRows;  // cofactor rows of the upper 3×3: normal transform
+        float handedness = 1;             // −1 for a mirroring transform
+        int mesh = -1;
+    };
+    struct GeometryData {
+        const RenderScene* scene;
+        const engine::Primitive* primitive;
+        const engine::Material* material;
+    };
+
+    /// Base colour alpha of a primitive's triangle at barycentric (u, v).
+    float alphaAt(const GeometryData&, uint32_t triangle, float u, float v) const;
+
+  private:
+    Vec4f sampleTexture(const engine::TextureRef&, const engine::Primitive&, const std::array<uint32_t, 3>&,
+                        const std::array<float, 3>& w, bool srgb) const;
+    Vec2f texcoord(const engine::Primitive&, int set, const std::array<uint32_t, 3>&, const std::array<float, 3>& w) const;
+
+    const engine::Scene& scene_;
+    RTCDevice device_ = nullptr;
+    RTCScene top_ = nullptr;
+    std::vector<RTCScene> meshScenes_;
+    std::vector<InstanceData> instances_;
+    std::vector<std::vector<GeometryData>> geometries_;  // per mesh, per primitive
+    std::vector<Vec3f> framingPoints_;
+    std::array<float, 256> srgbToLinear_{};
+    engine::Material defaultMaterial_;
+};
+
+}  // namespace vantage::render

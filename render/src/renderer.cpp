@@ -1,0 +1,268 @@
+// Framing and the integrator: unidirectional path tracing with next-event estimation of the
+// environment, multiple importance sampling (power heuristic) and Russian roulette, in tiles
+// in parallel, with a sampler that depends only on (pixel, sample).
+#include "bsdf.hpp"
+#include "denoise.hpp"
+#include "environment.hpp"
+#include "render_scene.hpp"
+
+#include "vantage/engine/error.hpp"
+#include "vantage/engine/mesh.hpp"
+#include "vantage/render/render.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <atomic>
+#include <chrono>
+
+namespace vantage::render {
+
+using engine::Error;
+using engine::ErrorCode;
+
+struct Renderer::Impl {
+    explicit Impl(const engine::Scene& s) : scene(s), bound(engine::minimalBoundingSphere(scene.framingPoints())) {}
+    RenderScene scene;
+    EnergyTables tables;
+    engine::Sphere bound;
+};
+
+Renderer::Renderer(const engine::Scene& s) : impl_(std::make_unique<Impl>(s)) {}
+Renderer::~Renderer() = default;
+
+namespace {
+
+struct Basis {
+    Vec3f forward, right, up;
+};
+
+Basis cameraBasis(Vec3f forward, Vec3f upHint) {
+    Basis b;
+    b.forward = normalize(forward);
+    Vec3f r = cross(b.forward, normalize(upHint));
+    if (length(r) < 1e-4f) r = cross(b.forward, std::fabs(b.forward.x) < 0.9f ? Vec3f{1, 0, 0} : Vec3f{0, 0, 1});
+    b.right = normalize(r);
+    b.up = cross(b.right, b.forward);
+    return b;
+}
+
+void validate(const RenderOptions& o) {
+    auto bad = [](const std::string& what) { throw Error(ErrorCode::InvalidInput, "render: " + what); };
+    if (o.width < 1 || o.height < 1 || o.width > 8192 || o.height > 8192) bad("width and height must be in 1..8192");
+    if (o.samplesPerPixel < 1 || o.samplesPerPixel > 65536) bad("samples per pixel must be in 1..65536");
+    if (o.maxPathLength < 1 || o.maxPathLength > 64) bad("path length must be in 1..64");
+    if (!(o.margin >= 0 && o.margin < 0.45f)) bad("margin must be in [0, 0.45)");
+    if (!(o.verticalFovDeg >= 1 && o.verticalFovDeg <= 120)) bad("field of view must be in 1..120 degrees");
+    if (!(o.lightIntensity >= 0) || !std::isfinite(o.lightIntensity)) bad("light intensity must be finite and >= 0");
+}
+
+}  // namespace
+
+CameraView Renderer::frame(Vec3f direction, const RenderOptions& o) const {
+    validate(o);
+    const auto& pts = impl_->scene.framingPoints();
+    const engine::Sphere s = impl_->bound;
+    const float radius = s.radius > 0 ? s.radius : 1;
+    Vec3f d = normalizedOr(direction, {0, 0, 1});
+    Basis b = cameraBasis(d * -1.f, o.up);
+    const float ty = std::tan(o.verticalFovDeg * kPi / 360), tx = ty * float(o.width) / float(o.height);
+    const float usable = 1 - 2 * o.margin;
+    Vec3f target = s.center;
+    float dist = radius / std::sin(std::atan(std::min(tx, ty)));
+    for (int iter = 0; iter < 8 && !pts.empty(); ++iter) {
+        Vec3f eye = target - b.forward * dist;
+        float minX = INFINITY, maxX = -INFINITY, minY = INFINITY, maxY = -INFINITY;
+        bool behind = false;
+        for (Vec3f p : pts) {
+            Vec3f q = p - eye;
+            float z = dot(q, b.forward);
+            if (z <= 1e-3f * radius) {
+                behind = true;
+                break;
+            }
+            float x = dot(q, b.right) / z, y = dot(q, b.up) / z;
+            minX = std::min(minX, x), maxX = std::max(maxX, x), minY = std::min(minY, y), maxY = std::max(maxY, y);
+        }
+        if (behind) {
+            dist *= 1.5f;
+            continue;
+        }
+        // Centre the silhouette, then scale the distance so it fills the usable frame.
+        target = target + b.right * (0.5f * (minX + maxX) * dist) + b.up * (0.5f * (minY + maxY) * dist);
+        float scale = std::max((maxX - minX) / (2 * usable * tx), (maxY - minY) / (2 * usable * ty));
+        if (!(scale > 0) || !std::isfinite(scale)) break;
+        dist *= scale;
+    }
+    return {target - b.forward * dist, target, b.up, o.verticalFovDeg};
+}
+
+namespace {
+
+struct PathResult {
+    Vec3f radiance;
+    bool hit = false;
+    Vec3f albedo, normal;
+    float depth = 0;
+    uint32_t rays = 0;
+};
+
+struct Tracer {
+    const RenderScene& scene;
+    const EnergyTables& tables;
+    const Environment& env;
+    int maxPathLength;
+    float epsilon;
+
+    PathResult trace(Vec3f org, Vec3f dir, Sampler& sampler) const {
+        PathResult r;
+        Vec3f throughput{1, 1, 1};
+        float bsdfPdf = 0;  // density of the last bounce's direction (0: camera ray)
+        for (int depth = 0; depth < maxPathLength; ++depth) {
+            RTCRayHit rh;
+            ++r.rays;
+            if (!scene.intersect(org, dir, INFINITY, rh)) {
+                if (depth > 0) {
+                    float w = powerHeuristic(bsdfPdf, env.pdf(dir));
+                    r.radiance += mul(throughput, env.radiance(dir)) * w;
+                }
+                break;
+            }
+            ShadingPoint sp = scene.shade(rh, org, dir);
+            Vec3f wo = dir * -1.f;
+            Bsdf bsdf(sp.material, sp.shading, wo, tables);
+            if (depth == 0) {
+                r.hit = true;
+                r.albedo = bsdf.albedo();
+                r.normal = sp.shading.n;
+                r.depth = rh.ray.tfar * length(dir);
+            }
+            r.radiance += mul(throughput, sp.emission);
+            if (depth + 1 >= maxPathLength) break;
+
+            // Next-event estimation of the environment.
+            Vec2f ul = sampler.next2();
+            float pick = sampler.next1(), lightPdf = 0;
+            Vec3f wl = env.sample(pick, ul, lightPdf);
+            Vec3f f = bsdf.eval(wl);
+            if (lightPdf > 0 && maxComponent(f) > 0) {
+                ++r.rays;
+                if (!scene.occluded(spawn(sp, wl), wl, INFINITY)) {
+                    float w = powerHeuristic(lightPdf, bsdf.pdf(wl));
+                    r.radiance += mul(throughput, mul(f, env.radiance(wl))) * (w / lightPdf);
+                }
+            }
+
+            Vec2f ub = sampler.next2();
+            Bsdf::Sample s = bsdf.sample(ub, sampler.next1());
+            if (!s.valid) break;
+            throughput = mul(throughput, s.weight);
+            bsdfPdf = s.pdf;
+            if (depth >= 3) {  // Russian roulette
+                float q = std::min(0.95f, maxComponent(throughput));
+                if (sampler.next1() >= q) break;
+                throughput = throughput * (1 / q);
+            }
+            org = spawn(sp, s.wi);
+            dir = s.wi;
+        }
+        return r;
+    }
+
+    Vec3f spawn(const ShadingPoint& sp, Vec3f wi) const {
+        float side = dot(sp.geometricNormal, wi) >= 0 ? 1.f : -1.f;
+        float scale = epsilon + 1e-6f * std::max(std::fabs(sp.position.x), std::max(std::fabs(sp.position.y), std::fabs(sp.position.z)));
+        return sp.position + sp.geometricNormal * (side * scale);
+    }
+};
+
+struct PixelSums {
+    Vec3f radiance, albedo, normal;
+    float hits = 0, depth = 0, lum = 0, lum2 = 0;
+};
+
+}  // namespace
+
+RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) const {
+    validate(o);
+    const auto start = std::chrono::steady_clock::now();
+    const Basis b = cameraBasis(cam.target - cam.eye, cam.up);
+    const float ty = std::tan(cam.verticalFovDeg * kPi / 360), tx = ty * float(o.width) / float(o.height);
+    const Environment env = o.lighting == Lighting::Uniform ? Environment::uniform(o.uniformRadiance)
+                                                            : Environment::studio(b.forward, b.up, b.right, o.lightIntensity);
+    const float radius = impl_->bound.radius > 0 ? impl_->bound.radius : 1;
+    const Tracer tracer{impl_->scene, impl_->tables, env, o.maxPathLength, 1e-5f * radius};
+
+    const int w = o.width, h = o.height, tile = 16;
+    const int tilesX = (w + tile - 1) / tile, tilesY = (h + tile - 1) / tile;
+    std::vector<PixelSums> sums(size_t(w) * size_t(h));
+    std::atomic<uint64_t> rays{0};
+    const int pass = std::min(o.samplesPerPixel, 8);
+    int done = 0;
+    for (int first = 0; first < o.samplesPerPixel; first += pass) {
+        const int last = std::min(o.samplesPerPixel, first + pass);
+        tbb::parallel_for(0, tilesX * tilesY, [&](int t) {
+            if (o.cancel && o.cancel->load(std::memory_order_relaxed)) return;
+            uint64_t local = 0;
+            const int x0 = (t % tilesX) * tile, y0 = (t / tilesX) * tile;
+            for (int y = y0; y < std::min(h, y0 + tile); ++y)
+                for (int x = x0; x < std::min(w, x0 + tile); ++x) {
+                    PixelSums& px = sums[size_t(y) * size_t(w) + size_t(x)];
+                    const uint32_t pixel = uint32_t(y) * uint32_t(w) + uint32_t(x);
+                    for (int s = first; s < last; ++s) {
+                        Sampler sampler(pixel, uint32_t(s));
+                        Vec2f j = sampler.next2();
+                        float sx = (2 * (float(x) + j.x) / float(w) - 1) * tx, sy = (1 - 2 * (float(y) + j.y) / float(h)) * ty;
+                        Vec3f dir = normalize(b.forward + b.right * sx + b.up * sy);
+                        PathResult r = tracer.trace(cam.eye, dir, sampler);
+                        local += r.rays;
+                        if (!r.hit) continue;
+                        Vec3f l = r.radiance;
+                        if (!std::isfinite(l.x + l.y + l.z)) l = {};
+                        px.radiance += l, px.albedo += r.albedo, px.normal += r.normal;
+                        px.hits += 1, px.depth += r.depth;
+                        float lum = luminance(l);
+                        px.lum += lum, px.lum2 += lum * lum;
+                    }
+                }
+            rays += local;
+        });
+        if (o.cancel && o.cancel->load()) throw Error(ErrorCode::Cancelled, "render cancelled");
+        done = last;
+        double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        if (o.timeBudgetMs > 0 && ms > o.timeBudgetMs) break;
+    }
+
+    GuideBuffers g;
+    g.width = w, g.height = h;
+    const size_t n = sums.size();
+    g.color.resize(n), g.albedo.resize(n), g.normal.resize(n), g.depth.resize(n), g.coverage.resize(n), g.variance.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+        const PixelSums& p = sums[i];
+        float inv = p.hits > 0 ? 1 / p.hits : 0;
+        g.color[i] = p.radiance * inv, g.albedo[i] = p.albedo * inv;
+        g.normal[i] = normalizedOr(p.normal, {0, 0, 1});
+        g.depth[i] = p.depth * inv;
+        g.coverage[i] = p.hits / float(done);
+        float mean = p.lum * inv;
+        g.variance[i] = p.hits > 1 ? std::max(0.f, p.lum2 * inv - mean * mean) / (p.hits - 1) : 1e4f;
+    }
+    if (o.denoise && done <= o.denoiseMaxSpp) denoise(g);
+
+    RenderResult result;
+    result.camera = cam;
+    result.image.width = w, result.image.height = h;
+    result.image.rgba.resize(n * 4);
+    for (size_t i = 0; i < n; ++i) {
+        float a = g.coverage[i];
+        Vec3f c = g.color[i];
+        if (!o.transparentBackground) c = c * a + o.backgroundColor * (1 - a), a = 1;
+        result.image.rgba[4 * i] = c.x, result.image.rgba[4 * i + 1] = c.y, result.image.rgba[4 * i + 2] = c.z;
+        result.image.rgba[4 * i + 3] = a;
+    }
+    result.stats.rays = rays.load();
+    result.stats.samplesPerPixel = done;
+    result.stats.milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return result;
+}
+
+}  // namespace vantage::render
