@@ -1,5 +1,6 @@
 if(NOT VANTAGE_FUZZ)
   add_subdirectory(engine)
+  add_subdirectory(render)
 endif()
 add_subdirectory(fuzz)
 if(NOT VANTAGE_ENGINE_ONLY AND NOT VANTAGE_FUZZ)

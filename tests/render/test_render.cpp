@@ -1,0 +1,286 @@
+// The path tracer: known answers (furnace, emission, alpha mask, texture), tone mapping values,
+// determinism across thread counts, golden images and framing of every shared model.
+#include "mesh_builders.hpp"
+
+#include "vantage/engine/error.hpp"
+#include "vantage/engine/load.hpp"
+#include "vantage/render/render.hpp"
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+using namespace vantage;
+using engine::Vec3f;
+using engine::Vec4f;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path sharedModels() {
+    if (const char* env = std::getenv("VANTAGE_SHARED_MODELS")) return env;
+    return fs::path(VANTAGE_SOURCE_DIR) / ".." / "shared" / "models";
+}
+
+/// A scene of one mesh with one material, placed once.
+engine::Scene sceneOf(const engine::TriangleMesh& m, const engine::Material& material, bool smoothNormals = true) {
+    engine::Scene s;
+    engine::Primitive p;
+    p.positions = m.positions;
+    p.triangles = m.triangles;
+    if (smoothNormals) p.normals = engine::areaWeightedNormals(m);
+    p.material = 0;
+    s.materials.push_back(material);
+    s.meshes.push_back({"mesh", {p}});
+    engine::Instance inst;
+    inst.mesh = 0;
+    s.instances.push_back(inst);
+    return s;
+}
+
+/// A unit quad in the XY plane facing +Z, UVs (0,0) top-left to (1,1) bottom-right.
+engine::Primitive quad() {
+    engine::Primitive p;
+    p.positions = {{-1, 1, 0}, {1, 1, 0}, {1, -1, 0}, {-1, -1, 0}};
+    p.texcoords0 = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+    p.normals.assign(4, {0, 0, 1});
+    p.triangles = {{0, 3, 2}, {0, 2, 1}};
+    p.material = 0;
+    return p;
+}
+
+engine::Scene quadScene(const engine::Material& material) {
+    engine::Scene s;
+    s.materials.push_back(material);
+    s.meshes.push_back({"quad", {quad()}});
+    engine::Instance inst;
+    inst.mesh = 0;
+    s.instances.push_back(inst);
+    return s;
+}
+
+struct Stats {
+    double mean = 0, maxDeviation = 0;
+    size_t pixels = 0;
+};
+
+/// Mean of channel c over pixels whose alpha is 1 (fully covered), and the largest deviation.
+Stats coveredStats(const render::FloatImage& img, int c, float expected) {
+    Stats s;
+    for (size_t i = 0; i < size_t(img.width) * size_t(img.height); ++i) {
+        if (img.rgba[4 * i + 3] < 1) continue;
+        float v = img.rgba[4 * i + size_t(c)];
+        s.mean += v, ++s.pixels;
+        s.maxDeviation = std::max(s.maxDeviation, double(std::fabs(v - expected)));
+    }
+    if (s.pixels) s.mean /= double(s.pixels);
+    return s;
+}
+
+render::RenderResult renderFrom(const engine::Scene& scene, Vec3f dir, const render::RenderOptions& o) {
+    render::Renderer r(scene);
+    return r.render(r.frame(dir, o), o);
+}
+
+render::FloatImage decodePng(const std::vector<uint8_t>& bytes) {
+    OIIO::Filesystem::IOMemReader proxy(const_cast<uint8_t*>(bytes.data()), bytes.size());
+    render::FloatImage img;
+    auto in = OIIO::ImageInput::create("image.png", false, nullptr, &proxy);
+    OIIO::ImageSpec opened;
+    if (!in || !in->set_ioproxy(&proxy) || !in->open("image.png", opened)) return img;
+    const auto& spec = in->spec();
+    img.width = spec.width, img.height = spec.height;
+    std::vector<float> px(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
+    in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data());
+    img.rgba.assign(size_t(spec.width) * size_t(spec.height) * 4, 1.f);
+    for (size_t i = 0; i < size_t(spec.width) * size_t(spec.height); ++i)
+        for (int c = 0; c < std::min(4, spec.nchannels); ++c) img.rgba[4 * i + size_t(c)] = px[i * size_t(spec.nchannels) + size_t(c)];
+    return img;
+}
+
+}  // namespace
+
+TEST(RenderFurnace, WhiteDiffuseAndRoughMetalSpheresAreOneUnderAWhiteSky) {
+    const engine::TriangleMesh sphere = test::icosphere(4);
+    render::RenderOptions o;
+    o.width = o.height = 48;
+    o.samplesPerPixel = 256;
+    o.denoise = false;
+    o.lighting = render::Lighting::Uniform;
+    for (float metallic : {0.f, 1.f})
+        for (float roughness : {0.3f, 0.7f, 1.f}) {
+            SCOPED_TRACE("metallic " + std::to_string(metallic) + " roughness " + std::to_string(roughness));
+            engine::Material m;
+            m.baseColorFactor = {1, 1, 1, 1};
+            m.metallicFactor = metallic, m.roughnessFactor = roughness;
+            render::RenderResult r = renderFrom(sceneOf(sphere, m), {0.3f, 0.4f, 1}, o);
+            for (int c = 0; c < 3; ++c) {
+                Stats s = coveredStats(r.image, c, 1);
+                ASSERT_GT(s.pixels, 500u);
+                EXPECT_NEAR(s.mean, 1.0, 0.02);
+                EXPECT_LT(s.maxDeviation, 0.25);  // 256 samples of a near-constant integrand
+            }
+        }
+}
+
+TEST(RenderMaterials, ARedEmissiveQuadRendersRed) {
+    engine::Material m;
+    m.baseColorFactor = {0, 0, 0, 1};
+    m.metallicFactor = 0;
+    m.emissiveFactor = {1, 0, 0};
+    render::RenderOptions o;
+    o.width = o.height = 32;
+    o.samplesPerPixel = 8;
+    o.lighting = render::Lighting::Uniform;
+    o.uniformRadiance = {0, 0, 0};
+    render::RenderResult r = renderFrom(quadScene(m), {0, 0, 1}, o);
+    EXPECT_NEAR(coveredStats(r.image, 0, 1).mean, 1.0, 1e-3);
+    EXPECT_NEAR(coveredStats(r.image, 1, 0).mean, 0.0, 1e-3);
+    EXPECT_NEAR(coveredStats(r.image, 2, 0).mean, 0.0, 1e-3);
+    auto png = decodePng(render::encodeImage(r.image, render::ImageFormat::Png));
+    ASSERT_EQ(png.width, 32);
+    const size_t centre = size_t(16 * 32 + 16);
+    // PBR Neutral desaturates a peak of 1 slightly towards white: still plainly red.
+    EXPECT_GT(png.rgba[4 * centre], 0.9f);
+    EXPECT_LT(png.rgba[4 * centre + 1], 0.2f);
+    EXPECT_LT(png.rgba[4 * centre + 2], 0.2f);
+}
+
+TEST(RenderMaterials, AnAlphaMaskedQuadIsTransparentWhereTheMaskSays) {
+    engine::Scene s = quadScene({});
+    engine::Image img;
+    img.width = 4, img.height = 4, img.channels = 4;
+    for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < 4; ++x) img.pixels.insert(img.pixels.end(), {200, 200, 200, uint8_t(x < 2 ? 0 : 255)});
+    s.images.push_back(img);
+    engine::Texture t;
+    t.image = 0;
+    t.sampler.magFilter = engine::Filter::Nearest;
+    t.sampler.wrapS = t.sampler.wrapT = engine::Wrap::ClampToEdge;
+    s.textures.push_back(t);
+    s.materials[0].baseColorTexture.texture = 0;
+    s.materials[0].alphaMode = engine::AlphaMode::Mask;
+    // The framing sees the whole quad (its geometry), so columns map to u linearly.
+    render::RenderOptions o;
+    o.width = o.height = 40;
+    o.samplesPerPixel = 4;
+    o.margin = 0;
+    render::RenderResult r = renderFrom(s, {0, 0, 1}, o);
+    for (int y = 4; y < 36; ++y) {
+        EXPECT_EQ(r.image.rgba[4 * size_t(y * 40 + 8) + 3], 0.f) << y;   // u ≈ 0.2: masked out
+        EXPECT_EQ(r.image.rgba[4 * size_t(y * 40 + 31) + 3], 1.f) << y;  // u ≈ 0.8: opaque
+    }
+}
+
+TEST(RenderMaterials, BoxTexturedShowsItsTextureWhereExpected) {
+    const fs::path path = sharedModels() / "gltf-sample-assets/BoxTextured/glTF-Binary/BoxTextured.glb";
+    if (!fs::exists(path)) GTEST_SKIP() << "../shared/models is absent: BoxTextured skipped";
+    std::ifstream in(path, std::ios::binary);
+    engine::MemoryFileSet files;
+    files.add("BoxTextured.glb", std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), {}));
+    engine::Scene scene = engine::loadScene(files, "BoxTextured.glb");
+    ASSERT_EQ(scene.images.size(), 1u);
+    const engine::Image& tex = scene.images[0];
+    // A white sky on a diffuse surface shows its albedo: the texture itself (plus the small,
+    // uniform specular share), on the face looking at +Z, framed edge to edge.
+    render::RenderOptions o;
+    o.width = o.height = 32;
+    o.samplesPerPixel = 16;
+    o.margin = 0;
+    o.lighting = render::Lighting::Uniform;
+    render::RenderResult r = renderFrom(scene, {0, 0, 1}, o);
+    std::vector<float> rendered, expected;
+    for (int y = 2; y < 30; ++y)
+        for (int x = 2; x < 30; ++x) {
+            size_t i = size_t(y * 32 + x);
+            rendered.push_back(0.2126f * r.image.rgba[4 * i] + 0.7152f * r.image.rgba[4 * i + 1] + 0.0722f * r.image.rgba[4 * i + 2]);
+            // The +Z face (the mesh's −Y face turned by the node) runs u from 3 at x = +0.5 to
+            // 4 at x = −0.5 and v from 0 at the top: the logo mirrored left to right.
+            int tx = int((1 - (float(x) + 0.5f) / 32) * float(tex.width)), ty = int((float(y) + 0.5f) / 32 * float(tex.height));
+            const uint8_t* p = &tex.pixels[(size_t(ty) * size_t(tex.width) + size_t(tx)) * size_t(tex.channels)];
+            auto lin = [](uint8_t v) { return render::srgbToLinear(float(v) / 255); };
+            expected.push_back(0.2126f * lin(p[0]) + 0.7152f * lin(p[1]) + 0.0722f * lin(p[2]));
+        }
+    EXPECT_GT(test::pearson(rendered, expected), 0.85);
+}
+
+TEST(RenderToneMapping, KnownValues) {
+    EXPECT_NEAR(render::linearToSrgb(0.5f), 0.7354f, 1e-4f);
+    EXPECT_NEAR(render::srgbToLinear(0.5f), 0.2140f, 1e-4f);
+    EXPECT_NEAR(render::srgbToLinear(render::linearToSrgb(0.3f)), 0.3f, 1e-5f);
+    EXPECT_EQ(render::linearToSrgb(0.f), 0.f);
+    EXPECT_NEAR(render::linearToSrgb(2.f), 1.f, 1e-6f);
+    // PBR Neutral: below the compression start only the 0.04 offset is taken.
+    Vec3f mid = render::toneMap({0.5f, 0.5f, 0.5f}, render::ToneMap::PbrNeutral);
+    EXPECT_NEAR(mid.x, 0.46f, 1e-5f);
+    Vec3f black = render::toneMap({0, 0, 0}, render::ToneMap::PbrNeutral);
+    EXPECT_EQ(black.x, 0.f);
+    Vec3f bright = render::toneMap({100, 50, 10}, render::ToneMap::PbrNeutral);
+    EXPECT_LE(bright.x, 1.f);
+    EXPECT_GT(bright.x, 0.95f);
+    EXPECT_GT(bright.x, bright.y);  // hue order kept
+    Vec3f aces = render::toneMap({1, 1, 1}, render::ToneMap::Aces);
+    EXPECT_NEAR(aces.x, 0.6733f, 1e-3f);
+}
+
+TEST(RenderDeterminism, TheSameBytesForOneAndTwoThreads) {
+    engine::Material m;
+    m.baseColorFactor = {0.8f, 0.3f, 0.2f, 1};
+    m.metallicFactor = 0.3f, m.roughnessFactor = 0.4f;
+    engine::Scene s = sceneOf(test::displacedSphere(3, [](Vec3f p) { return 1 + 0.2f * test::bump(p, {0, 1, 0}, 1, 0.3f); }), m);
+    render::RenderOptions o;
+    o.width = o.height = 48;
+    o.samplesPerPixel = 8;
+    auto two = render::encodeImage(renderFrom(s, {1, 1, 1}, o).image, render::ImageFormat::Png);
+    std::vector<uint8_t> one;
+    {
+        tbb::global_control single(tbb::global_control::max_allowed_parallelism, 1);
+        one = render::encodeImage(renderFrom(s, {1, 1, 1}, o).image, render::ImageFormat::Png);
+    }
+    EXPECT_EQ(one, two);
+}
+
+TEST(RenderEncode, EveryFormatEncodesAndBadNamesAreRejected) {
+    render::FloatImage img;
+    img.width = 8, img.height = 4;
+    img.rgba.assign(8 * 4 * 4, 0.5f);
+    for (auto f : {render::ImageFormat::Png, render::ImageFormat::Jpeg, render::ImageFormat::Webp, render::ImageFormat::Exr}) {
+        auto bytes = render::encodeImage(img, f);
+        EXPECT_GT(bytes.size(), 20u) << render::mimeType(f);
+    }
+    EXPECT_EQ(render::parseImageFormat("JPG"), render::ImageFormat::Jpeg);
+    EXPECT_THROW(render::parseImageFormat("gif"), engine::Error);
+    render::RenderOptions o;
+    o.width = 0;
+    engine::Scene s = quadScene({});
+    render::Renderer r(s);
+    EXPECT_THROW(r.render({{0, 0, 5}, {0, 0, 0}, {0, 1, 0}, 30}, o), engine::Error);
+}
+
+TEST(RenderFraming, TheSilhouetteFillsTheFrameToTheMargin) {
+    engine::Material m;
+    engine::TriangleMesh box = test::cube(2);
+    for (auto& p : box.positions) p = {p.x * 3, p.y, p.z * 0.5f};  // a wide, flat box
+    engine::Scene s = sceneOf(box, m, false);
+    render::RenderOptions o;
+    o.width = 80, o.height = 60;
+    o.samplesPerPixel = 2;
+    for (Vec3f dir : {Vec3f{0, 0, 1}, Vec3f{1, 1, 1}, Vec3f{0, 1, 0}, Vec3f{-1, -0.5f, -1}}) {
+        render::RenderResult r = renderFrom(s, dir, o);
+        int minX = o.width, maxX = -1, minY = o.height, maxY = -1;
+        for (int y = 0; y < o.height; ++y)
+            for (int x = 0; x < o.width; ++x)
+                if (r.image.rgba[4 * size_t(y * o.width + x) + 3] > 0)
+                    minX = std::min(minX, x), maxX = std::max(maxX, x), minY = std::min(minY, y), maxY = std::max(maxY, y);
+        // 5 % of the frame on each side of the tighter axis, centred (within 2 pixels).
+        float fillX = float(maxX - minX + 1) / float(o.width), fillY = float(maxY - minY + 1) / float(o.height);
+        EXPECT_NEAR(std::max(fillX, fillY), 0.9f, 2.5f / 60) << dir.x << "," << dir.y << "," << dir.z;
+        EXPECT_NEAR(float(minX + maxX + 1) / 2, float(o.width) / 2, 2.f);
+        EXPECT_NEAR(float(minY + maxY + 1) / 2, float(o.height) / 2, 2.f);
+    }
+}
