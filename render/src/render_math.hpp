@@ -40,20 +40,19 @@ struct Frame {
 };
 
 /// Random numbers that depend only on (pixel, sample index, dimension): the image is the same
-/// for any number of threads and any tile order. Pairs of dimensions follow the R2 sequence
-/// (Roberts 2018) per sample index, shifted per pixel and dimension pair by a hash
-/// (Cranley-Patterson rotation): low discrepancy at small sample counts, no correlation
-/// between pixels.
+/// for any number of threads and any tile order. Each pair of dimensions is the 2-D Sobol
+/// (0,2)-sequence with hash-based Owen scrambling, its index shuffled per pixel and pair
+/// (Burley 2020, "Practical Hash-based Owen Scrambling"): stratified at any sample count and
+/// uncorrelated between dimension pairs and pixels.
 class Sampler {
   public:
-    Sampler(uint32_t pixel, uint32_t sample) : pixel_(pixel), sample_(sample) {}
+    Sampler(uint32_t pixel, uint32_t sample) : seed_(hash(pixel ^ 0x9E3779B9u)), sample_(sample) {}
     Vec2f next2() {
-        const uint32_t pair = pair_++;
-        const float a1 = 0.7548776662466927f, a2 = 0.5698402909980532f;  // 1/g, 1/g², g³ = g + 1
-        float sx = unit(hash(pixel_ * 0x9E3779B9u ^ hash(pair * 2 + 1)));
-        float sy = unit(hash(pixel_ * 0x85EBCA6Bu ^ hash(pair * 2 + 2)));
-        float x = frac(sx + a1 * float(sample_)), y = frac(sy + a2 * float(sample_));
-        return {x, y};
+        const uint32_t pairSeed = hash(seed_ ^ hash(pair_++ + 0x632BE5ABu));
+        const uint32_t index = owenScramble(sample_, pairSeed);
+        const uint32_t x = owenScramble(reverseBits(index), hash(pairSeed ^ 0xA511E9B3u));
+        const uint32_t y = owenScramble(sobolSecond(index), hash(pairSeed ^ 0x63D83595u));
+        return {unit(x), unit(y)};
     }
     float next1() { return next2().x; }
 
@@ -64,8 +63,30 @@ class Sampler {
     static float unit(uint32_t x) { return float(x >> 8) * (1.f / 16777216.f); }
 
   private:
-    static float frac(float x) { return std::min(x - std::floor(x), 0.99999994f); }
-    uint32_t pixel_, sample_, pair_ = 0;
+    static uint32_t reverseBits(uint32_t x) {
+        x = (x << 16) | (x >> 16);
+        x = ((x & 0x00ff00ffu) << 8) | ((x & 0xff00ff00u) >> 8);
+        x = ((x & 0x0f0f0f0fu) << 4) | ((x & 0xf0f0f0f0u) >> 4);
+        x = ((x & 0x33333333u) << 2) | ((x & 0xccccccccu) >> 2);
+        return ((x & 0x55555555u) << 1) | ((x & 0xaaaaaaaau) >> 1);
+    }
+    /// The second Sobol dimension, bit-reversed into the high bits like the first.
+    static uint32_t sobolSecond(uint32_t i) {
+        uint32_t r = 0;
+        for (uint32_t v = 1u << 31; i; i >>= 1, v ^= v >> 1)
+            if (i & 1) r ^= v;
+        return r;
+    }
+    static uint32_t owenScramble(uint32_t x, uint32_t seed) {  // on bit-reversed values
+        x = reverseBits(x);
+        x += seed;  // Laine-Karras permutation, as Burley tuned it
+        x ^= x * 0x6c50b47cu;
+        x ^= x * 0xb82f1e52u;
+        x ^= x * 0xc7afe638u;
+        x ^= x * 0x8d22f6e6u;
+        return reverseBits(x);
+    }
+    uint32_t seed_, sample_, pair_ = 0;
 };
 
 inline Vec3f cosineHemisphere(Vec2f u) {

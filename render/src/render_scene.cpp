@@ -1,6 +1,8 @@
 #include "render_scene.hpp"
 
 #include "vantage/engine/error.hpp"
+#include "vantage/engine/mesh.hpp"
+#include "vantage/engine/prepare.hpp"
 #include "vantage/render/render.hpp"
 
 #include <cstring>
@@ -36,6 +38,21 @@ void alphaFilter(const RTCFilterFunctionNArguments* args) {
     }
 }
 
+/// Area-weighted normals over positions welded across texture seams (glTF without normals is
+/// flat by its specification; an OBJ without `vn` is shown smooth by convention).
+std::vector<Vec3f> smoothNormals(const engine::Primitive& p) {
+    engine::Bounds3f box;
+    for (Vec3f v : p.positions) box.add(v);
+    std::vector<Vec3f> welded;
+    std::vector<uint32_t> of = engine::weldPositions(p.positions, 1e-6f * length(box.diagonal()), welded);
+    engine::TriangleMesh m{welded, {}};
+    m.triangles.reserve(p.triangles.size());
+    for (const auto& t : p.triangles) m.triangles.push_back({of[t[0]], of[t[1]], of[t[2]]});
+    std::vector<Vec3f> n = engine::areaWeightedNormals(m), out(p.positions.size());
+    for (size_t v = 0; v < out.size(); ++v) out[v] = n[of[v]];
+    return out;
+}
+
 float wrapCoord(float t, engine::Wrap mode) {
     switch (mode) {
         case engine::Wrap::ClampToEdge: return std::clamp(t, 0.f, 1.f);
@@ -50,44 +67,60 @@ float wrapCoord(float t, engine::Wrap mode) {
 
 }  // namespace
 
+RTCGeometry RenderScene::triangleGeometry(const engine::Primitive& prim, const engine::Mat4f* toWorld, GeometryData& data) {
+    RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+    // Embree allocates these with the padding its SIMD loads read past the end (16 bytes).
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                          3 * sizeof(float), prim.positions.size()));
+    auto* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                               3 * sizeof(uint32_t), prim.triangles.size()));
+    if (!v || !idx) {
+        rtcReleaseGeometry(geom);
+        throw Error(ErrorCode::Internal, "Embree: cannot allocate geometry buffers");
+    }
+    for (size_t k = 0; k < prim.positions.size(); ++k) {
+        Vec3f p = toWorld ? transformPoint(*toWorld, prim.positions[k]) : prim.positions[k];
+        v[3 * k] = p.x, v[3 * k + 1] = p.y, v[3 * k + 2] = p.z;
+    }
+    std::memcpy(idx, prim.triangles.data(), prim.triangles.size() * 3 * sizeof(uint32_t));
+    rtcSetGeometryUserData(geom, &data);
+    if (data.material->alphaMode != engine::AlphaMode::Opaque) {
+        rtcSetGeometryIntersectFilterFunction(geom, alphaFilter);
+        rtcSetGeometryOccludedFilterFunction(geom, alphaFilter);
+    }
+    rtcCommitGeometry(geom);
+    return geom;
+}
+
 RenderScene::RenderScene(const engine::Scene& scene) : scene_(scene) {
     for (int i = 0; i < 256; ++i) srgbToLinear_[size_t(i)] = srgbToLinear(float(i) / 255);
     device_ = rtcNewDevice(nullptr);
     if (!device_) throw Error(ErrorCode::Internal, "Embree: cannot create a device");
+    const size_t triangles = scene.worldTriangleCount();
+    // The higher-quality build pays for itself in traversal below a few million triangles.
+    const RTCBuildQuality quality = triangles < 2'000'000 ? RTC_BUILD_QUALITY_HIGH : RTC_BUILD_QUALITY_MEDIUM;
+    std::vector<int> uses(scene.meshes.size(), 0);
+    for (const auto& inst : scene.instances)
+        if (inst.mesh >= 0 && size_t(inst.mesh) < scene.meshes.size()) ++uses[size_t(inst.mesh)];
+
     meshScenes_.assign(scene.meshes.size(), nullptr);
     geometries_.resize(scene.meshes.size());
     for (size_t m = 0; m < scene.meshes.size(); ++m) {
-        const auto& mesh = scene.meshes[m];
         auto& geoms = geometries_[m];
-        geoms.reserve(mesh.primitives.size());
-        RTCScene ms = nullptr;
-        for (size_t p = 0; p < mesh.primitives.size(); ++p) {
-            const auto& prim = mesh.primitives[p];
+        for (const auto& prim : scene.meshes[m].primitives) {
             const engine::Material* mat = prim.material >= 0 && size_t(prim.material) < scene.materials.size()
                                               ? &scene.materials[size_t(prim.material)]
                                               : &defaultMaterial_;
-            geoms.push_back({this, &prim, mat});
+            geoms.push_back({this, &prim, mat, {}});
+            if (prim.normals.empty() && scene.format == engine::ModelFormat::Obj) geoms.back().smoothNormals = smoothNormals(prim);
+        }
+        if (uses[m] < 2) continue;  // placed once: flattened into the top scene below
+        RTCScene ms = nullptr;
+        for (size_t p = 0; p < geoms.size(); ++p) {
+            const auto& prim = *geoms[p].primitive;
             if (prim.triangles.empty() || prim.positions.empty()) continue;
-            if (!ms) ms = rtcNewScene(device_);
-            RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-            // Embree allocates these with the padding its SIMD loads read past the end (16 bytes).
-            auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                                  3 * sizeof(float), prim.positions.size()));
-            auto* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                                       3 * sizeof(uint32_t), prim.triangles.size()));
-            if (!v || !idx) {
-                rtcReleaseGeometry(geom);
-                throw Error(ErrorCode::Internal, "Embree: cannot allocate geometry buffers");
-            }
-            for (size_t k = 0; k < prim.positions.size(); ++k)
-                v[3 * k] = prim.positions[k].x, v[3 * k + 1] = prim.positions[k].y, v[3 * k + 2] = prim.positions[k].z;
-            std::memcpy(idx, prim.triangles.data(), prim.triangles.size() * 3 * sizeof(uint32_t));
-            rtcSetGeometryUserData(geom, &geoms.back());
-            if (mat->alphaMode != engine::AlphaMode::Opaque) {
-                rtcSetGeometryIntersectFilterFunction(geom, alphaFilter);
-                rtcSetGeometryOccludedFilterFunction(geom, alphaFilter);
-            }
-            rtcCommitGeometry(geom);
+            if (!ms) ms = rtcNewScene(device_), rtcSetSceneBuildQuality(ms, quality);
+            RTCGeometry geom = triangleGeometry(prim, nullptr, geoms[p]);
             rtcAttachGeometryByID(ms, geom, unsigned(p));
             rtcReleaseGeometry(geom);
         }
@@ -101,27 +134,45 @@ RenderScene::RenderScene(const engine::Scene& scene) : scene_(scene) {
             for (const auto& prim : scene.meshes[size_t(inst.mesh)].primitives) worldVertices += prim.positions.size();
     const size_t stride = std::max<size_t>(1, worldVertices / 250000);
     size_t counter = 0;
-    for (size_t i = 0; i < scene.instances.size(); ++i) {
-        const auto& inst = scene.instances[i];
-        if (inst.mesh < 0 || size_t(inst.mesh) >= meshScenes_.size() || !meshScenes_[size_t(inst.mesh)]) continue;
-        if (!top_) top_ = rtcNewScene(device_);
+    for (const auto& inst : scene.instances) {
+        if (inst.mesh < 0 || size_t(inst.mesh) >= scene.meshes.size()) continue;
+        const size_t m = size_t(inst.mesh);
         InstanceData d;
         d.toWorld = inst.transform;
         d.mesh = inst.mesh;
-        const auto& m = inst.transform;
-        Vec3f c0{m(0, 0), m(1, 0), m(2, 0)}, c1{m(0, 1), m(1, 1), m(2, 1)}, c2{m(0, 2), m(1, 2), m(2, 2)};
+        const auto& t = inst.transform;
+        Vec3f c0{t(0, 0), t(1, 0), t(2, 0)}, c1{t(0, 1), t(1, 1), t(2, 1)}, c2{t(0, 2), t(1, 2), t(2, 2)};
         // Rows of the cofactor matrix = det · M^-T: normals transform by it (then normalise).
         Vec3f r0 = cross(c1, c2), r1 = cross(c2, c0), r2 = cross(c0, c1);
         d.normalRows = {Vec3f{r0.x, r1.x, r2.x}, Vec3f{r0.y, r1.y, r2.y}, Vec3f{r0.z, r1.z, r2.z}};
         d.handedness = dot(c0, r0) < 0 ? -1.f : 1.f;
+        const auto instance = uint32_t(instances_.size());
+        bool attached = false;
+        if (meshScenes_[m]) {  // shared mesh: an Embree instance of its scene
+            if (!top_) top_ = rtcNewScene(device_), rtcSetSceneBuildQuality(top_, quality);
+            RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_INSTANCE);
+            rtcSetGeometryInstancedScene(geom, meshScenes_[m]);
+            rtcSetGeometryTransform(geom, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, inst.transform.m.data());
+            rtcCommitGeometry(geom);
+            rtcAttachGeometryByID(top_, geom, unsigned(topGeometries_.size()));
+            rtcReleaseGeometry(geom);
+            topGeometries_.push_back({instance, -1});
+            attached = true;
+        } else if (uses[m] == 1) {  // placed once: its triangles in world space, one level less to traverse
+            for (size_t p = 0; p < geometries_[m].size(); ++p) {
+                const auto& prim = *geometries_[m][p].primitive;
+                if (prim.triangles.empty() || prim.positions.empty()) continue;
+                if (!top_) top_ = rtcNewScene(device_), rtcSetSceneBuildQuality(top_, quality);
+                RTCGeometry geom = triangleGeometry(prim, &inst.transform, geometries_[m][p]);
+                rtcAttachGeometryByID(top_, geom, unsigned(topGeometries_.size()));
+                rtcReleaseGeometry(geom);
+                topGeometries_.push_back({instance, int(p)});
+                attached = true;
+            }
+        }
+        if (!attached) continue;
         instances_.push_back(d);
-        RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_INSTANCE);
-        rtcSetGeometryInstancedScene(geom, meshScenes_[size_t(inst.mesh)]);
-        rtcSetGeometryTransform(geom, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, inst.transform.m.data());
-        rtcCommitGeometry(geom);
-        rtcAttachGeometryByID(top_, geom, unsigned(instances_.size() - 1));
-        rtcReleaseGeometry(geom);
-        for (const auto& prim : scene.meshes[size_t(inst.mesh)].primitives)
+        for (const auto& prim : scene.meshes[m].primitives)
             for (const auto& p : prim.positions)
                 if (counter++ % stride == 0) framingPoints_.push_back(transformPoint(inst.transform, p));
     }
@@ -222,8 +273,10 @@ float RenderScene::alphaAt(const GeometryData& g, uint32_t triangle, float u, fl
 }
 
 ShadingPoint RenderScene::shade(const RTCRayHit& rh, Vec3f org, Vec3f dir) const {
-    const InstanceData& inst = instances_[rh.hit.instID[0]];
-    const GeometryData& g = geometries_[size_t(inst.mesh)][rh.hit.geomID];
+    const bool instanced = rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID;
+    const TopGeometry& top = topGeometries_[instanced ? rh.hit.instID[0] : rh.hit.geomID];
+    const InstanceData& inst = instances_[top.instance];
+    const GeometryData& g = geometries_[size_t(inst.mesh)][instanced ? rh.hit.geomID : unsigned(top.primitive)];
     const auto& p = *g.primitive;
     const auto& m = *g.material;
     const auto& t = p.triangles[rh.hit.primID];
@@ -237,8 +290,9 @@ ShadingPoint RenderScene::shade(const RTCRayHit& rh, Vec3f org, Vec3f dir) const
         return normalize({dot(inst.normalRows[0], n), dot(inst.normalRows[1], n), dot(inst.normalRows[2], n)});
     };
     Vec3f n = ng;
-    if (!p.normals.empty()) {
-        Vec3f local = p.normals[t[0]] * w[0] + p.normals[t[1]] * w[1] + p.normals[t[2]] * w[2];
+    const auto& normals = g.normals();
+    if (!normals.empty()) {
+        Vec3f local = normals[t[0]] * w[0] + normals[t[1]] * w[1] + normals[t[2]] * w[2];
         if (length(local) > 1e-8f) n = toWorldNormal(local);
         if (dot(n, ng) < 0) n = n * -1.f;  // shading normals on the winding's side
     }

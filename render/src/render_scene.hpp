@@ -50,12 +50,15 @@ class RenderScene {
         const RenderScene* scene;
         const engine::Primitive* primitive;
         const engine::Material* material;
+        std::vector<Vec3f> smoothNormals;  // OBJ without normals: computed, as OBJ viewers do
+        const std::vector<Vec3f>& normals() const { return primitive->normals.empty() ? smoothNormals : primitive->normals; }
     };
 
     /// Base colour alpha of a primitive's triangle at barycentric (u, v).
     float alphaAt(const GeometryData&, uint32_t triangle, float u, float v) const;
 
   private:
+    RTCGeometry triangleGeometry(const engine::Primitive&, const engine::Mat4f* toWorld, GeometryData&);
     Vec4f sampleTexture(const engine::TextureRef&, const engine::Primitive&, const std::array<uint32_t, 3>&,
                         const std::array<float, 3>& w, bool srgb) const;
     Vec2f texcoord(const engine::Primitive&, int set, const std::array<uint32_t, 3>&, const std::array<float, 3>& w) const;
@@ -65,7 +68,15 @@ class RenderScene {
     RTCScene top_ = nullptr;
     std::vector<RTCScene> meshScenes_;
     std::vector<InstanceData> instances_;
-    std::vector<std::vector<GeometryData>> geometries_;  // per mesh, per primitive
+    // What each geometry of the top scene is: an instance of a shared mesh's scene
+    // (primitive −1: the hit's geomID names it) or one primitive of a mesh placed once,
+    // flattened into world space.
+    struct TopGeometry {
+        uint32_t instance;
+        int primitive;
+    };
+    std::vector<TopGeometry> topGeometries_;
+    std::vector<std::vector<GeometryData>> geometries_;  // per mesh, per primitive; addresses fixed once built
     std::vector<Vec3f> framingPoints_;
     std::array<float, 256> srgbToLinear_{};
     engine::Material defaultMaterial_;

@@ -177,6 +177,8 @@ int main(int argc, char** argv) {
     renderCmd->add_option("--spp", renderOptions.samplesPerPixel, "samples per pixel")->check(CLI::Range(1, 65536));
     renderCmd->add_option("--path-length", renderOptions.maxPathLength, "bounces per path")->check(CLI::Range(1, 64));
     renderCmd->add_flag("--opaque", opaque, "a white background instead of a transparent one");
+    bool noDenoise = false;
+    renderCmd->add_flag("--no-denoise", noDenoise, "keep the raw samples");
 
     try {
         app.parse(argc, argv);
@@ -189,6 +191,7 @@ int main(int argc, char** argv) {
         if (*renderCmd) {
             if (size) renderOptions.width = renderOptions.height = size;
             renderOptions.transparentBackground = !opaque;
+            renderOptions.denoise = !noDenoise;
             return runRender(model, output, direction, renderOptions);
         }
         if (*views) {

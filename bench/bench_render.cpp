@@ -1,0 +1,149 @@
+// Path tracing speed: our renderer on the shared OBJ scans at 256² and 512² with the default
+// options (rays/s, samples/s), and the peer, Embree's own `pathtracer` (embree-tools), on the
+// same OBJ with the same camera, resolution, samples per pixel and path length, in the same run.
+// bench_render [--spp N] [--path-length N] [--quality] [MODEL_NAME...]
+// --quality: error of 8-64 spp, with and without the denoiser, against a 1024-spp reference of
+// the bunny at 256², in display values (tone-mapped sRGB, alpha-weighted).
+#include "shared_models.hpp"
+
+#include "vantage/render/render.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+using namespace vantage;
+
+namespace {
+
+engine::Scene loadScene(const fs::path& path) {
+    engine::MemoryFileSet files;
+    for (const auto& e : fs::directory_iterator(path.parent_path())) {
+        if (!e.is_regular_file() || e.file_size() > (256u << 20)) continue;
+        std::ifstream in(e.path(), std::ios::binary);
+        files.add(e.path().filename().string(), std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), {}));
+    }
+    return engine::loadScene(files, path.filename().string());
+}
+
+/// Median milliseconds per frame of `pathtracer --benchmark 1 3`, or a negative number.
+double peerMilliseconds(const fs::path& obj, const render::CameraView& cam, int size, int spp, int pathLength) {
+    char cmd[2048];
+    std::snprintf(cmd, sizeof cmd,
+                  "pathtracer -i '%s' --size %d %d --spp %d --max-path-length %d --vp %g %g %g --vi %g %g %g "
+                  "--vu %g %g %g --fov %g --ambientlight 0.3 0.3 0.3 --distantlight -1 -1 -1 3 3 3 20 "
+                  "--benchmark 1 3 -o /dev/null 2>&1",
+                  obj.c_str(), size, size, spp, pathLength, cam.eye.x, cam.eye.y, cam.eye.z, cam.target.x, cam.target.y,
+                  cam.target.z, cam.up.x, cam.up.y, cam.up.z, cam.verticalFovDeg);
+    FILE* p = popen(cmd, "r");
+    if (!p) return -1;
+    char line[512];
+    double fps = -1;
+    while (std::fgets(line, sizeof line, p))
+        if (std::strncmp(line, "BENCHMARK_RENDER_AVG ", 21) == 0) fps = std::atof(line + 21);
+    pclose(p);
+    return fps > 0 ? 1000 / fps : -1;
+}
+
+/// Root-mean-square difference of the displayed images (PBR Neutral, sRGB, premultiplied).
+double displayRmse(const render::FloatImage& a, const render::FloatImage& b) {
+    double sum = 0;
+    const size_t n = size_t(a.width) * size_t(a.height);
+    for (size_t i = 0; i < n; ++i) {
+        auto shown = [](const render::FloatImage& img, size_t i) {
+            engine::Vec3f c = render::toneMap({img.rgba[4 * i], img.rgba[4 * i + 1], img.rgba[4 * i + 2]}, render::ToneMap::PbrNeutral);
+            float alpha = img.rgba[4 * i + 3];
+            return engine::Vec3f{render::linearToSrgb(c.x) * alpha, render::linearToSrgb(c.y) * alpha, render::linearToSrgb(c.z) * alpha};
+        };
+        engine::Vec3f d = shown(a, i) - shown(b, i);
+        sum += double(dot(d, d)) / 3;
+    }
+    return std::sqrt(sum / double(n));
+}
+
+void qualityTable(const fs::path& root) {
+    engine::Scene scene = loadScene(root / "common-3d-test-models/stanford-bunny.obj");
+    render::Renderer renderer(scene);
+    render::RenderOptions o;
+    o.width = o.height = 256;
+    render::CameraView cam = renderer.frame(engine::Vec3f{0.3f, 0.35f, 1}, o);
+    o.samplesPerPixel = 1024;
+    o.denoise = false;
+    render::RenderResult reference = renderer.render(cam, o);
+    std::printf("bunny 256², reference 1024 spp in %.0f ms; RMSE of the displayed 8-bit-range values (0..1)\n",
+                reference.stats.milliseconds);
+    std::printf("%5s %12s %12s %9s\n", "spp", "raw", "denoised", "ms");
+    for (int spp : {4, 8, 16, 32, 64}) {
+        o.samplesPerPixel = spp;
+        o.denoise = false;
+        render::RenderResult raw = renderer.render(cam, o);
+        o.denoise = true;
+        render::RenderResult den = renderer.render(cam, o);
+        std::printf("%5d %12.4f %12.4f %9.0f\n", spp, displayRmse(raw.image, reference.image),
+                    displayRmse(den.image, reference.image), den.stats.milliseconds);
+    }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    render::RenderOptions defaults;
+    int spp = defaults.samplesPerPixel, pathLength = defaults.maxPathLength;
+    std::vector<std::string> only;
+    for (int i = 1; i < argc; ++i) {
+        if (!std::strcmp(argv[i], "--quality")) {
+            qualityTable(vantage::bench::sharedModels());
+            return 0;
+        }
+        if (!std::strcmp(argv[i], "--spp") && i + 1 < argc) spp = std::atoi(argv[++i]);
+        else if (!std::strcmp(argv[i], "--path-length") && i + 1 < argc) pathLength = std::atoi(argv[++i]);
+        else only.push_back(argv[i]);
+    }
+    const bool peer = std::system("command -v pathtracer > /dev/null 2>&1") == 0;
+    const fs::path root = vantage::bench::sharedModels();
+    const std::vector<std::pair<std::string, std::string>> models = {
+        {"stanford-bunny", "common-3d-test-models/stanford-bunny.obj"},
+        {"armadillo", "odedstein-meshes/armadillo.obj"},
+        {"truck", "libigl-tutorial-data/truck.obj"}};
+    std::printf("%-16s %5s %4s %9s %9s %10s %11s %9s\n", "model", "size", "spp", "ours ms", "Mrays/s", "Msamples/s", "embree ms", "ratio");
+    for (const auto& [name, rel] : models) {
+        if (!only.empty() && std::find(only.begin(), only.end(), name) == only.end()) continue;
+        const fs::path path = root / rel;
+        if (!fs::exists(path)) {
+            std::printf("%-16s missing (%s)\n", name.c_str(), path.c_str());
+            continue;
+        }
+        engine::Scene scene = loadScene(path);
+        render::Renderer renderer(scene);
+        for (int size : {256, 512}) {
+            render::RenderOptions o;
+            o.width = o.height = size;
+            o.samplesPerPixel = spp;
+            o.maxPathLength = pathLength;
+            render::CameraView cam = renderer.frame(engine::Vec3f{0.3f, 0.35f, 1}, o);
+            std::vector<double> ms;
+            render::RenderStats stats;
+            for (int run = 0; run < 3; ++run) {
+                auto r = renderer.render(cam, o);
+                ms.push_back(r.stats.milliseconds);
+                stats = r.stats;
+            }
+            std::sort(ms.begin(), ms.end());
+            double median = ms[1];
+            double peerMs = peer ? peerMilliseconds(path, cam, size, spp, pathLength) : -1;
+            std::printf("%-16s %5d %4d %9.0f %9.2f %10.2f", name.c_str(), size, spp, median,
+                        double(stats.rays) / (median * 1e3), double(size) * size * spp / (median * 1e3));
+            if (peerMs > 0) std::printf(" %11.0f %9.2f\n", peerMs, median / peerMs);
+            else std::printf(" %11s %9s\n", "-", "-");
+            std::fflush(stdout);
+        }
+    }
+    std::printf("ratio = ours / embree pathtracer (lower is better); 2-core AMD EPYC, medians of 3\n");
+    return 0;
+}
