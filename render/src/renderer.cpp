@@ -19,6 +19,7 @@ namespace vantage::render {
 
 using engine::Error;
 using engine::ErrorCode;
+using engine::isFinite;
 
 struct Renderer::Impl {
     explicit Impl(const engine::Scene& s) : scene(s), bound(engine::minimalBoundingSphere(scene.framingPoints())) {}
@@ -60,6 +61,7 @@ void validate(const RenderOptions& o) {
 
 CameraView Renderer::frame(Vec3f direction, const RenderOptions& o) const {
     validate(o);
+    if (impl_->scene.empty()) throw Error(ErrorCode::Unprocessable, "the model has no triangles to render");
     const auto& pts = impl_->scene.framingPoints();
     const engine::Sphere s = impl_->bound;
     const float radius = s.radius > 0 ? s.radius : 1;
@@ -184,6 +186,9 @@ struct PixelSums {
 
 RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) const {
     validate(o);
+    if (impl_->scene.empty()) throw Error(ErrorCode::Unprocessable, "the model has no triangles to render");
+    if (!isFinite(cam.eye) || !isFinite(cam.target) || length(cam.target - cam.eye) == 0 || !(cam.verticalFovDeg > 0 && cam.verticalFovDeg < 180))
+        throw Error(ErrorCode::InvalidInput, "render: the camera needs distinct, finite eye and target and a field of view in (0, 180)");
     const auto start = std::chrono::steady_clock::now();
     const Basis b = cameraBasis(cam.target - cam.eye, cam.up);
     const float ty = std::tan(cam.verticalFovDeg * kPi / 360), tx = ty * float(o.width) / float(o.height);

@@ -284,3 +284,96 @@ TEST(RenderFraming, TheSilhouetteFillsTheFrameToTheMargin) {
         EXPECT_NEAR(float(minY + maxY + 1) / 2, float(o.height) / 2, 2.f);
     }
 }
+
+namespace {
+
+std::vector<fs::path> sharedModelFiles() {
+    std::vector<fs::path> out;
+    std::error_code ec;
+    for (auto it = fs::recursive_directory_iterator(sharedModels(), ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+        const auto ext = it->path().extension().string();
+        if (it->is_regular_file() && (ext == ".glb" || ext == ".gltf" || ext == ".obj")) out.push_back(it->path());
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+engine::Scene loadShared(const fs::path& path) {
+    engine::MemoryFileSet files;
+    for (const auto& e : fs::directory_iterator(path.parent_path())) {
+        if (!e.is_regular_file() || e.file_size() > (64u << 20)) continue;
+        std::ifstream in(e.path(), std::ios::binary);
+        files.add(e.path().filename().string(), std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), {}));
+    }
+    return engine::loadScene(files, path.filename().string());
+}
+
+}  // namespace
+
+TEST(RenderSharedModels, EveryModelRendersFilledToTheMargin) {
+    auto models = sharedModelFiles();
+    if (models.empty()) GTEST_SKIP() << "../shared/models is absent: shared-model renders skipped";
+    render::RenderOptions o;
+    o.width = o.height = 64;
+    o.samplesPerPixel = 2;
+    for (const auto& path : models) {
+        SCOPED_TRACE(path.string());
+        engine::Scene scene = loadShared(path);
+        if (scene.worldTriangleCount() == 0) {
+            render::Renderer r(scene);
+            EXPECT_THROW(r.frame({0, 0, 1}, o), engine::Error);  // nothing to show: a clear error
+            continue;
+        }
+        render::RenderResult r = renderFrom(scene, {0.3f, 0.35f, 1}, o);
+        int minX = 64, maxX = -1, minY = 64, maxY = -1;
+        for (int y = 0; y < 64; ++y)
+            for (int x = 0; x < 64; ++x) {
+                const float* px = &r.image.rgba[4 * size_t(y * 64 + x)];
+                ASSERT_TRUE(std::isfinite(px[0]) && std::isfinite(px[1]) && std::isfinite(px[2]) && px[3] >= 0 && px[3] <= 1);
+                if (px[3] > 0) minX = std::min(minX, x), maxX = std::max(maxX, x), minY = std::min(minY, y), maxY = std::max(maxY, y);
+            }
+        ASSERT_GE(maxX, 0) << "empty frame";
+        float fill = std::max(float(maxX - minX + 1), float(maxY - minY + 1)) / 64;
+        EXPECT_NEAR(fill, 0.9f, 3.f / 64);
+    }
+}
+
+TEST(RenderGolden, SmallImagesOfSharedModelsMatchTheirGoldens) {
+    // Refresh: VANTAGE_UPDATE_GOLDEN=1 build/tests/render/render_tests --gtest_filter=RenderGolden.*
+    // (writes tests/render/golden/*.png; look at them before committing).
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {"duck", "gltf-sample-assets/Duck/glTF-Binary/Duck.glb"},
+        {"box-textured", "gltf-sample-assets/BoxTextured/glTF-Binary/BoxTextured.glb"},
+        {"bunny", "npm-bunny/bunny.obj"},
+        {"milk-truck", "gltf-sample-assets/CesiumMilkTruck/glTF-Binary/CesiumMilkTruck.glb"}};
+    if (!fs::exists(sharedModels())) GTEST_SKIP() << "../shared/models is absent: golden images skipped";
+    const bool update = std::getenv("VANTAGE_UPDATE_GOLDEN") != nullptr;
+    render::RenderOptions o;
+    o.width = o.height = 64;
+    for (const auto& [name, rel] : cases) {
+        SCOPED_TRACE(name);
+        engine::Scene scene = loadShared(sharedModels() / rel);
+        auto png = render::encodeImage(renderFrom(scene, {0.5f, 0.4f, 1}, o).image, render::ImageFormat::Png);
+        const fs::path golden = fs::path(VANTAGE_SOURCE_DIR) / "tests/render/golden" / (name + ".png");
+        if (update) {
+            fs::create_directories(golden.parent_path());
+            std::ofstream(golden, std::ios::binary).write(reinterpret_cast<const char*>(png.data()), std::streamsize(png.size()));
+            continue;
+        }
+        std::ifstream in(golden, std::ios::binary);
+        ASSERT_TRUE(in) << "no golden " << golden << " (see the refresh note above)";
+        render::FloatImage want = decodePng(std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), {}));
+        render::FloatImage got = decodePng(png);
+        ASSERT_EQ(want.width, got.width);
+        ASSERT_EQ(want.rgba.size(), got.rgba.size());
+        double sum = 0;
+        size_t far = 0;
+        for (size_t i = 0; i < got.rgba.size(); ++i) {
+            double d = std::fabs(double(got.rgba[i]) - double(want.rgba[i]));
+            sum += d;
+            far += d > 0.1;
+        }
+        EXPECT_LT(sum / double(got.rgba.size()), 0.01);
+        EXPECT_LT(double(far) / double(got.rgba.size()), 0.01);
+    }
+}
