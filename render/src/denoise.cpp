@@ -26,7 +26,8 @@ void denoise(GuideBuffers& g, int iterations) {
                     continue;
                 }
                 const float lp = luminance(irr[p]);
-                const float sigmaL = 4 * std::sqrt(std::max(var[p], 0.f)) + 1e-3f;
+                const float lumScale = 1 / (4 * std::sqrt(std::max(var[p], 0.f)) + 1e-3f);
+                const float depthScale = 1 / (0.02f * g.depth[p] * float(step) + 1e-6f);
                 Vec3f sum{};
                 float wsum = 0, vsum = 0;
                 for (int dy = -2; dy <= 2; ++dy)
@@ -36,12 +37,13 @@ void denoise(GuideBuffers& g, int iterations) {
                         const size_t q = size_t(qy) * size_t(w) + size_t(qx);
                         if (g.coverage[q] <= 0) continue;
                         float k = kernel[std::abs(dx)] * kernel[std::abs(dy)];
-                        float wn = std::pow(std::max(0.f, dot(g.normal[p], g.normal[q])), 64.f);
-                        float wz = std::exp(-std::fabs(g.depth[p] - g.depth[q]) / (0.02f * g.depth[p] * float(step) + 1e-6f));
+                        float wn = std::max(0.f, dot(g.normal[p], g.normal[q]));
+                        for (int i = 0; i < 6; ++i) wn *= wn;  // cos^64
                         Vec3f da = g.albedo[p] - g.albedo[q];
-                        float wa = std::exp(-dot(da, da) / 0.01f);
-                        float wl = std::exp(-std::fabs(lp - luminance(irr[q])) / sigmaL);
-                        float wt = k * wn * wz * wa * wl;
+                        // depth, albedo and luminance stops in one exponential
+                        float e = std::fabs(g.depth[p] - g.depth[q]) * depthScale + dot(da, da) * 100.f +
+                                  std::fabs(lp - luminance(irr[q])) * lumScale;
+                        float wt = k * wn * std::exp(-e);
                         sum += irr[q] * wt;
                         wsum += wt;
                         vsum += wt * wt * var[q];

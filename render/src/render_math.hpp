@@ -70,12 +70,25 @@ class Sampler {
         x = ((x & 0x33333333u) << 2) | ((x & 0xccccccccu) >> 2);
         return ((x & 0x55555555u) << 1) | ((x & 0xaaaaaaaau) >> 1);
     }
-    /// The second Sobol dimension, bit-reversed into the high bits like the first.
+    /// The second Sobol dimension, bit-reversed into the high bits like the first: the XOR of
+    /// the generator columns of the index's set bits, a byte at a time from a table.
+    struct SobolTable {
+        uint32_t bytes[4][256];
+        constexpr SobolTable() : bytes{} {
+            uint32_t column[32] = {};
+            for (uint32_t k = 0, v = 1u << 31; k < 32; ++k, v ^= v >> 1) column[k] = v;
+            for (int b = 0; b < 4; ++b)
+                for (uint32_t x = 0; x < 256; ++x) {
+                    uint32_t r = 0;
+                    for (int k = 0; k < 8; ++k)
+                        if (x >> k & 1) r ^= column[8 * b + k];
+                    bytes[b][x] = r;
+                }
+        }
+    };
     static uint32_t sobolSecond(uint32_t i) {
-        uint32_t r = 0;
-        for (uint32_t v = 1u << 31; i; i >>= 1, v ^= v >> 1)
-            if (i & 1) r ^= v;
-        return r;
+        static constexpr SobolTable table;
+        return table.bytes[0][i & 255] ^ table.bytes[1][i >> 8 & 255] ^ table.bytes[2][i >> 16 & 255] ^ table.bytes[3][i >> 24];
     }
     static uint32_t owenScramble(uint32_t x, uint32_t seed) {  // on bit-reversed values
         x = reverseBits(x);

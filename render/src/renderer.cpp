@@ -139,7 +139,6 @@ struct Tracer {
                 r.depth = rh.ray.tfar * length(dir);
             }
             r.radiance += mul(throughput, sp.emission);
-            if (depth + 1 >= maxPathLength) break;
 
             // Next-event estimation of the environment.
             Vec2f ul = sampler.next2();
@@ -154,6 +153,8 @@ struct Tracer {
                 }
             }
 
+            // Path length as Embree's pathtracer counts it: 1 = the camera ray and its shadow ray.
+            if (depth + 1 >= maxPathLength) break;
             Vec2f ub = sampler.next2();
             Bsdf::Sample s = bsdf.sample(ub, sampler.next1());
             if (!s.valid) break;

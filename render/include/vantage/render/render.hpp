@@ -26,7 +26,7 @@ const char* mimeType(ImageFormat);
 struct RenderOptions {
     int width = 256, height = 256;
     int samplesPerPixel = 16;        // with the denoiser: below the error of 64 raw samples (bench_render --quality)
-    int maxPathLength = 8;           // bounces, camera ray included
+    int maxPathLength = 8;           // segments from the camera; 1 = direct light only (as Embree counts)
     float margin = 0.05f;            // of the frame, between the silhouette and the border
     float verticalFovDeg = 30;       // the lens; framing sets the distance
     bool denoise = true;             // applied when samplesPerPixel <= denoiseMaxSpp
