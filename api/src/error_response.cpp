@@ -13,6 +13,7 @@ int httpStatusFor(std::string_view code) {
     if (code == "unsupported") return 415;
     if (code == "unprocessable") return 422;
     if (code == "busy") return 429;
+    if (code == "unavailable") return 503;
     if (code == "timeout") return 504;
     if (code == "cancelled") return 409;
     return 500;

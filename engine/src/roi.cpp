@@ -1,6 +1,7 @@
 // §2: distinctness over three scales, patch association, extremities, interest (Eq. 1–7).
 #include "vantage/engine/roi.hpp"
 
+#include "vantage/engine/error.hpp"
 #include "vantage/engine/extremity.hpp"
 #include "vantage/engine/geodesic.hpp"
 #include "vantage/engine/simplify.hpp"
@@ -10,24 +11,29 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 
 namespace vantage::engine {
 namespace {
 
+/// Per-stage times; each lap is also where a cancelled job stops.
 class StageTimer {
   public:
-    explicit StageTimer(std::map<std::string, double>& out) : out_(out), start_(Clock::now()) {}
+    StageTimer(std::map<std::string, double>& out, const std::atomic<bool>* cancel)
+        : out_(out), cancel_(cancel), start_(Clock::now()) {}
     void lap(const std::string& stage) {
         auto now = Clock::now();
         out_[stage] += std::chrono::duration<double, std::milli>(now - start_).count();
         start_ = now;
+        if (cancel_ && cancel_->load(std::memory_order_relaxed)) throw Error(ErrorCode::Cancelled, "cancelled during " + stage);
     }
 
   private:
     using Clock = std::chrono::steady_clock;
     std::map<std::string, double>& out_;
+    const std::atomic<bool>* cancel_;
     Clock::time_point start_;
 };
 
@@ -132,7 +138,7 @@ std::vector<float> singleScaleDistinctness(const TriangleMesh& mesh, const std::
 
 RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& o) {
     RoiResult r;
-    StageTimer timer(r.timingsMs);
+    StageTimer timer(r.timingsMs, o.cancel);
     const size_t n = mesh.positions.size();
     if (n == 0) return r;
     const std::vector<Vec3f> normals = areaWeightedNormals(mesh);
@@ -216,6 +222,7 @@ RoiResult computeRoi(const Surface& surface, const RoiOptions& o) {
     auto start = std::chrono::steady_clock::now();
     Simplified working = simplify(surface.mesh, o.maxWorkingVertices);
     double simplifyMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    if (o.cancel && o.cancel->load()) throw Error(ErrorCode::Cancelled, "cancelled after simplification");
     RoiResult w = computeRoiOnMesh(working.mesh, o);
     start = std::chrono::steady_clock::now();
     SurfaceLocator locator(working.mesh);

@@ -1,9 +1,17 @@
 // The `vantage` executable: one binary, subcommands. Errors are one line on stderr.
+#include <spdlog/spdlog.h>  // before OpenImageIO-including headers (DEPENDENCIES.md trap 7)
+
+#include "config.hpp"
 #include "directory_file_set.hpp"
+#include "http_service.hpp"
+#include "pipeline.hpp"
 #include "inspect_command.hpp"
 #include "roi_command.hpp"
 #include "views_command.hpp"
 
+#include "vantage/api/options.hpp"
+#include "vantage/api/result.hpp"
+#include "vantage/api/upload.hpp"
 #include "vantage/engine/error.hpp"
 #include "vantage/engine/load.hpp"
 #include "vantage/engine/prepare.hpp"
@@ -16,7 +24,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <csignal>
 #include <filesystem>
+#include <thread>
 #include <fstream>
 #include <iostream>
 
@@ -125,6 +135,60 @@ int runRender(const std::string& model, const std::string& out, const std::strin
     return 0;
 }
 
+int runServe(const std::vector<std::string>& args) {
+    server::Config config = server::loadConfig(args);
+    spdlog::set_level(spdlog::level::from_str(config.logLevel));
+    if (config.logJson) spdlog::set_pattern(R"({"time":"%Y-%m-%dT%H:%M:%S.%e","level":"%l","msg":%v})");
+    else spdlog::set_pattern("%Y-%m-%d %H:%M:%S.%e %l %v");
+    // SIGTERM and SIGINT are taken by sigwait below: blocked before any thread starts, so that
+    // every thread inherits the mask and none of them is interrupted.
+    sigset_t signals;
+    sigemptyset(&signals);
+    sigaddset(&signals, SIGTERM);
+    sigaddset(&signals, SIGINT);
+    pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+    auto say = [&](const std::string& text) { spdlog::info("{}", server::logText(config.logJson, text)); };
+    say("effective config " + server::describeConfig(config));
+    server::HttpService service(config);
+    int port = service.bind();
+    say("listening on " + config.host + ":" + std::to_string(port));
+    std::fflush(stdout);
+    std::thread serving([&] { service.run(); });
+    int signal = 0;
+    sigwait(&signals, &signal);
+    say("signal " + std::to_string(signal) + ": draining");
+    service.shutdown();
+    serving.join();
+    say("stopped");
+    return 0;
+}
+
+int runThumbnail(const std::string& model, const std::string& dir, const api::QueryParams& params) {
+    api::ThumbnailOptions options = api::parseOptions(params);
+    std::filesystem::path path(model);
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec))
+        throw engine::Error(engine::ErrorCode::InvalidInput, "'" + model + "' is not a readable file");
+    engine::LoadLimits limits;
+    server::DirectoryFileSet files(path.parent_path().empty() ? "." : path.parent_path(), limits.maxUploadBytes);
+    std::string sha;
+    if (auto bytes = files.find(path.filename().string()))
+        sha = api::sha256Hex(std::string_view(reinterpret_cast<const char*>(bytes->data()), bytes->size()));
+    server::PipelineSettings settings;
+    settings.load = limits;
+    api::ThumbnailResult r = server::runPipeline(files, path.filename().string(), sha, options, settings);
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw engine::Error(engine::ErrorCode::InvalidInput, "cannot create '" + dir + "'");
+    const std::string ext = options.format == render::ImageFormat::Jpeg ? ".jpg" : options.format == render::ImageFormat::Webp ? ".webp"
+                            : options.format == render::ImageFormat::Exr ? ".exr" : ".png";
+    for (const auto& v : r.views)
+        writeOutput((std::filesystem::path(dir) / ("view-" + std::to_string(v.rank) + ext)).string(),
+                    std::string(v.image.bytes.begin(), v.image.bytes.end()));
+    if (r.heatmap) writeOutput((std::filesystem::path(dir) / ("heatmap" + ext)).string(), std::string(r.heatmap->bytes.begin(), r.heatmap->bytes.end()));
+    writeOutput((std::filesystem::path(dir) / "result.json").string(), api::resultJson(r) + "\n");
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -180,6 +244,24 @@ int main(int argc, char** argv) {
     bool noDenoise = false;
     renderCmd->add_flag("--no-denoise", noDenoise, "keep the raw samples");
 
+    auto* serve = app.add_subcommand("serve", "The HTTP service (config/vantage.json, VANTAGE_* variables, --key value flags)");
+    serve->allow_extras();
+    serve->prefix_command();
+
+    std::string thumbDir;
+    std::string tSize, tViews, tSpp, tFormat, tBackground, tMinElevation;
+    bool tHeatmap = false;
+    auto* thumb = app.add_subcommand("thumbnail", "The service's pipeline offline: views, images and the result JSON into a folder");
+    thumb->add_option("MODEL", model, "a .glb, .gltf or .obj file")->required();
+    thumb->add_option("-o,--output", thumbDir, "the folder for result.json and the images")->required();
+    thumb->add_option("--size", tSize, "width and height in pixels");
+    thumb->add_option("--views", tViews, "at most this many views");
+    thumb->add_option("--spp", tSpp, "samples per pixel");
+    thumb->add_option("--format", tFormat, "png, jpeg, webp or exr");
+    thumb->add_option("--background", tBackground, "transparent or a colour RRGGBB");
+    thumb->add_option("--min-elevation", tMinElevation, "lowest camera elevation, degrees");
+    thumb->add_flag("--heatmap", tHeatmap, "also render the regions of interest");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -188,6 +270,15 @@ int main(int argc, char** argv) {
     try {
         if (*inspect) return runInspect(model, json);
         if (*roi) return runRoi(model, json, ply, heatmap, workingVertices);
+        if (*serve) return runServe(serve->remaining());
+        if (*thumb) {
+            api::QueryParams params;
+            for (const auto& [name, value] : {std::pair{"size", tSize}, {"views", tViews}, {"spp", tSpp}, {"format", tFormat},
+                                              {"background", tBackground}, {"min_elevation", tMinElevation}})
+                if (!value.empty()) params.emplace_back(name, value);
+            if (tHeatmap) params.emplace_back("heatmap", "true");
+            return runThumbnail(model, thumbDir, params);
+        }
         if (*renderCmd) {
             if (size) renderOptions.width = renderOptions.height = size;
             renderOptions.transparentBackground = !opaque;
@@ -199,6 +290,9 @@ int main(int argc, char** argv) {
             viewOptions.refine = !noRefine;
             return runViews(model, json, workingVertices, viewOptions);
         }
+    } catch (const api::BadOption& e) {
+        std::cerr << "vantage: error: bad_option: " << e.what() << "\n";
+        return 1;
     } catch (const engine::Error& e) {
         std::cerr << "vantage: error: " << engine::errorCodeName(e.code()) << ": " << e.what() << "\n";
         return 1;

@@ -6,6 +6,7 @@
 #include "vantage/engine/mesh.hpp"
 #include "vantage/engine/prepare.hpp"
 
+#include <atomic>
 #include <cstddef>
 #include <map>
 #include <string>
@@ -35,6 +36,8 @@ struct RoiOptions {
     // Two tips closer than twice the extremity width σ (Eq. 6) would make one patch, so a tip
     // must dominate 2σ around it; this keeps the extreme set independent of the sampling.
     float extremeNeighbourhood = 0.1f;
+    // Checked between stages; set, the computation throws Error(Cancelled).
+    const std::atomic<bool>* cancel = nullptr;
 };
 
 /// Interest and its parts on one mesh: each vector has one value per vertex, in [0, 1].

@@ -1,0 +1,43 @@
+// The result of a thumbnail request and its JSON (DESIGN.md): the model's facts, the views in
+// rank order with their images as base64, covered interest and timings per stage.
+#pragma once
+
+#include "vantage/engine/math.hpp"
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace vantage::api {
+
+struct EncodedImage {
+    std::string mime;
+    int width = 0, height = 0;
+    std::vector<uint8_t> bytes;
+};
+
+struct ViewImage {
+    int rank = 0;
+    engine::Vec3f direction;
+    float azimuthDeg = 0, elevationDeg = 0, interestGain = 0;
+    EncodedImage image;
+};
+
+struct ThumbnailResult {
+    std::string sha256, format;
+    size_t vertices = 0, triangles = 0, components = 0;
+    std::vector<ViewImage> views;
+    float coveredInterest = 0;
+    std::optional<EncodedImage> heatmap;
+    std::vector<std::pair<std::string, double>> timingsMs;  // load, prepare, roi, views, render, encode, total
+    uint64_t raysTraced = 0;  // for metrics; not in the JSON
+};
+
+std::string resultJson(const ThumbnailResult&);
+
+/// Standard base64 (OpenSSL's encoder).
+std::string base64(const std::vector<uint8_t>&);
+
+}  // namespace vantage::api

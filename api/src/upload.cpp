@@ -1,0 +1,118 @@
+#include "vantage/api/upload.hpp"
+
+#include "vantage/engine/error.hpp"
+
+#include <openssl/evp.h>
+
+#include <algorithm>
+#include <cstring>
+#include <map>
+
+namespace vantage::api {
+namespace {
+
+using engine::Error;
+using engine::ErrorCode;
+
+std::string mediaType(std::string_view contentType) {
+    std::string t(contentType.substr(0, contentType.find(';')));
+    while (!t.empty() && (t.back() == ' ' || t.back() == '\t')) t.pop_back();
+    std::transform(t.begin(), t.end(), t.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return t;
+}
+
+std::string extensionOf(const std::string& name) {
+    size_t dot = name.rfind('.');
+    std::string e = dot == std::string::npos ? "" : name.substr(dot);
+    std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return e;
+}
+
+/// SHA-256 over each file's name, length and bytes, in name order.
+class SetHasher {
+  public:
+    SetHasher() : ctx_(EVP_MD_CTX_new()) {
+        if (!ctx_ || EVP_DigestInit_ex(ctx_, EVP_sha256(), nullptr) != 1) throw Error(ErrorCode::Internal, "SHA-256 unavailable");
+    }
+    ~SetHasher() { EVP_MD_CTX_free(ctx_); }
+    void add(std::string_view name, std::string_view bytes) {
+        uint64_t sizes[2] = {name.size(), bytes.size()};
+        EVP_DigestUpdate(ctx_, sizes, sizeof sizes);
+        EVP_DigestUpdate(ctx_, name.data(), name.size());
+        EVP_DigestUpdate(ctx_, bytes.data(), bytes.size());
+    }
+    std::string hex() {
+        unsigned char md[EVP_MAX_MD_SIZE];
+        unsigned len = 0;
+        EVP_DigestFinal_ex(ctx_, md, &len);
+        static constexpr char digits[] = "0123456789abcdef";
+        std::string out;
+        for (unsigned i = 0; i < len; ++i) out += digits[md[i] >> 4], out += digits[md[i] & 15];
+        return out;
+    }
+
+  private:
+    EVP_MD_CTX* ctx_;
+};
+
+}  // namespace
+
+std::string sha256Hex(std::string_view bytes) {
+    unsigned char md[EVP_MAX_MD_SIZE];
+    unsigned len = 0;
+    if (EVP_Digest(bytes.data(), bytes.size(), md, &len, EVP_sha256(), nullptr) != 1) throw Error(ErrorCode::Internal, "SHA-256 failed");
+    static constexpr char digits[] = "0123456789abcdef";
+    std::string out;
+    for (unsigned i = 0; i < len; ++i) out += digits[md[i] >> 4], out += digits[md[i] & 15];
+    return out;
+}
+
+Upload uploadFromBody(std::string_view contentType, std::string body) {
+    const std::string type = mediaType(contentType);
+    std::string name;
+    if (type == "model/gltf-binary") name = "model.glb";
+    else if (type == "model/gltf+json") name = "model.gltf";
+    else if (type == "model/obj" || type == "text/plain") name = "model.obj";
+    else if (type == "application/octet-stream" && body.size() >= 4 && std::memcmp(body.data(), "glTF", 4) == 0) name = "model.glb";
+    else if (type.rfind("multipart/", 0) == 0) throw Error(ErrorCode::InvalidInput, "a multipart body without parts");
+    else
+        throw Error(ErrorCode::Unsupported, "content type '" + std::string(contentType) +
+                                                "' is not model/gltf-binary, model/gltf+json, model/obj or multipart/form-data");
+    if (body.empty()) throw Error(ErrorCode::InvalidInput, "the request body is empty");
+    Upload u;
+    SetHasher h;
+    h.add(name, body);
+    u.sha256 = h.hex();
+    u.bytes = body.size();
+    u.entry = name;
+    u.files.add(name, std::string_view(body));
+    return u;
+}
+
+Upload uploadFromParts(const std::vector<UploadPart>& parts) {
+    std::map<std::string, const UploadPart*> byName;
+    for (const auto& p : parts) {
+        std::string raw = !p.fileName.empty() ? p.fileName : p.fieldName;
+        if (raw.empty()) throw Error(ErrorCode::InvalidInput, "a multipart part has neither a filename nor a name");
+        std::string name = engine::normalizeReference(raw);  // refuses "..", absolute paths, schemes
+        if (!byName.emplace(name, &p).second) throw Error(ErrorCode::InvalidInput, "the file '" + name + "' is uploaded twice");
+    }
+    Upload u;
+    SetHasher h;
+    for (const auto& [name, part] : byName) {
+        const std::string ext = extensionOf(name);
+        if (ext == ".glb" || ext == ".gltf" || ext == ".obj") {
+            if (!u.entry.empty())
+                throw Error(ErrorCode::InvalidInput, "several models in one upload ('" + u.entry + "' and '" + name + "')");
+            u.entry = name;
+        }
+        h.add(name, part->content);
+        u.bytes += part->content.size();
+        u.files.add(name, std::string_view(part->content));
+    }
+    if (u.entry.empty()) throw Error(ErrorCode::Unsupported, "no .glb, .gltf or .obj file among the uploaded parts");
+    u.sha256 = h.hex();
+    return u;
+}
+
+}  // namespace vantage::api

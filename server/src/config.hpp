@@ -1,0 +1,68 @@
+// The service's configuration: embedded defaults → config/vantage.json (or --config FILE) →
+// VANTAGE_* environment variables → command-line flags, the later winning. A key `a.b_c` is
+// overridden by VANTAGE_A_B_C and by --a.b_c VALUE (or --a.b_c=VALUE); --port and --host name
+// server.port and server.host.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace vantage::server {
+
+struct Config {
+    // server
+    std::string host = "0.0.0.0";
+    int port = 8080;
+    int httpThreads = 16;
+    int metricsPort = 0;  // 0: health and metrics on the main port
+    int readTimeoutSeconds = 30;
+    // limits
+    size_t maxUploadBytes = size_t(64) << 20;
+    size_t maxTriangles = 5'000'000;
+    size_t maxVertices = 5'000'000;
+    uint64_t maxImagePixels = uint64_t(8192) * 8192;
+    int maxSize = 2048;
+    int maxSamplesPerPixel = 1024;
+    int maxViews = 8;
+    // queue
+    size_t maxQueued = 16;
+    int workers = 1;
+    double timeLimitSeconds = 120;
+    size_t keepFinishedJobs = 1000;
+    std::string queueBackend = "memory";
+    std::string redisUrl = "redis://127.0.0.1:6379";
+    // cache
+    size_t cacheMaxBytes = size_t(256) << 20;
+    // auth
+    std::vector<std::string> apiKeys;
+    // defaults of a request
+    int defaultSize = 256;
+    int defaultViews = 4;
+    int defaultSamplesPerPixel = 16;
+    std::string defaultFormat = "png";
+    float defaultMinElevationDeg = -10;
+    // algorithms
+    size_t roiMaxVertices = 4000;
+    int renderPathLength = 8;
+    // logging and shutdown
+    std::string logLevel = "info";
+    bool logJson = false;
+    double shutdownGraceSeconds = 20;
+};
+
+/// Builds the configuration from the layers above; `args` are the command-line words after
+/// `serve`. Throws engine::Error(InvalidInput) naming a bad key or value.
+Config loadConfig(const std::vector<std::string>& args, const std::string& defaultFile = "config/vantage.json");
+
+/// The effective configuration as JSON, API keys redacted.
+std::string describeConfig(const Config&);
+
+/// A log message as the configured format wants it: as is, or as a JSON string for JSON lines.
+std::string logText(bool json, const std::string& message);
+
+/// Every key with its default, as a JSON document (the content of config/vantage.json).
+std::string defaultConfigJson();
+
+}  // namespace vantage::server

@@ -1,0 +1,34 @@
+// `vantage serve`: the HTTP API v1 of DESIGN.md on cpp-httplib, in front of the job queue, the
+// result cache and the pipeline.
+#pragma once
+
+#include "config.hpp"
+
+#include <memory>
+
+namespace vantage::server {
+
+class HttpService {
+  public:
+    explicit HttpService(Config);
+    ~HttpService();
+    HttpService(const HttpService&) = delete;
+    HttpService& operator=(const HttpService&) = delete;
+
+    /// Binds the configured host and port (port 0: any free port); returns the port. Throws
+    /// engine::Error(InvalidInput) when the address cannot be bound.
+    int bind();
+    /// The metrics/health port when configured separately (after bind()), else 0.
+    int metricsPort() const;
+    /// Serves until shutdown(); call from its own thread after bind().
+    void run();
+    /// Stops accepting jobs (readiness turns 503), lets running and queued jobs finish within
+    /// the grace period, cancels the rest, then stops the listeners.
+    void shutdown();
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace vantage::server

@@ -1,0 +1,110 @@
+// A bounded queue of jobs and a pool of workers that run them: progress per stage,
+// cancellation that reaches into the work, a time limit per job, and a drain for shutdown.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace vantage::server {
+
+enum class JobState { Queued, Running, Done, Failed, Cancelled };
+const char* jobStateName(JobState);
+
+class Job;
+
+/// What a job does: returns its result (the response body); throws engine::Error to fail.
+using JobWork = std::function<std::shared_ptr<const std::string>(Job&)>;
+
+class Job {
+  public:
+    Job(std::string id, JobWork work) : id_(std::move(id)), work_(std::move(work)) {}
+    const std::string& id() const { return id_; }
+    /// Set by DELETE, the time limit or shutdown; the work polls it.
+    const std::atomic<bool>& cancelFlag() const { return cancel_; }
+    void setProgress(std::string stage, float progress);
+
+    struct Snapshot {
+        JobState state = JobState::Queued;
+        float progress = 0;
+        std::string stage;
+        std::shared_ptr<const std::string> result;
+        std::string errorCode, errorMessage;
+        double queuedMs = 0, runMs = 0;
+    };
+    Snapshot snapshot() const;
+
+  private:
+    friend class JobQueue;
+    const std::string id_;
+    JobWork work_;
+    std::atomic<bool> cancel_{false};
+    std::atomic<bool> timedOut_{false};
+    mutable std::mutex mutex_;
+    mutable std::condition_variable finished_;
+    Snapshot s_;
+    std::chrono::steady_clock::time_point submitted_, started_;
+};
+
+class JobQueue {
+  public:
+    struct Settings {
+        size_t maxQueued = 16;        // waiting, not counting the running ones
+        int workers = 1;              // each job uses every core through TBB
+        double timeLimitSeconds = 120;
+        size_t keepFinished = 1000;   // finished jobs kept for GET, oldest dropped first
+    };
+    using FinishedFn = std::function<void(const Job&, const Job::Snapshot&)>;
+
+    JobQueue(Settings, FinishedFn onFinished = {});
+    ~JobQueue();
+    JobQueue(const JobQueue&) = delete;
+    JobQueue& operator=(const JobQueue&) = delete;
+
+    /// nullptr when the queue is full or draining.
+    std::shared_ptr<Job> submit(JobWork);
+    /// A job that is finished already (a cache hit), so that it can be looked up like any other.
+    std::shared_ptr<Job> finished(std::shared_ptr<const std::string> result);
+    std::shared_ptr<Job> find(const std::string& id) const;
+    /// false for an unknown id.
+    bool cancel(const std::string& id);
+    /// Waits until the job has finished or `timeout` passed; true when finished.
+    bool wait(const Job&, std::chrono::milliseconds timeout) const;
+
+    size_t queued() const;
+    size_t running() const;
+    std::map<JobState, size_t> countByState() const;
+    bool full() const;
+    bool draining() const { return draining_; }
+    /// Stops accepting; waits up to `grace` for queued and running jobs, then cancels the rest
+    /// and waits for the workers.
+    void drain(std::chrono::milliseconds grace);
+
+  private:
+    void workerLoop();
+    void watchdogLoop();
+    void finish(Job&, JobState, std::shared_ptr<const std::string>, std::string code, std::string message);
+    std::string newId();
+
+    Settings settings_;
+    FinishedFn onFinished_;
+    mutable std::mutex mutex_;
+    std::condition_variable wake_;
+    std::deque<std::shared_ptr<Job>> queue_;
+    std::map<std::string, std::shared_ptr<Job>> jobs_;
+    std::deque<std::string> finishedOrder_;
+    std::vector<std::shared_ptr<Job>> runningJobs_;
+    std::atomic<bool> draining_{false}, stopping_{false};
+    std::vector<std::thread> workers_;
+    std::thread watchdog_;
+};
+
+}  // namespace vantage::server

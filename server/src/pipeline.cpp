@@ -1,0 +1,129 @@
+#include "pipeline.hpp"
+
+#include "vantage/engine/error.hpp"
+#include "vantage/engine/load.hpp"
+#include "vantage/engine/prepare.hpp"
+#include "vantage/engine/roi.hpp"
+#include "vantage/engine/views.hpp"
+#include "vantage/render/heatmap.hpp"
+#include "vantage/render/render.hpp"
+
+#include <chrono>
+
+namespace vantage::server {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+void checkCancel(const std::atomic<bool>* cancel, const char* where) {
+    if (cancel && cancel->load(std::memory_order_relaxed))
+        throw engine::Error(engine::ErrorCode::Cancelled, std::string("cancelled before ") + where);
+}
+
+api::EncodedImage encode(const render::FloatImage& img, const api::ThumbnailOptions& o) {
+    render::EncodeOptions e;
+    e.transparent = o.transparent;
+    e.backgroundColor = o.background;
+    api::EncodedImage out;
+    out.mime = render::mimeType(o.format);
+    out.width = img.width, out.height = img.height;
+    out.bytes = render::encodeImage(img, o.format, e);
+    return out;
+}
+
+}  // namespace
+
+api::ThumbnailResult runPipeline(const engine::FileSet& files, const std::string& entry, const std::string& sha256,
+                                 const api::ThumbnailOptions& o, const PipelineSettings& settings,
+                                 const std::atomic<bool>* cancel, const ProgressFn& progress) {
+    auto report = [&](std::string_view stage, float p) {
+        if (progress) progress(stage, p);
+    };
+    const auto start = Clock::now();
+    api::ThumbnailResult result;
+    result.sha256 = sha256;
+
+    report("load", 0.f);
+    auto t = Clock::now();
+    engine::Scene scene = engine::loadScene(files, entry, settings.load);
+    result.format = engine::modelFormatName(scene.format);
+    result.timingsMs.emplace_back("load", msSince(t));
+    checkCancel(cancel, "prepare");
+
+    report("prepare", 0.1f);
+    t = Clock::now();
+    engine::Surface surface = engine::prepare(scene);
+    result.vertices = surface.mesh.positions.size();
+    result.triangles = surface.mesh.triangles.size();
+    result.components = surface.components.count;
+    result.timingsMs.emplace_back("prepare", msSince(t));
+    checkCancel(cancel, "roi");
+
+    report("roi", 0.15f);
+    t = Clock::now();
+    engine::RoiOptions roiOptions;
+    roiOptions.maxWorkingVertices = settings.roiMaxVertices;
+    roiOptions.cancel = cancel;
+    engine::RoiResult roi = engine::computeRoi(surface, roiOptions);
+    result.timingsMs.emplace_back("roi", msSince(t));
+    checkCancel(cancel, "views");
+
+    report("views", 0.5f);
+    t = Clock::now();
+    engine::ViewOptions viewOptions;
+    viewOptions.maxViews = o.maxViews;
+    viewOptions.minElevationDeg = o.minElevationDeg;
+    engine::ViewResult views = engine::selectViews(surface, roi, viewOptions);
+    result.coveredInterest = views.coveredInterest;
+    result.timingsMs.emplace_back("views", msSince(t));
+    checkCancel(cancel, "render");
+
+    render::RenderOptions ro;
+    ro.width = o.width, ro.height = o.height;
+    ro.samplesPerPixel = o.samplesPerPixel;
+    ro.maxPathLength = settings.maxPathLength;
+    ro.transparentBackground = true;  // composited at encode
+    ro.cancel = cancel;
+    double renderMs = 0, encodeMs = 0;
+    const int renders = int(views.views.size()) + (o.heatmap ? 1 : 0);
+    {
+        render::Renderer renderer(scene);
+        for (size_t i = 0; i < views.views.size(); ++i) {
+            report("render", 0.6f + 0.38f * float(i) / float(renders));
+            const auto& v = views.views[i];
+            t = Clock::now();
+            render::RenderResult r = renderer.render(renderer.frame(v.direction, ro), ro);
+            result.raysTraced += r.stats.rays;
+            renderMs += msSince(t);
+            t = Clock::now();
+            api::ViewImage vi;
+            vi.rank = int(i);
+            vi.direction = v.direction;
+            vi.azimuthDeg = v.azimuthDeg, vi.elevationDeg = v.elevationDeg, vi.interestGain = v.interestGain;
+            vi.image = encode(r.image, o);
+            encodeMs += msSince(t);
+            result.views.push_back(std::move(vi));
+        }
+    }
+    if (o.heatmap && !views.views.empty()) {
+        report("render", 0.6f + 0.38f * float(renders - 1) / float(renders));
+        t = Clock::now();
+        engine::Scene painted = render::heatmapScene(surface, roi.interest);
+        render::Renderer renderer(painted);
+        render::RenderResult r = renderer.render(renderer.frame(views.views[0].direction, ro), ro);
+        result.raysTraced += r.stats.rays;
+        renderMs += msSince(t);
+        t = Clock::now();
+        result.heatmap = encode(r.image, o);
+        encodeMs += msSince(t);
+    }
+    result.timingsMs.emplace_back("render", renderMs);
+    result.timingsMs.emplace_back("encode", encodeMs);
+    result.timingsMs.emplace_back("total", msSince(start));
+    report("done", 1.f);
+    return result;
+}
+
+}  // namespace vantage::server
