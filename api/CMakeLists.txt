@@ -1,4 +1,3 @@
-find_package(OpenSSL REQUIRED)
 add_library(vantage_api STATIC
   src/error_response.cpp
   src/options.cpp

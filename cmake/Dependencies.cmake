@@ -21,9 +21,14 @@ foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
   endif()
 endforeach()
 
+find_package(OpenSSL REQUIRED)  # SHA-256, base64 and constant-time compares in api/ and server/
 if(NOT VANTAGE_ENGINE_ONLY AND NOT VANTAGE_FUZZ)
   find_package(CLI11 CONFIG REQUIRED)
   find_package(spdlog CONFIG REQUIRED)
+  # Debian's cpp-httplib is compiled with OpenSSL, zlib and brotli: its pkg-config flags carry
+  # the matching CPPHTTPLIB_* macros (DEPENDENCIES.md trap 4).
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
   if(VANTAGE_BENCH)
     find_package(benchmark CONFIG REQUIRED)
   endif()

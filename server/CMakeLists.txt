@@ -1,6 +1,3 @@
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-find_package(OpenSSL REQUIRED)
 
 # api/openapi.json compiled in; regenerated when the file changes.
 file(READ ${PROJECT_SOURCE_DIR}/api/openapi.json OPENAPI_DOCUMENT)

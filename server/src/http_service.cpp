@@ -191,7 +191,12 @@ struct HttpService::Impl {
         return job;
     }
 
-    static std::string etagOf(const std::string& key) { return "\"" + key.substr(0, 32) + "\""; }
+    static std::string etagOf(const std::string& key) {
+        std::string tag = "\"";
+        tag.append(key, 0, 32);
+        tag += '"';
+        return tag;
+    }
 
     void thumbnails(const httplib::Request& req, httplib::Response& res) {
         api::ThumbnailOptions o = options(req);
@@ -287,6 +292,23 @@ struct HttpService::Impl {
             if (res.has_header("X-Request-Id")) return;
             metrics.request("unmatched", res.status, 0);
             logRequest(req, res, "-", 0);
+        });
+        // cpp-httplib answers an announced body over the limit with 413 only after reading and
+        // discarding all of it. That is kept for bodies a little over (the client, still sending,
+        // then reads the answer cleanly); one far over (16 MiB past the limit) is refused from its
+        // headers before any of it is read, and the connection closed.
+        s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+            if (!req.has_header("Content-Length")) return httplib::Server::HandlerResponse::Unhandled;
+            const std::string length = req.get_header_value("Content-Length");
+            char* end = nullptr;
+            const unsigned long long n = std::strtoull(length.c_str(), &end, 10);
+            if (end == length.c_str() || n <= config.maxUploadBytes + (16ull << 20)) return httplib::Server::HandlerResponse::Unhandled;
+            res.status = 413;
+            res.set_header("Connection", "close");
+            res.set_content(api::errorJson("too_large", "the upload of " + length + " bytes exceeds limits.max_upload_bytes (" +
+                                                            std::to_string(config.maxUploadBytes) + ")"),
+                            "application/json");
+            return httplib::Server::HandlerResponse::Handled;
         });
         s.set_payload_max_length(config.maxUploadBytes);
         s.set_tcp_nodelay(true);

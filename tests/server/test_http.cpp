@@ -1,0 +1,394 @@
+// The HTTP service over real HTTP on 127.0.0.1 (a free port per server): every shared sample
+// raw and multipart, every error path of DESIGN.md, the queue under many clients, cancellation,
+// the time limit, the cache and the metrics.
+#include "http_service.hpp"
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+#include <httplib.h>
+#include <nlohmann/json.hpp>
+#include <openssl/evp.h>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+using namespace vantage;
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+fs::path sharedModels() {
+    if (const char* env = std::getenv("VANTAGE_SHARED_MODELS")) return env;
+    return fs::path(VANTAGE_SOURCE_DIR) / ".." / "shared" / "models";
+}
+
+std::string readFile(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), {}};
+}
+
+/// Small, fast defaults so that the suite runs every model in seconds.
+server::Config testConfig() {
+    server::Config c;
+    c.host = "127.0.0.1";
+    c.port = 0;
+    c.roiMaxVertices = 600;
+    c.defaultSize = 64;
+    c.defaultViews = 2;
+    c.defaultSamplesPerPixel = 2;
+    c.logLevel = "warn";
+    c.shutdownGraceSeconds = 2;
+    return c;
+}
+
+class TestServer {
+  public:
+    explicit TestServer(server::Config c = testConfig()) : service_(c) {
+        port_ = service_.bind();
+        thread_ = std::thread([this] { service_.run(); });
+        httplib::Client probe("127.0.0.1", port_);
+        for (int i = 0; i < 100 && !probe.Get("/healthz"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    ~TestServer() {
+        service_.shutdown();
+        thread_.join();
+    }
+    httplib::Client client() const {
+        httplib::Client c("127.0.0.1", port_);
+        c.set_read_timeout(120);
+        c.set_write_timeout(120);
+        return c;
+    }
+    int port() const { return port_; }
+
+  private:
+    server::HttpService service_;
+    int port_ = 0;
+    std::thread thread_;
+};
+
+std::vector<uint8_t> fromBase64(const std::string& s) {
+    std::vector<uint8_t> out(s.size() / 4 * 3 + 3);
+    int n = EVP_DecodeBlock(out.data(), reinterpret_cast<const unsigned char*>(s.data()), int(s.size()));
+    if (n < 0) return {};
+    size_t pad = s.size() >= 2 ? size_t(s[s.size() - 1] == '=') + size_t(s[s.size() - 2] == '=') : 0;
+    out.resize(size_t(n) - pad);
+    return out;
+}
+
+/// Width and height of an encoded image, or {0, 0}.
+std::pair<int, int> imageSize(const std::vector<uint8_t>& bytes, const std::string& name) {
+    OIIO::Filesystem::IOMemReader proxy(const_cast<uint8_t*>(bytes.data()), bytes.size());
+    auto in = OIIO::ImageInput::create(name, false, nullptr, &proxy);
+    OIIO::ImageSpec spec;
+    if (!in || !in->set_ioproxy(&proxy) || !in->open(name, spec)) return {0, 0};
+    return {spec.width, spec.height};
+}
+
+/// Checks a 200 result: views with decodable images of the asked size and type.
+void expectImages(const httplib::Result& r, int size, const std::string& mime, const std::string& ext) {
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 200) << r->body.substr(0, 300);
+    json j = json::parse(r->body);
+    ASSERT_GE(j["views"].size(), 1u);
+    for (const auto& v : j["views"]) {
+        EXPECT_EQ(v["image"]["mime"], mime);
+        auto bytes = fromBase64(v["image"]["data_base64"]);
+        auto [w, h] = imageSize(bytes, "image" + ext);
+        EXPECT_EQ(w, size);
+        EXPECT_EQ(h, size);
+    }
+    EXPECT_TRUE(j["timings_ms"].contains("total"));
+    EXPECT_EQ(j["model"]["sha256"].get<std::string>().size(), 64u);
+}
+
+json errorOf(const httplib::Result& r) { return json::parse(r->body)["error"]; }
+
+httplib::MultipartFormDataItems folderParts(const fs::path& dir) {
+    httplib::MultipartFormDataItems items;
+    for (const auto& e : fs::directory_iterator(dir)) {
+        if (!e.is_regular_file() || e.file_size() > (16u << 20)) continue;
+        const std::string ext = e.path().extension().string();
+        if (ext == ".md" || ext == ".txt" || ext == ".html") continue;
+        items.push_back({e.path().filename().string(), readFile(e.path()), e.path().filename().string(), "application/octet-stream"});
+    }
+    return items;
+}
+
+}  // namespace
+
+TEST(Http, EverySharedSampleRawAndMultipartGivesImagesOfTheAskedSize) {
+    if (!fs::exists(sharedModels())) GTEST_SKIP() << "../shared/models is absent: shared samples skipped";
+    TestServer s;
+    auto c = s.client();
+    std::vector<fs::path> models;
+    for (const auto& e : fs::recursive_directory_iterator(sharedModels()))
+        if (e.is_regular_file() && (e.path().extension() == ".glb" || e.path().extension() == ".gltf" || e.path().extension() == ".obj"))
+            models.push_back(e.path());
+    std::sort(models.begin(), models.end());
+    ASSERT_GT(models.size(), 10u);
+    for (const auto& m : models) {
+        SCOPED_TRACE(m.string());
+        const std::string ext = m.extension().string();
+        const bool noTriangles = m.filename() == "point_cloud.obj";
+        if (ext == ".glb" || ext == ".obj") {
+            auto r = c.Post("/v1/thumbnails?size=48", readFile(m), ext == ".glb" ? "model/gltf-binary" : "model/obj");
+            if (noTriangles) {
+                ASSERT_TRUE(r);
+                EXPECT_EQ(r->status, 422);
+                EXPECT_EQ(errorOf(r)["code"], "unprocessable");
+                continue;
+            }
+            if (ext == ".glb") expectImages(r, 48, "image/png", ".png");
+            else if (r && r->status == 200) expectImages(r, 48, "image/png", ".png");
+            else ADD_FAILURE() << (r ? r->body : "no response");  // an OBJ alone (its MTL missing) still renders
+        }
+        if (ext == ".gltf" || ext == ".obj") {
+            if (noTriangles) continue;
+            auto r = c.Post("/v1/thumbnails?size=40", folderParts(m.parent_path()));
+            // A folder with several models (Box/glTF has one; misc-obj has two) is refused clearly.
+            size_t modelsInFolder = 0;
+            for (const auto& e : fs::directory_iterator(m.parent_path()))
+                modelsInFolder += e.path().extension() == ".gltf" || e.path().extension() == ".glb" || e.path().extension() == ".obj";
+            if (modelsInFolder > 1) {
+                ASSERT_TRUE(r);
+                EXPECT_EQ(r->status, 400);
+                continue;
+            }
+            expectImages(r, 40, "image/png", ".png");
+        }
+    }
+}
+
+TEST(Http, FormatsAndSizesAreAsAsked) {
+    const fs::path duck = sharedModels() / "gltf-sample-assets/Duck/glTF-Binary/Duck.glb";
+    if (!fs::exists(duck)) GTEST_SKIP() << "../shared/models is absent";
+    TestServer s;
+    auto c = s.client();
+    const std::string body = readFile(duck);
+    expectImages(c.Post("/v1/thumbnails?format=jpeg&size=56&views=1", body, "model/gltf-binary"), 56, "image/jpeg", ".jpg");
+    expectImages(c.Post("/v1/thumbnails?format=webp&size=32&views=1&background=ffffff", body, "model/gltf-binary"), 32, "image/webp", ".webp");
+    auto r = c.Post("/v1/thumbnails?width=64&height=32&views=1&heatmap=true", body, "model/gltf-binary");
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 200);
+    json j = json::parse(r->body);
+    EXPECT_EQ(j["views"][0]["image"]["width"], 64);
+    EXPECT_EQ(j["views"][0]["image"]["height"], 32);
+    EXPECT_TRUE(j.contains("heatmap"));
+}
+
+TEST(Http, EveryErrorPathHasItsStatusAndJson) {
+    server::Config config = testConfig();
+    config.maxUploadBytes = 1 << 20;
+    TestServer s(config);
+    auto c = s.client();
+    const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    auto expect = [](const httplib::Result& r, int status, const std::string& code, const std::string& mentions = "") {
+        ASSERT_TRUE(r);
+        EXPECT_EQ(r->status, status) << r->body;
+        ASSERT_EQ(r->get_header_value("Content-Type"), "application/json");
+        json e = errorOf(r);
+        EXPECT_EQ(e["code"], code) << r->body;
+        EXPECT_FALSE(e["message"].get<std::string>().empty());
+        if (!mentions.empty()) EXPECT_NE(e["message"].get<std::string>().find(mentions), std::string::npos) << r->body;
+    };
+    expect(c.Post("/v1/thumbnails?size=abc", tri, "model/obj"), 400, "bad_option", "size");
+    expect(c.Post("/v1/thumbnails?colour=red", tri, "model/obj"), 400, "bad_option", "colour");
+    expect(c.Post("/v1/thumbnails?format=gif", tri, "model/obj"), 400, "bad_option", "format");
+    expect(c.Post("/v1/thumbnails", tri, "image/png"), 415, "unsupported");
+    expect(c.Post("/v1/thumbnails", std::string(2 << 20, 'x'), "model/obj"), 413, "too_large");
+    expect(c.Post("/v1/thumbnails", "v 0 0 0\nv 1 0 0\n", "model/obj"), 422, "unprocessable");
+    expect(c.Post("/v1/thumbnails", "glTF\x02\0\0\0garbage", "model/gltf-binary"), 400, "invalid_input");
+    // A multipart glTF whose buffer was not uploaded, and one that reaches outside the upload.
+    const std::string gltf = R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":36,"uri":"data.bin"}]})";
+    expect(c.Post("/v1/thumbnails", httplib::MultipartFormDataItems{{"model", gltf, "model.gltf", "model/gltf+json"}}), 400,
+           "invalid_input", "data.bin");
+    const std::string escape = R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":36,"uri":"../secret.bin"}]})";
+    expect(c.Post("/v1/thumbnails", httplib::MultipartFormDataItems{{"model", escape, "model.gltf", "model/gltf+json"}}), 400,
+           "invalid_input", "../secret.bin");
+    expect(c.Post("/v1/thumbnails", httplib::MultipartFormDataItems{{"m", tri, "../up.obj", "model/obj"}}), 400, "invalid_input");
+    expect(c.Get("/v1/jobs/0123456789abcdef"), 404, "not_found");
+    expect(c.Delete("/v1/jobs/0123456789abcdef"), 404, "not_found");
+    expect(c.Get("/v2/nothing"), 404, "not_found");
+}
+
+TEST(Http, AnOversizedUploadIsRefusedBeforeItsBodyArrives) {
+    server::Config config = testConfig();
+    config.maxUploadBytes = 1 << 20;
+    TestServer s(config);
+    // Announce 10 GB, send a few bytes, and expect the answer without sending the rest.
+    int fd = socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_port = htons(uint16_t(s.port()));
+    inet_pton(AF_INET, "127.0.0.1", &addr.sin_addr);
+    ASSERT_EQ(connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+    const std::string head = "POST /v1/thumbnails HTTP/1.1\r\nHost: x\r\nContent-Type: model/gltf-binary\r\nContent-Length: 10000000000\r\n\r\nglTF";
+    ASSERT_EQ(send(fd, head.data(), head.size(), 0), ssize_t(head.size()));
+    timeval tv{5, 0};
+    setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    char buf[4096];
+    ssize_t n = recv(fd, buf, sizeof buf - 1, 0);
+    close(fd);
+    ASSERT_GT(n, 0);
+    std::string response(buf, size_t(n));
+    EXPECT_NE(response.find(" 413 "), std::string::npos) << response;
+    EXPECT_NE(response.find("too_large"), std::string::npos) << response;
+}
+
+TEST(Http, ApiKeysGuardV1RoutesButNotHealth) {
+    server::Config config = testConfig();
+    config.apiKeys = {"secret-one", "secret-two"};
+    TestServer s(config);
+    auto c = s.client();
+    auto r = c.Get("/v1/jobs/abc");
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 401);
+    EXPECT_EQ(errorOf(r)["code"], "unauthorized");
+    r = c.Get("/v1/jobs/abc", {{"Authorization", "Bearer wrong"}});
+    EXPECT_EQ(r->status, 401);
+    r = c.Get("/v1/jobs/abc", {{"Authorization", "Bearer secret-two"}});
+    EXPECT_EQ(r->status, 404);  // past the key, the job is unknown
+    EXPECT_EQ(c.Get("/healthz")->status, 200);
+    EXPECT_EQ(c.Get("/metrics")->status, 200);
+}
+
+TEST(Http, ManyClientsFillTheQueueAndEveryOneIsAnswered) {
+    server::Config config = testConfig();
+    config.maxQueued = 2;
+    config.workers = 1;
+    TestServer s(config);
+    const std::string ico = [] {  // a sphere-ish OBJ, cheap but not instant
+        std::string o;
+        const int n = 24;
+        for (int i = 0; i <= n; ++i)
+            for (int j = 0; j < n; ++j) {
+                float th = 3.14159f * float(i) / n, ph = 6.28318f * float(j) / n;
+                o += "v " + std::to_string(std::sin(th) * std::cos(ph)) + " " + std::to_string(std::cos(th)) + " " +
+                     std::to_string(std::sin(th) * std::sin(ph)) + "\n";
+            }
+        for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j) {
+                int a = i * n + j + 1, b = i * n + (j + 1) % n + 1, cc = (i + 1) * n + j + 1, d = (i + 1) * n + (j + 1) % n + 1;
+                o += "f " + std::to_string(a) + " " + std::to_string(cc) + " " + std::to_string(d) + "\n";
+                o += "f " + std::to_string(a) + " " + std::to_string(d) + " " + std::to_string(b) + "\n";
+            }
+        return o;
+    }();
+    std::atomic<int> ok{0}, busy{0}, other{0};
+    std::vector<std::thread> clients;
+    for (int k = 0; k < 12; ++k)
+        clients.emplace_back([&, k] {
+            auto c = s.client();
+            // distinct sizes: no cache hits
+            auto r = c.Post(("/v1/thumbnails?spp=4&views=1&size=" + std::to_string(32 + k)).c_str(), ico, "model/obj");
+            if (r && r->status == 200) ++ok;
+            else if (r && r->status == 429 && !r->get_header_value("Retry-After").empty()) ++busy;
+            else ++other;
+        });
+    for (auto& t : clients) t.join();
+    EXPECT_EQ(ok + busy, 12);
+    EXPECT_EQ(other, 0);
+    EXPECT_GE(ok, 1);
+    EXPECT_GE(busy, 1);
+    auto c = s.client();
+    EXPECT_EQ(c.Get("/healthz")->status, 200);
+    EXPECT_EQ(c.Get("/readyz")->status, 200);
+    const std::string metrics = c.Get("/metrics")->body;
+    EXPECT_NE(metrics.find("vantage_http_requests_total{route=\"/v1/thumbnails\",status=\"429\"}"), std::string::npos);
+}
+
+TEST(Http, AsyncJobsReportProgressAndCanBeCancelled) {
+    const fs::path armadillo = sharedModels() / "odedstein-meshes/armadillo.obj";
+    if (!fs::exists(armadillo)) GTEST_SKIP() << "../shared/models is absent";
+    server::Config config = testConfig();
+    config.roiMaxVertices = 4000;
+    TestServer s(config);
+    auto c = s.client();
+    const std::string body = readFile(armadillo);
+    auto r = c.Post("/v1/jobs?size=512&spp=256", body, "model/obj");
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 202);
+    const std::string id = json::parse(r->body)["id"];
+    EXPECT_EQ(json::parse(r->body)["status_url"], "/v1/jobs/" + id);
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    json st = json::parse(c.Get(("/v1/jobs/" + id).c_str())->body);
+    EXPECT_TRUE(st["status"] == "running" || st["status"] == "queued") << st.dump();
+    EXPECT_GE(st["progress"].get<double>(), 0.0);
+    auto start = std::chrono::steady_clock::now();
+    r = c.Delete(("/v1/jobs/" + id).c_str());
+    ASSERT_EQ(r->status, 200);
+    for (int i = 0; i < 200; ++i) {
+        st = json::parse(c.Get(("/v1/jobs/" + id).c_str())->body);
+        if (st["status"] != "running") break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    EXPECT_EQ(st["status"], "cancelled") << st.dump();
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 4.0);
+
+    // A small job runs to the end: done, progress 1, the result inside.
+    r = c.Post("/v1/jobs?size=32&views=1", readFile(sharedModels() / "npm-bunny/bunny.obj"), "model/obj");
+    const std::string id2 = json::parse(r->body)["id"];
+    for (int i = 0; i < 500; ++i) {
+        st = json::parse(c.Get(("/v1/jobs/" + id2).c_str())->body);
+        if (st["status"] == "done" || st["status"] == "failed") break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    EXPECT_EQ(st["status"], "done");
+    EXPECT_EQ(st["progress"], 1.0);
+    EXPECT_GE(st["result"]["views"].size(), 1u);
+}
+
+TEST(Http, AJobPastItsTimeLimitFailsWithTimeout) {
+    const fs::path armadillo = sharedModels() / "odedstein-meshes/armadillo.obj";
+    if (!fs::exists(armadillo)) GTEST_SKIP() << "../shared/models is absent";
+    server::Config config = testConfig();
+    config.roiMaxVertices = 4000;
+    config.timeLimitSeconds = 0.3;
+    TestServer s(config);
+    auto c = s.client();
+    auto start = std::chrono::steady_clock::now();
+    auto r = c.Post("/v1/thumbnails?size=512&spp=256", readFile(armadillo), "model/obj");
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 504);
+    EXPECT_EQ(errorOf(r)["code"], "timeout");
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 6.0);
+}
+
+TEST(Http, ACacheHitGivesIdenticalBytesAnEtagAnd304) {
+    TestServer s;
+    auto c = s.client();
+    const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 3 4\nf 1 4 2\nf 2 4 3\n";
+    auto a = c.Post("/v1/thumbnails?size=32", tri, "model/obj");
+    auto b = c.Post("/v1/thumbnails?size=32", tri, "model/obj");
+    ASSERT_TRUE(a && b);
+    ASSERT_EQ(a->status, 200);
+    ASSERT_EQ(b->status, 200);
+    EXPECT_EQ(a->body, b->body);
+    const std::string etag = a->get_header_value("ETag");
+    EXPECT_FALSE(etag.empty());
+    EXPECT_EQ(etag, b->get_header_value("ETag"));
+    auto n = c.Post("/v1/thumbnails?size=32", {{"If-None-Match", etag}}, tri, "model/obj");
+    EXPECT_EQ(n->status, 304);
+    EXPECT_TRUE(n->body.empty());
+    // Other options are another entry.
+    auto d = c.Post("/v1/thumbnails?size=40", tri, "model/obj");
+    EXPECT_NE(d->get_header_value("ETag"), etag);
+    const std::string metrics = c.Get("/metrics")->body;
+    EXPECT_NE(metrics.find("vantage_cache_requests_total{result=\"hit\"} 2"), std::string::npos) << metrics;
+    EXPECT_NE(metrics.find("vantage_cache_requests_total{result=\"miss\"} 2"), std::string::npos);
+    EXPECT_NE(metrics.find("vantage_stage_duration_seconds_count{stage=\"roi\"} 2"), std::string::npos);
+    EXPECT_EQ(metrics.find("vantage_rays_traced_total 0\n"), std::string::npos);
+    auto spec = c.Get("/openapi.json");
+    ASSERT_EQ(spec->status, 200);
+    EXPECT_EQ(json::parse(spec->body)["openapi"], "3.0.3");
+}
