@@ -244,6 +244,7 @@ int main(int argc, char** argv) {
     bool noDenoise = false;
     renderCmd->add_flag("--no-denoise", noDenoise, "keep the raw samples");
 
+    auto* configCmd = app.add_subcommand("config", "Print every configuration key with its default (the content of config/vantage.json)");
     auto* serve = app.add_subcommand("serve", "The HTTP service (config/vantage.json, VANTAGE_* variables, --key value flags)");
     serve->allow_extras();
     serve->prefix_command();
@@ -271,6 +272,10 @@ int main(int argc, char** argv) {
         if (*inspect) return runInspect(model, json);
         if (*roi) return runRoi(model, json, ply, heatmap, workingVertices);
         if (*serve) return runServe(serve->remaining());
+        if (*configCmd) {
+            std::cout << server::defaultConfigJson();
+            return 0;
+        }
         if (*thumb) {
             api::QueryParams params;
             for (const auto& [name, value] : {std::pair{"size", tSize}, {"views", tViews}, {"spp", tSpp}, {"format", tFormat},

@@ -1,7 +1,10 @@
 // The HTTP service over real HTTP on 127.0.0.1 (a free port per server): every shared sample
 // raw and multipart, every error path of DESIGN.md, the queue under many clients, cancellation,
 // the time limit, the cache and the metrics.
+#include "config.hpp"
 #include "http_service.hpp"
+
+#include "vantage/engine/error.hpp"
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
@@ -391,4 +394,34 @@ TEST(Http, ACacheHitGivesIdenticalBytesAnEtagAnd304) {
     auto spec = c.Get("/openapi.json");
     ASSERT_EQ(spec->status, 200);
     EXPECT_EQ(json::parse(spec->body)["openapi"], "3.0.3");
+}
+
+TEST(Config, TheShippedFileIsTheEmbeddedDefaults) {
+    const std::string file = (fs::path(VANTAGE_SOURCE_DIR) / "config/vantage.json").string();
+    server::Config fromFile = server::loadConfig({"--config", file});
+    EXPECT_EQ(server::describeConfig(fromFile), server::describeConfig(server::Config{}));
+}
+
+TEST(Config, EnvironmentThenFlagsOverrideTheFile) {
+    const fs::path dir = fs::temp_directory_path() / "vantage-config-test";
+    fs::create_directories(dir);
+    const std::string file = (dir / "c.json").string();
+    std::ofstream(file) << R"({"server": {"port": 1111}, "queue": {"workers": 3}, "auth": {"api_keys": ["k1"]}})";
+    setenv("VANTAGE_SERVER_PORT", "2222", 1);
+    setenv("VANTAGE_QUEUE_MAX_QUEUED", "5", 1);
+    server::Config c = server::loadConfig({"--config", file, "--queue.max_queued=7", "--host", "127.0.0.1"});
+    EXPECT_EQ(c.port, 2222);  // environment over the file
+    EXPECT_EQ(c.workers, 3);  // the file over the default
+    EXPECT_EQ(c.maxQueued, 7u);  // the flag over the environment
+    EXPECT_EQ(c.host, "127.0.0.1");
+    EXPECT_EQ(c.apiKeys, std::vector<std::string>{"k1"});
+    EXPECT_EQ(server::describeConfig(c).find("k1"), std::string::npos);  // redacted
+    unsetenv("VANTAGE_SERVER_PORT");
+    unsetenv("VANTAGE_QUEUE_MAX_QUEUED");
+    EXPECT_THROW(server::loadConfig({"--queue.workerz", "2"}), engine::Error);
+    EXPECT_THROW(server::loadConfig({"--server.port", "http"}), engine::Error);
+    EXPECT_THROW(server::loadConfig({"--server.port", "70000"}), engine::Error);
+    std::ofstream(file) << R"({"server": {"prot": 1}})";
+    EXPECT_THROW(server::loadConfig({"--config", file}), engine::Error);
+    fs::remove_all(dir);
 }
