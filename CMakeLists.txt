@@ -33,12 +33,11 @@ endif()
 
 enable_testing()
 add_subdirectory(engine)
-if(NOT VANTAGE_FUZZ)
-  # The core libraries: the sanitizer build (VANTAGE_ENGINE_ONLY) tests them too.
-  add_subdirectory(render)
-endif()
+# The core libraries: the sanitizer build (VANTAGE_ENGINE_ONLY) tests them too, and the fuzz
+# build fuzzes api/'s request parsing.
+add_subdirectory(render)
+add_subdirectory(api)
 if(NOT VANTAGE_ENGINE_ONLY AND NOT VANTAGE_FUZZ)
-  add_subdirectory(api)
   add_subdirectory(server)
   if(VANTAGE_BENCH)
     add_subdirectory(bench)
