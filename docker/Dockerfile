@@ -1,0 +1,29 @@
+# Vantage on Debian 12. The build stage uses the same scripts as the README's quick start
+# (scripts/setup installs the Debian packages, scripts/build configures and compiles), so what
+# the test command exercises is what the image runs. Build from the repository root:
+#   docker build -f docker/Dockerfile -t vantage .
+FROM debian:12 AS build
+ENV DEBIAN_FRONTEND=noninteractive
+WORKDIR /src
+COPY scripts/ scripts/
+RUN scripts/setup
+COPY . .
+RUN rm -rf build && scripts/build build -DCMAKE_BUILD_TYPE=Release -DVANTAGE_BENCH=OFF \
+ && cmake --build build --target vantage
+
+FROM debian:12 AS runtime
+ENV DEBIAN_FRONTEND=noninteractive
+WORKDIR /opt/vantage
+# The same package list as the build: one script owns the dependencies.
+COPY scripts/setup scripts/setup
+RUN scripts/setup && rm -rf /var/lib/apt/lists/* \
+ && useradd --system --home /opt/vantage --shell /usr/sbin/nologin vantage
+COPY --from=build /src/build/vantage /opt/vantage/vantage
+COPY config/vantage.json /opt/vantage/config/vantage.json
+USER vantage
+EXPOSE 8080
+HEALTHCHECK --interval=10s --timeout=3s --start-period=5s --retries=3 \
+  CMD curl -fsS http://127.0.0.1:8080/healthz || exit 1
+STOPSIGNAL SIGTERM
+ENTRYPOINT ["/opt/vantage/vantage", "serve"]
+CMD ["--port", "8080"]
