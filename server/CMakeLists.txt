@@ -7,6 +7,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 add_library(vantage_server STATIC
   src/config.cpp
   src/directory_file_set.cpp
+  src/gallery_command.cpp
   src/http_service.cpp
   src/inspect_command.cpp
   src/job_queue.cpp

@@ -3,6 +3,7 @@
 
 #include "config.hpp"
 #include "directory_file_set.hpp"
+#include "gallery_command.hpp"
 #include "http_service.hpp"
 #include "pipeline.hpp"
 #include "inspect_command.hpp"
@@ -244,6 +245,13 @@ int main(int argc, char** argv) {
     bool noDenoise = false;
     renderCmd->add_flag("--no-denoise", noDenoise, "keep the raw samples");
 
+    std::string galleryModels, galleryOut;
+    server::GalleryOptions galleryOptions;
+    auto* gallery = app.add_subcommand("gallery", "Every model of a folder: heat map, chosen views and fixed-angle renders; index.html and contact-sheet.png");
+    gallery->add_option("MODELS_DIR", galleryModels, "where to find .glb, .gltf and .obj files")->required();
+    gallery->add_option("OUT_DIR", galleryOut, "where to write index.html, contact-sheet.png and img/")->required();
+    gallery->add_option("--size", galleryOptions.size, "pixels per image")->check(CLI::Range(32, 1024));
+    gallery->add_option("--spp", galleryOptions.samplesPerPixel, "samples per pixel")->check(CLI::Range(1, 4096));
     auto* configCmd = app.add_subcommand("config", "Print every configuration key with its default (the content of config/vantage.json)");
     auto* serve = app.add_subcommand("serve", "The HTTP service (config/vantage.json, VANTAGE_* variables, --key value flags)");
     serve->allow_extras();
@@ -272,6 +280,10 @@ int main(int argc, char** argv) {
         if (*inspect) return runInspect(model, json);
         if (*roi) return runRoi(model, json, ply, heatmap, workingVertices);
         if (*serve) return runServe(serve->remaining());
+        if (*gallery) {
+            server::runGallery(galleryModels, galleryOut, galleryOptions);
+            return 0;  // a model that fails is a row of the gallery, not a failure of the run
+        }
         if (*configCmd) {
             std::cout << server::defaultConfigJson();
             return 0;
