@@ -70,6 +70,26 @@ Vec3f toneMap(Vec3f c, ToneMap mode) {
     return c;
 }
 
+std::shared_ptr<const EnvironmentMap> loadEnvironmentMap(const std::string& path) {
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) throw Error(ErrorCode::InvalidInput, "cannot read the environment map '" + path + "'");
+    const OIIO::ImageSpec& spec = in->spec();
+    if (spec.width < 2 || spec.height < 1 || spec.nchannels < 1 || uint64_t(spec.width) * uint64_t(spec.height) > (uint64_t(1) << 26))
+        throw Error(ErrorCode::InvalidInput, "the environment map '" + path + "' has an unusable size");
+    std::vector<float> px(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
+    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data()))
+        throw Error(ErrorCode::InvalidInput, "cannot decode the environment map '" + path + "'");
+    auto map = std::make_shared<EnvironmentMap>();
+    map->width = spec.width, map->height = spec.height;
+    map->rgb.resize(size_t(spec.width) * size_t(spec.height) * 3);
+    for (size_t i = 0; i < size_t(spec.width) * size_t(spec.height); ++i)
+        for (int c = 0; c < 3; ++c) {
+            float v = px[i * size_t(spec.nchannels) + size_t(std::min(c, spec.nchannels - 1))];
+            map->rgb[3 * i + size_t(c)] = std::isfinite(v) ? std::max(v, 0.f) : 0.f;
+        }
+    return map;
+}
+
 std::vector<uint8_t> encodeImage(const FloatImage& img, ImageFormat format, const EncodeOptions& o) {
     if (img.width <= 0 || img.height <= 0 || img.rgba.size() != size_t(img.width) * size_t(img.height) * 4)
         throw Error(ErrorCode::Internal, "encode: malformed image");

@@ -1,5 +1,7 @@
 #include "environment.hpp"
 
+#include <algorithm>
+
 namespace vantage::render {
 
 Environment Environment::studio(Vec3f f, Vec3f up, Vec3f right, float intensity) {
@@ -39,7 +41,52 @@ Environment Environment::uniform(Vec3f radiance) {
     return e;
 }
 
+Environment Environment::map(const EnvironmentMap& m, float intensity) {
+    Environment e;
+    e.map_ = &m;
+    e.mapScale_ = intensity;
+    const int w = m.width, h = m.height;
+    e.rowCdf_.assign(size_t(h) + 1, 0.f);
+    e.colCdf_.assign(size_t(h) * size_t(w + 1), 0.f);
+    double total = 0;
+    for (int y = 0; y < h; ++y) {
+        const float sinTheta = std::sin(kPi * (float(y) + 0.5f) / float(h));
+        double row = 0;
+        float* cdf = &e.colCdf_[size_t(y) * size_t(w + 1)];
+        for (int x = 0; x < w; ++x) {
+            row += double(std::max(luminance(e.mapTexel(x, y)), 0.f)) * sinTheta + 1e-8;
+            cdf[x + 1] = float(row);
+        }
+        for (int x = 1; x <= w; ++x) cdf[x] /= float(row);
+        total += row;
+        e.rowCdf_[size_t(y) + 1] = float(total);
+    }
+    for (float& v : e.rowCdf_) v /= float(total);
+    e.mapTotal_ = float(total);
+    return e;
+}
+
+Vec3f Environment::mapTexel(int x, int y) const {
+    const float* p = &map_->rgb[3 * (size_t(y) * size_t(map_->width) + size_t(x))];
+    return Vec3f{p[0], p[1], p[2]} * mapScale_;
+}
+
+void Environment::mapCoordinates(Vec3f d, int& x, int& y, float& sinTheta) const {
+    float theta = std::acos(std::clamp(d.y, -1.f, 1.f));
+    float phi = std::atan2(d.z, d.x);
+    if (phi < 0) phi += 2 * kPi;
+    x = std::min(map_->width - 1, int(phi / (2 * kPi) * float(map_->width)));
+    y = std::min(map_->height - 1, int(theta / kPi * float(map_->height)));
+    sinTheta = std::sin(theta);
+}
+
 Vec3f Environment::radiance(Vec3f dir) const {
+    if (map_) {
+        int x, y;
+        float s;
+        mapCoordinates(dir, x, y, s);
+        return mapTexel(x, y);
+    }
     float t = 0.5f * (1 + std::clamp(dot(dir, up_), -1.f, 1.f));
     Vec3f l = lerp(ambientBottom_, ambientTop_, t);
     for (const auto& d : discs_)
@@ -48,6 +95,15 @@ Vec3f Environment::radiance(Vec3f dir) const {
 }
 
 float Environment::pdf(Vec3f dir) const {
+    if (map_) {
+        int x, y;
+        float sinTheta;
+        mapCoordinates(dir, x, y, sinTheta);
+        const float* cdf = &colCdf_[size_t(y) * size_t(map_->width + 1)];
+        float p = (rowCdf_[size_t(y) + 1] - rowCdf_[size_t(y)]) * (cdf[x + 1] - cdf[x]);  // of the texel
+        float solidAngle = (2 * kPi / float(map_->width)) * (kPi / float(map_->height)) * std::max(sinTheta, 1e-6f);
+        return p / solidAngle;
+    }
     float p = ambientChance_ / (4 * kPi);
     for (const auto& d : discs_)
         if (dot(dir, d.dir) >= d.cosMax) p += d.chance / (2 * kPi * (1 - d.cosMax));
@@ -55,6 +111,23 @@ float Environment::pdf(Vec3f dir) const {
 }
 
 Vec3f Environment::sample(float uPick, Vec2f uv, float& density) const {
+    if (map_) {
+        (void)uPick;
+        const int w = map_->width, h = map_->height;
+        int y = int(std::upper_bound(rowCdf_.begin(), rowCdf_.end(), uv.y) - rowCdf_.begin()) - 1;
+        y = std::clamp(y, 0, h - 1);
+        const float* cdf = &colCdf_[size_t(y) * size_t(w + 1)];
+        int x = int(std::upper_bound(cdf, cdf + w + 1, uv.x) - cdf) - 1;
+        x = std::clamp(x, 0, w - 1);
+        // uniformly within the texel, reusing the fractions of the two numbers
+        float fx = (uv.x - cdf[x]) / std::max(cdf[x + 1] - cdf[x], 1e-12f);
+        float fy = (uv.y - rowCdf_[size_t(y)]) / std::max(rowCdf_[size_t(y) + 1] - rowCdf_[size_t(y)], 1e-12f);
+        float phi = 2 * kPi * (float(x) + std::clamp(fx, 0.f, 0.999f)) / float(w);
+        float theta = kPi * (float(y) + std::clamp(fy, 0.f, 0.999f)) / float(h);
+        Vec3f dir{std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi)};
+        density = pdf(dir);
+        return dir;
+    }
     Vec3f dir;
     float acc = 0;
     const Disc* chosen = nullptr;

@@ -5,6 +5,8 @@
 
 #include "render_math.hpp"
 
+#include "vantage/render/render.hpp"
+
 #include <vector>
 
 namespace vantage::render {
@@ -14,6 +16,8 @@ class Environment {
     /// Lights placed for a camera looking along `forward` with `up` and `right`.
     static Environment studio(Vec3f forward, Vec3f up, Vec3f right, float intensity);
     static Environment uniform(Vec3f radiance);
+    /// An equirectangular map (must outlive the environment), importance-sampled by luminance.
+    static Environment map(const EnvironmentMap&, float intensity);
 
     Vec3f radiance(Vec3f dir) const;
     float pdf(Vec3f dir) const;
@@ -32,6 +36,13 @@ class Environment {
     Vec3f up_{0, 1, 0};
     float ambientChance_ = 1;
     std::vector<Disc> discs_;
+    // The map: radiance per texel, and the sampling CDFs (marginal over rows, conditional per row).
+    const EnvironmentMap* map_ = nullptr;
+    float mapScale_ = 1;
+    std::vector<float> rowCdf_, colCdf_;  // rowCdf_: height + 1; colCdf_: height × (width + 1)
+    float mapTotal_ = 0;
+    Vec3f mapTexel(int x, int y) const;
+    void mapCoordinates(Vec3f dir, int& x, int& y, float& sinTheta) const;
 };
 
 }  // namespace vantage::render

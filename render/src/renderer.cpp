@@ -193,7 +193,10 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
     const auto start = std::chrono::steady_clock::now();
     const Basis b = cameraBasis(cam.target - cam.eye, cam.up);
     const float ty = std::tan(cam.verticalFovDeg * kPi / 360), tx = ty * float(o.width) / float(o.height);
+    if (o.lighting == Lighting::Map && (!o.environmentMap || o.environmentMap->width < 2 || o.environmentMap->height < 1))
+        throw Error(ErrorCode::InvalidInput, "render: Lighting::Map without an environment map");
     const Environment env = o.lighting == Lighting::Uniform ? Environment::uniform(o.uniformRadiance)
+                            : o.lighting == Lighting::Map   ? Environment::map(*o.environmentMap, o.lightIntensity)
                                                             : Environment::studio(b.forward, b.up, b.right, o.lightIntensity);
     const float radius = impl_->bound.radius > 0 ? impl_->bound.radius : 1;
     const Tracer tracer{impl_->scene, impl_->tables, env, o.maxPathLength, 1e-5f * radius};

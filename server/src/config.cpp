@@ -46,6 +46,7 @@ void forEachKey(Config& c, F&& f) {
     f("defaults.min_elevation_deg", c.defaultMinElevationDeg);
     f("roi.max_vertices", c.roiMaxVertices);
     f("render.path_length", c.renderPathLength);
+    f("render.environment_map", c.environmentMap);
     f("log.level", c.logLevel);
     f("log.json", c.logJson);
     f("shutdown.grace_s", c.shutdownGraceSeconds);

@@ -46,6 +46,7 @@ struct Config {
     // algorithms
     size_t roiMaxVertices = 4000;
     int renderPathLength = 8;
+    std::string environmentMap;  // an equirectangular HDR/EXR lighting the models; "": the studio
     // logging and shutdown
     std::string logLevel = "info";
     bool logJson = false;

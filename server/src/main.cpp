@@ -242,6 +242,8 @@ int main(int argc, char** argv) {
     renderCmd->add_option("--spp", renderOptions.samplesPerPixel, "samples per pixel")->check(CLI::Range(1, 65536));
     renderCmd->add_option("--path-length", renderOptions.maxPathLength, "bounces per path")->check(CLI::Range(1, 64));
     renderCmd->add_flag("--opaque", opaque, "a white background instead of a transparent one");
+    std::string environment;
+    renderCmd->add_option("--environment", environment, "an equirectangular HDR/EXR map instead of the studio lights");
     bool noDenoise = false;
     renderCmd->add_flag("--no-denoise", noDenoise, "keep the raw samples");
 
@@ -300,6 +302,8 @@ int main(int argc, char** argv) {
             if (size) renderOptions.width = renderOptions.height = size;
             renderOptions.transparentBackground = !opaque;
             renderOptions.denoise = !noDenoise;
+            if (!environment.empty())
+                renderOptions.lighting = render::Lighting::Map, renderOptions.environmentMap = render::loadEnvironmentMap(environment);
             return runRender(model, output, direction, renderOptions);
         }
         if (*views) {

@@ -86,6 +86,7 @@ api::ThumbnailResult runPipeline(const engine::FileSet& files, const std::string
     ro.maxPathLength = settings.maxPathLength;
     ro.transparentBackground = true;  // composited at encode
     ro.cancel = cancel;
+    if (settings.environmentMap) ro.lighting = render::Lighting::Map, ro.environmentMap = settings.environmentMap;
     double renderMs = 0, encodeMs = 0;
     const int renders = int(views.views.size()) + (o.heatmap ? 1 : 0);
     {

@@ -6,9 +6,11 @@
 #include "vantage/api/result.hpp"
 #include "vantage/engine/file_set.hpp"
 #include "vantage/engine/limits.hpp"
+#include "vantage/render/render.hpp"
 
 #include <atomic>
 #include <functional>
+#include <memory>
 #include <string>
 #include <string_view>
 
@@ -18,6 +20,7 @@ struct PipelineSettings {
     engine::LoadLimits load;
     size_t roiMaxVertices = 4000;
     int maxPathLength = 8;
+    std::shared_ptr<const render::EnvironmentMap> environmentMap;  // null: the studio lights
 };
 
 /// Called with the stage being entered and the job's overall progress in [0, 1].

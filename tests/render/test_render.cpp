@@ -377,3 +377,29 @@ TEST(RenderGolden, SmallImagesOfSharedModelsMatchTheirGoldens) {
         EXPECT_LT(double(far) / double(got.rgba.size()), 0.01);
     }
 }
+
+TEST(RenderEnvironmentMap, AConstantMapIsAFurnaceAndAHalfSkyGivesItsKnownAnswer) {
+    const engine::TriangleMesh sphere = test::icosphere(4);
+    engine::Material m;
+    m.metallicFactor = 0, m.roughnessFactor = 1;
+    engine::Scene s = sceneOf(sphere, m);
+    auto map = std::make_shared<render::EnvironmentMap>();
+    map->width = 64, map->height = 32;
+    map->rgb.assign(64 * 32 * 3, 1.f);
+    // A constant sky: a white diffuse convex surface shows 1 (the map's pdf and sampling agree).
+    render::RenderOptions o;
+    o.width = o.height = 32;
+    o.samplesPerPixel = 128;
+    o.denoise = false;
+    o.lighting = render::Lighting::Map;
+    o.environmentMap = map;
+    Stats st = coveredStats(renderFrom(s, {0.2f, 0.5f, 1}, o).image, 1, 1);
+    EXPECT_NEAR(st.mean, 1.0, 0.02);
+    // Upper half 2, lower half 0: a point facing up sees 2, one at angle α from up sees 1 + cos α.
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 64 * 3; ++x) map->rgb[size_t(y * 64 * 3 + x)] = y < 16 ? 2.f : 0.f;
+    render::RenderResult top = renderFrom(s, {0, 1, 0}, o);
+    const float* centre = &top.image.rgba[4 * size_t(16 * 32 + 16)];
+    EXPECT_NEAR(centre[1], 2.f, 0.06f);
+    EXPECT_THROW(render::loadEnvironmentMap("/nonexistent/map.exr"), engine::Error);
+}

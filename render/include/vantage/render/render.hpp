@@ -17,11 +17,22 @@ using engine::Vec3f;
 
 enum class ToneMap { PbrNeutral, Aces, Linear };
 enum class ImageFormat { Png, Jpeg, Webp, Exr };
-enum class Lighting { Studio, Uniform };
+enum class Lighting { Studio, Uniform, Map };
 
 /// "png", "jpeg"/"jpg", "webp", "exr"; throws InvalidInput otherwise.
 ImageFormat parseImageFormat(const std::string&);
 const char* mimeType(ImageFormat);
+
+/// An equirectangular environment, linear RGB: row 0 looks up (+Y), the last row down; column
+/// u covers the azimuth φ = 2πu measured from +X towards +Z. Importance-sampled by luminance.
+struct EnvironmentMap {
+    int width = 0, height = 0;
+    std::vector<float> rgb;  // width × height × 3
+};
+
+/// Reads an HDR, EXR (or any OpenImageIO format) equirectangular map from a file. Throws
+/// InvalidInput when it cannot be read or is not at least 2:1-ish and non-empty.
+std::shared_ptr<const EnvironmentMap> loadEnvironmentMap(const std::string& path);
 
 struct RenderOptions {
     int width = 256, height = 256;
@@ -37,6 +48,7 @@ struct RenderOptions {
     Lighting lighting = Lighting::Studio;
     float lightIntensity = 1;        // scales the studio environment
     Vec3f uniformRadiance{1, 1, 1};  // the sky of Lighting::Uniform
+    std::shared_ptr<const EnvironmentMap> environmentMap;  // Lighting::Map, scaled by lightIntensity
     double timeBudgetMs = 0;         // 0: none; else stops after the pass that crosses it
     const std::atomic<bool>* cancel = nullptr;  // checked per tile; throws Cancelled
 };
