@@ -21,6 +21,8 @@
 #include <openssl/crypto.h>
 
 #include <chrono>
+#include <map>
+#include <mutex>
 #include <random>
 #include <thread>
 
@@ -99,6 +101,8 @@ struct HttpService::Impl {
     ResultCache cache;
     JobQueue queue;
     std::vector<std::string> keyDigests;
+    std::mutex inflightMutex;
+    std::map<std::string, std::weak_ptr<Job>> inflight;  // cache key → its job while queued or running
     httplib::Server main, side;
     int sidePort = 0;
 
@@ -185,10 +189,23 @@ struct HttpService::Impl {
         };
     }
 
-    std::shared_ptr<Job> submit(JobWork w) {
+    /// The job computing `key`: one already queued or running for an identical request (the
+    /// same files and options), so that a burst of duplicates costs one computation, or a new one.
+    std::shared_ptr<Job> submit(const std::string& key, const std::function<JobWork()>& makeWork) {
         if (queue.draining()) throw HttpError{"unavailable", "the service is shutting down", 5};
-        auto job = queue.submit(std::move(w));
+        std::lock_guard lock(inflightMutex);
+        if (auto it = inflight.find(key); it != inflight.end()) {
+            if (auto job = it->second.lock()) {
+                auto st = job->snapshot().state;
+                if (st == JobState::Queued || st == JobState::Running) return job;
+            }
+            inflight.erase(it);
+        }
+        auto job = queue.submit(makeWork());
         if (!job) throw HttpError{"busy", "the job queue is full; retry later", 5};
+        for (auto it = inflight.begin(); it != inflight.end();)  // forget finished ones
+            it = it->second.expired() ? inflight.erase(it) : std::next(it);
+        inflight[key] = job;
         return job;
     }
 
@@ -215,7 +232,7 @@ struct HttpService::Impl {
             return;
         }
         metrics.cache(false);
-        auto job = submit(work(up, o, key));
+        auto job = submit(key, [&] { return work(up, o, key); });
         res.set_header("X-Job-Id", job->id());
         while (!queue.wait(*job, std::chrono::milliseconds(500))) {
         }
@@ -237,7 +254,7 @@ struct HttpService::Impl {
             job = queue.finished(hit);
         } else {
             metrics.cache(false);
-            job = submit(work(up, o, key));
+            job = submit(key, [&] { return work(up, o, key); });
         }
         res.status = 202;
         res.set_header("X-Job-Id", job->id());

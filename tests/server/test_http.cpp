@@ -425,3 +425,21 @@ TEST(Config, EnvironmentThenFlagsOverrideTheFile) {
     EXPECT_THROW(server::loadConfig({"--config", file}), engine::Error);
     fs::remove_all(dir);
 }
+
+TEST(Http, IdenticalRequestsInFlightShareOneJob) {
+    TestServer s;
+    const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 3 4\nf 1 4 2\nf 2 4 3\n";
+    std::vector<std::string> bodies(6);
+    std::vector<std::thread> clients;
+    for (size_t k = 0; k < bodies.size(); ++k)
+        clients.emplace_back([&, k] {
+            auto c = s.client();
+            auto r = c.Post("/v1/thumbnails?size=256&spp=64", tri, "model/obj");
+            bodies[k] = r && r->status == 200 ? r->body : "failed";
+        });
+    for (auto& t : clients) t.join();
+    for (const auto& b : bodies) EXPECT_EQ(b, bodies[0]);
+    EXPECT_NE(bodies[0], "failed");
+    const std::string metrics = s.client().Get("/metrics")->body;
+    EXPECT_NE(metrics.find("vantage_stage_duration_seconds_count{stage=\"roi\"} 1\n"), std::string::npos) << metrics;
+}
