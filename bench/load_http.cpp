@@ -1,7 +1,9 @@
 // A small load client for a running `vantage serve`: N requests of one model at concurrency C,
 // then throughput, latency percentiles, answers by status and the server's resident memory
 // before and after. load_http --port P [--pid PID] --file MODEL --type CONTENT_TYPE
-//                             [--requests N] [--concurrency C] [--query 'size=256&views=2']
+//                             [--requests N] [--concurrency C] [--query 'size=256&views=2'] [--vary 1]
+// --vary 1 makes every request distinct (min_elevation differs by 0.001°), so that neither the
+// cache nor the sharing of identical jobs in flight answers it: the cost of the work itself.
 #include <httplib.h>
 
 #include <algorithm>
@@ -33,7 +35,7 @@ std::pair<double, double> residentMiB(int pid) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    int port = 8080, pid = 0, requests = 100, concurrency = 8;
+    int port = 8080, pid = 0, requests = 100, concurrency = 8, vary = 0;
     std::string file, type = "model/gltf-binary", query = "size=256&views=2";
     for (int i = 1; i + 1 < argc; i += 2) {
         std::string a = argv[i], v = argv[i + 1];
@@ -44,6 +46,7 @@ int main(int argc, char** argv) {
         else if (a == "--requests") requests = std::stoi(v);
         else if (a == "--concurrency") concurrency = std::stoi(v);
         else if (a == "--query") query = v;
+        else if (a == "--vary") vary = std::stoi(v);
     }
     std::ifstream in(file, std::ios::binary);
     if (!in) {
@@ -64,9 +67,15 @@ int main(int argc, char** argv) {
             client.set_read_timeout(600);
             client.set_write_timeout(600);
             client.set_keep_alive(true);
-            while (next++ < requests) {
+            for (int i; (i = next++) < requests;) {
+                std::string q = query;
+                if (vary) {
+                    char buf[64];
+                    std::snprintf(buf, sizeof buf, "&min_elevation=%.3f", -10.0 - 0.001 * i);
+                    q += buf;
+                }
                 auto t0 = std::chrono::steady_clock::now();
-                auto r = client.Post(("/v1/thumbnails?" + query).c_str(), body, type.c_str());
+                auto r = client.Post(("/v1/thumbnails?" + q).c_str(), body, type.c_str());
                 double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
                 std::lock_guard lock(mutex);
                 latencies.push_back(ms);
@@ -78,8 +87,8 @@ int main(int argc, char** argv) {
     const auto after = residentMiB(pid);
     std::sort(latencies.begin(), latencies.end());
     auto pct = [&](double p) { return latencies.empty() ? 0 : latencies[std::min(latencies.size() - 1, size_t(p * double(latencies.size())))]; };
-    std::printf("%s (%zu bytes) ?%s: %d requests at concurrency %d in %.1f s: %.2f req/s; latency ms p50 %.0f p95 %.0f p99 %.0f; ",
-                file.substr(file.rfind('/') + 1).c_str(), body.size(), query.c_str(), requests, concurrency, seconds,
+    std::printf("%s (%zu bytes) ?%s%s: %d requests at concurrency %d in %.1f s: %.2f req/s; latency ms p50 %.0f p95 %.0f p99 %.0f; ",
+                file.substr(file.rfind('/') + 1).c_str(), body.size(), query.c_str(), vary ? " (each distinct)" : "", requests, concurrency, seconds,
                 double(requests) / seconds, pct(0.5), pct(0.95), pct(0.99));
     std::printf("status");
     for (const auto& [s, n] : statuses) std::printf(" %d×%d", s, n);
