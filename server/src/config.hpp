@@ -30,7 +30,7 @@ struct Config {
     size_t maxQueued = 16;
     int workers = 1;
     double timeLimitSeconds = 120;
-    size_t keepFinishedJobs = 1000;
+    size_t keepFinishedJobs = 200;
     std::string queueBackend = "memory";
     std::string redisUrl = "redis://127.0.0.1:6379";
     // cache

@@ -237,6 +237,7 @@ struct HttpService::Impl {
         while (!queue.wait(*job, std::chrono::milliseconds(500))) {
         }
         Job::Snapshot s = job->snapshot();
+        queue.forget(job->id());  // answered here; its result lives on in the cache only
         if (s.state == JobState::Done) {
             res.set_content(*s.result, "application/json");
             return;

@@ -97,6 +97,14 @@ bool JobQueue::cancel(const std::string& id) {
     return true;
 }
 
+void JobQueue::forget(const std::string& id) {
+    std::lock_guard lock(mutex_);
+    auto it = jobs_.find(id);
+    if (it == jobs_.end()) return;
+    auto st = it->second->snapshot().state;
+    if (st == JobState::Done || st == JobState::Failed || st == JobState::Cancelled) jobs_.erase(it);
+}
+
 bool JobQueue::wait(const Job& job, std::chrono::milliseconds timeout) const {
     std::unique_lock lock(job.mutex_);
     return job.finished_.wait_for(lock, timeout, [&] {
@@ -190,6 +198,7 @@ void JobQueue::workerLoop() {
         } catch (const std::exception& e) {
             state = JobState::Failed, code = "internal", message = e.what();
         }
+        job->work_ = nullptr;  // what the work captured (the upload) is not kept with the result
         {
             std::lock_guard lock(mutex_);
             runningJobs_.erase(std::find(runningJobs_.begin(), runningJobs_.end(), job));

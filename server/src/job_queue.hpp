@@ -60,7 +60,7 @@ class JobQueue {
         size_t maxQueued = 16;        // waiting, not counting the running ones
         int workers = 1;              // each job uses every core through TBB
         double timeLimitSeconds = 120;
-        size_t keepFinished = 1000;   // finished jobs kept for GET, oldest dropped first
+        size_t keepFinished = 200;    // finished jobs kept for GET (with their results), oldest dropped first
     };
     using FinishedFn = std::function<void(const Job&, const Job::Snapshot&)>;
 
@@ -76,6 +76,8 @@ class JobQueue {
     std::shared_ptr<Job> find(const std::string& id) const;
     /// false for an unknown id.
     bool cancel(const std::string& id);
+    /// Drops a finished job from the table (a synchronous request's job, once answered).
+    void forget(const std::string& id);
     /// Waits until the job has finished or `timeout` passed; true when finished.
     bool wait(const Job&, std::chrono::milliseconds timeout) const;
 
