@@ -53,6 +53,40 @@ std::vector<Vec3f> smoothNormals(const engine::Primitive& p) {
     return out;
 }
 
+/// Levels 1, 2, … down to 1 × 1, each a 2 × 2 box of the one above (an odd last row or column
+/// folds into its neighbour). Colour textures (`srgb`) are averaged in linear light and encoded
+/// again, so a fine black-and-white pattern becomes the grey it looks like, not a darker one.
+std::vector<engine::Image> mipLevels(const engine::Image& base, bool srgb, const std::array<float, 256>& toLinear) {
+    std::vector<engine::Image> levels;
+    if (base.width <= 0 || base.height <= 0 || base.channels <= 0 || base.pixels.size() < size_t(base.width) * size_t(base.height) * size_t(base.channels))
+        return levels;
+    const engine::Image* prev = &base;
+    while (prev->width > 1 || prev->height > 1) {
+        engine::Image next;
+        next.width = std::max(1, prev->width / 2), next.height = std::max(1, prev->height / 2), next.channels = prev->channels;
+        next.pixels.resize(size_t(next.width) * size_t(next.height) * size_t(next.channels));
+        const int ch = prev->channels;
+        for (int y = 0; y < next.height; ++y)
+            for (int x = 0; x < next.width; ++x)
+                for (int k = 0; k < ch; ++k) {
+                    const bool linearize = srgb && k < 3 && ch >= 3;  // alpha and data channels stay as stored
+                    float sum = 0;
+                    for (int dy = 0; dy < 2; ++dy)
+                        for (int dx = 0; dx < 2; ++dx) {
+                            int sx = std::min(prev->width - 1, 2 * x + dx), sy = std::min(prev->height - 1, 2 * y + dy);
+                            uint8_t v = prev->pixels[(size_t(sy) * size_t(prev->width) + size_t(sx)) * size_t(ch) + size_t(k)];
+                            sum += linearize ? toLinear[v] : float(v) / 255;
+                        }
+                    float mean = sum / 4;
+                    if (linearize) mean = linearToSrgb(mean);
+                    next.pixels[(size_t(y) * size_t(next.width) + size_t(x)) * size_t(ch) + size_t(k)] = uint8_t(std::lround(std::clamp(mean, 0.f, 1.f) * 255));
+                }
+        levels.push_back(std::move(next));
+        prev = &levels.back();
+    }
+    return levels;
+}
+
 float wrapCoord(float t, engine::Wrap mode) {
     switch (mode) {
         case engine::Wrap::ClampToEdge: return std::clamp(t, 0.f, 1.f);
@@ -94,6 +128,22 @@ RTCGeometry RenderScene::triangleGeometry(const engine::Primitive& prim, const e
 
 RenderScene::RenderScene(const engine::Scene& scene) : scene_(scene) {
     for (int i = 0; i < 256; ++i) srgbToLinear_[size_t(i)] = srgbToLinear(float(i) / 255);
+    // Which images hold colour (sRGB) and which data (normals, roughness), for their mip levels.
+    std::vector<int> use(scene.images.size(), 0);  // bit 1: colour, bit 2: data
+    auto mark = [&](const engine::TextureRef& r, int bit) {
+        if (r.present() && size_t(r.texture) < scene.textures.size()) {
+            int image = scene.textures[size_t(r.texture)].image;
+            if (image >= 0 && size_t(image) < use.size()) use[size_t(image)] |= bit;
+        }
+    };
+    for (const auto& m : scene.materials) {
+        mark(m.baseColorTexture, 1), mark(m.emissiveTexture, 1);
+        mark(m.metallicRoughnessTexture, 2), mark(m.normalTexture, 2), mark(m.occlusionTexture, 2);
+        mark(m.roughnessTexture, 2), mark(m.metallicTexture, 2), mark(m.bumpTexture, 2);
+    }
+    mips_.resize(scene.images.size());
+    for (size_t i = 0; i < scene.images.size(); ++i)
+        if (use[i]) mips_[i] = mipLevels(scene.images[i], use[i] == 1, srgbToLinear_);
     device_ = rtcNewDevice(nullptr);
     if (!device_) throw Error(ErrorCode::Internal, "Embree: cannot create a device");
     const size_t triangles = scene.worldTriangleCount();
@@ -219,28 +269,17 @@ Vec2f RenderScene::texcoord(const engine::Primitive& p, int set, const std::arra
     return {uv[t[0]].x * w[0] + uv[t[1]].x * w[1] + uv[t[2]].x * w[2], uv[t[0]].y * w[0] + uv[t[1]].y * w[1] + uv[t[2]].y * w[2]};
 }
 
-Vec4f RenderScene::sampleTexture(const engine::TextureRef& ref, const engine::Primitive& p, const std::array<uint32_t, 3>& t,
-                                 const std::array<float, 3>& w, bool srgb) const {
-    if (!ref.present() || size_t(ref.texture) >= scene_.textures.size()) return {1, 1, 1, 1};
-    const auto& tex = scene_.textures[size_t(ref.texture)];
-    if (tex.image < 0 || size_t(tex.image) >= scene_.images.size()) return {1, 1, 1, 1};
-    const auto& img = scene_.images[size_t(tex.image)];
-    if (img.width <= 0 || img.height <= 0 || img.channels <= 0) return {1, 1, 1, 1};
-    Vec2f uv = texcoord(p, ref.texCoord, t, w);
-    // KHR_texture_transform: scale, then rotate, then offset.
-    const auto& x = ref.transform;
-    float su = uv.x * x.scale.x, sv = uv.y * x.scale.y, c = std::cos(x.rotation), s = std::sin(x.rotation);
-    uv = {c * su + s * sv + x.offset.x, -s * su + c * sv + x.offset.y};
-    float fu = wrapCoord(uv.x, tex.sampler.wrapS) * float(img.width) - 0.5f;
-    float fv = wrapCoord(uv.y, tex.sampler.wrapT) * float(img.height) - 0.5f;
+Vec4f RenderScene::bilinear(const engine::Image& img, const engine::Sampler& sampler, Vec2f uv, bool srgb) const {
+    float fu = wrapCoord(uv.x, sampler.wrapS) * float(img.width) - 0.5f;
+    float fv = wrapCoord(uv.y, sampler.wrapT) * float(img.height) - 0.5f;
     auto texel = [&](int xi, int yi) {
         auto wrapIndex = [](int i, int n, engine::Wrap mode) {
             if (mode == engine::Wrap::ClampToEdge) return std::clamp(i, 0, n - 1);
             i %= n;
             return i < 0 ? i + n : i;
         };
-        xi = wrapIndex(xi, img.width, tex.sampler.wrapS);
-        yi = wrapIndex(yi, img.height, tex.sampler.wrapT);
+        xi = wrapIndex(xi, img.width, sampler.wrapS);
+        yi = wrapIndex(yi, img.height, sampler.wrapT);
         const uint8_t* px = &img.pixels[(size_t(yi) * size_t(img.width) + size_t(xi)) * size_t(img.channels)];
         Vec4f out{1, 1, 1, 1};
         float* o = &out.x;
@@ -253,7 +292,7 @@ Vec4f RenderScene::sampleTexture(const engine::TextureRef& ref, const engine::Pr
         }
         return out;
     };
-    if (tex.sampler.magFilter == engine::Filter::Nearest) return texel(int(std::floor(fu + 0.5f)), int(std::floor(fv + 0.5f)));
+    if (sampler.magFilter == engine::Filter::Nearest) return texel(int(std::floor(fu + 0.5f)), int(std::floor(fv + 0.5f)));
     int x0 = int(std::floor(fu)), y0 = int(std::floor(fv));
     float ax = fu - float(x0), ay = fv - float(y0);
     Vec4f a = texel(x0, y0), b = texel(x0 + 1, y0), cc = texel(x0, y0 + 1), d = texel(x0 + 1, y0 + 1);
@@ -261,6 +300,39 @@ Vec4f RenderScene::sampleTexture(const engine::TextureRef& ref, const engine::Pr
         return Vec4f{p.x + (q.x - p.x) * f, p.y + (q.y - p.y) * f, p.z + (q.z - p.z) * f, p.w + (q.w - p.w) * f};
     };
     return mix(mix(a, b, ax), mix(cc, d, ax), ay);
+}
+
+Vec4f RenderScene::sampleTexture(const engine::TextureRef& ref, const engine::Primitive& p, const std::array<uint32_t, 3>& t,
+                                 const std::array<float, 3>& w, bool srgb, float footprint, float worldArea) const {
+    if (!ref.present() || size_t(ref.texture) >= scene_.textures.size()) return {1, 1, 1, 1};
+    const auto& tex = scene_.textures[size_t(ref.texture)];
+    if (tex.image < 0 || size_t(tex.image) >= scene_.images.size()) return {1, 1, 1, 1};
+    const auto& img = scene_.images[size_t(tex.image)];
+    if (img.width <= 0 || img.height <= 0 || img.channels <= 0) return {1, 1, 1, 1};
+    Vec2f uv = texcoord(p, ref.texCoord, t, w);
+    // KHR_texture_transform: scale, then rotate, then offset.
+    const auto& x = ref.transform;
+    float su = uv.x * x.scale.x, sv = uv.y * x.scale.y, c = std::cos(x.rotation), s = std::sin(x.rotation);
+    uv = {c * su + s * sv + x.offset.x, -s * su + c * sv + x.offset.y};
+    // The level of detail of a ray cone (Akenine-Möller et al. 2019): the cone's width in
+    // texels, from the triangle's texel area per world area.
+    float lod = 0;
+    const auto& levels = mips_[size_t(tex.image)];
+    if (footprint > 0 && worldArea > 0 && !levels.empty() && tex.sampler.mipmaps) {
+        Vec2f a = texcoord(p, ref.texCoord, t, {1, 0, 0}), b = texcoord(p, ref.texCoord, t, {0, 1, 0}), d = texcoord(p, ref.texCoord, t, {0, 0, 1});
+        float uvArea = 0.5f * std::fabs((b.x - a.x) * (d.y - a.y) - (d.x - a.x) * (b.y - a.y)) * std::fabs(x.scale.x * x.scale.y);
+        float texelsPerUnit = std::sqrt(uvArea * float(img.width) * float(img.height) / worldArea);
+        lod = std::log2(std::max(footprint * texelsPerUnit, 1e-6f));
+    }
+    if (!(lod > 0)) return bilinear(img, tex.sampler, uv, srgb);
+    lod = std::min(lod, float(levels.size()));
+    const int l0 = int(lod);
+    const float f = lod - float(l0);
+    auto level = [&](int l) -> const engine::Image& { return l == 0 ? img : levels[size_t(l - 1)]; };
+    Vec4f p0 = bilinear(level(l0), tex.sampler, uv, srgb);
+    if (f <= 0 || size_t(l0) >= levels.size()) return p0;
+    Vec4f p1 = bilinear(level(l0 + 1), tex.sampler, uv, srgb);
+    return {p0.x + (p1.x - p0.x) * f, p0.y + (p1.y - p0.y) * f, p0.z + (p1.z - p0.z) * f, p0.w + (p1.w - p0.w) * f};
 }
 
 float RenderScene::alphaAt(const GeometryData& g, uint32_t triangle, float u, float v) const {
@@ -272,7 +344,7 @@ float RenderScene::alphaAt(const GeometryData& g, uint32_t triangle, float u, fl
     return a;
 }
 
-ShadingPoint RenderScene::shade(const RTCRayHit& rh, Vec3f org, Vec3f dir) const {
+ShadingPoint RenderScene::shade(const RTCRayHit& rh, Vec3f org, Vec3f dir, float footprint) const {
     const bool instanced = rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID;
     const TopGeometry& top = topGeometries_[instanced ? rh.hit.instID[0] : rh.hit.geomID];
     const InstanceData& inst = instances_[top.instance];
@@ -285,7 +357,9 @@ ShadingPoint RenderScene::shade(const RTCRayHit& rh, Vec3f org, Vec3f dir) const
     sp.position = org + dir * rh.ray.tfar;
     Vec3f a = transformPoint(inst.toWorld, p.positions[t[0]]), b = transformPoint(inst.toWorld, p.positions[t[1]]),
           c = transformPoint(inst.toWorld, p.positions[t[2]]);
-    Vec3f ng = normalize(cross(b - a, c - a));
+    const Vec3f crossed = cross(b - a, c - a);
+    const float worldArea = 0.5f * length(crossed);
+    Vec3f ng = normalize(crossed);
     auto toWorldNormal = [&](Vec3f n) {
         return normalize({dot(inst.normalRows[0], n), dot(inst.normalRows[1], n), dot(inst.normalRows[2], n)});
     };
@@ -322,7 +396,7 @@ ShadingPoint RenderScene::shade(const RTCRayHit& rh, Vec3f org, Vec3f dir) const
         if (length(tangent) > 1e-8f) {
             tangent = normalize(tangent);
             Vec3f bitangent = cross(n, tangent) * (sign * inst.handedness);
-            Vec4f tn = sampleTexture(m.normalTexture, p, t, w, false);
+            Vec4f tn = sampleTexture(m.normalTexture, p, t, w, false, footprint, worldArea);
             Vec3f ts{(tn.x * 2 - 1) * m.normalScale, (tn.y * 2 - 1) * m.normalScale, tn.z * 2 - 1};
             Vec3f mapped = normalize(tangent * ts.x + bitangent * ts.y + n * std::max(ts.z, 1e-3f));
             if (dot(mapped, ng) > 0) n = mapped;
@@ -336,20 +410,20 @@ ShadingPoint RenderScene::shade(const RTCRayHit& rh, Vec3f org, Vec3f dir) const
     sp.shading = Frame(n);
 
     Vec4f base = m.baseColorFactor;
-    Vec4f bt = sampleTexture(m.baseColorTexture, p, t, w, true);
+    Vec4f bt = sampleTexture(m.baseColorTexture, p, t, w, true, footprint, worldArea);
     Vec3f color{base.x * bt.x, base.y * bt.y, base.z * bt.z};
     if (!p.colors.empty()) {
         Vec4f c0 = p.colors[t[0]], c1 = p.colors[t[1]], c2 = p.colors[t[2]];
         color = mul(color, Vec3f{c0.x, c0.y, c0.z} * w[0] + Vec3f{c1.x, c1.y, c1.z} * w[1] + Vec3f{c2.x, c2.y, c2.z} * w[2]);
     }
     sp.material.baseColor = {std::clamp(color.x, 0.f, 1.f), std::clamp(color.y, 0.f, 1.f), std::clamp(color.z, 0.f, 1.f)};
-    Vec4f mr = sampleTexture(m.metallicRoughnessTexture, p, t, w, false);
+    Vec4f mr = sampleTexture(m.metallicRoughnessTexture, p, t, w, false, footprint, worldArea);
     float metallic = m.metallicFactor * mr.z, roughness = m.roughnessFactor * mr.y;
-    if (m.metallicTexture.present()) metallic *= sampleTexture(m.metallicTexture, p, t, w, false).x;
-    if (m.roughnessTexture.present()) roughness *= sampleTexture(m.roughnessTexture, p, t, w, false).x;
+    if (m.metallicTexture.present()) metallic *= sampleTexture(m.metallicTexture, p, t, w, false, footprint, worldArea).x;
+    if (m.roughnessTexture.present()) roughness *= sampleTexture(m.roughnessTexture, p, t, w, false, footprint, worldArea).x;
     sp.material.metallic = std::clamp(metallic, 0.f, 1.f);
     sp.material.roughness = std::clamp(roughness, 0.f, 1.f);
-    Vec4f e = sampleTexture(m.emissiveTexture, p, t, w, true);
+    Vec4f e = sampleTexture(m.emissiveTexture, p, t, w, true, footprint, worldArea);
     sp.emission = mul(m.emissiveFactor, Vec3f{e.x, e.y, e.z}) * m.emissiveStrength;
     return sp;
 }

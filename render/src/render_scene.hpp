@@ -34,7 +34,8 @@ class RenderScene {
     /// Closest hit along org + t·dir, t in (0, tmax).
     bool intersect(Vec3f org, Vec3f dir, float tmax, RTCRayHit& hit) const;
     bool occluded(Vec3f org, Vec3f dir, float tmax) const;
-    ShadingPoint shade(const RTCRayHit&, Vec3f org, Vec3f dir) const;
+    /// `footprint`: the width of the ray's cone at the hit (world units), for the texture level.
+    ShadingPoint shade(const RTCRayHit&, Vec3f org, Vec3f dir, float footprint = 0) const;
 
     /// World-space vertices (every instance), for framing; at most about 250k, evenly strided.
     const std::vector<Vec3f>& framingPoints() const { return framingPoints_; }
@@ -59,8 +60,11 @@ class RenderScene {
 
   private:
     RTCGeometry triangleGeometry(const engine::Primitive&, const engine::Mat4f* toWorld, GeometryData&);
+    /// Trilinear between mip levels when `footprint` (world units) and `worldArea` (of the
+    /// triangle) are given, bilinear on level 0 otherwise.
     Vec4f sampleTexture(const engine::TextureRef&, const engine::Primitive&, const std::array<uint32_t, 3>&,
-                        const std::array<float, 3>& w, bool srgb) const;
+                        const std::array<float, 3>& w, bool srgb, float footprint = 0, float worldArea = 0) const;
+    Vec4f bilinear(const engine::Image&, const engine::Sampler&, Vec2f uv, bool srgb) const;
     Vec2f texcoord(const engine::Primitive&, int set, const std::array<uint32_t, 3>&, const std::array<float, 3>& w) const;
 
     const engine::Scene& scene_;
@@ -78,6 +82,8 @@ class RenderScene {
     std::vector<TopGeometry> topGeometries_;
     std::vector<std::vector<GeometryData>> geometries_;  // per mesh, per primitive; addresses fixed once built
     std::vector<Vec3f> framingPoints_;
+    // Per scene image: levels 1, 2, … halved by a 2 × 2 box (level 0 is the image itself).
+    std::vector<std::vector<engine::Image>> mips_;
     std::array<float, 256> srgbToLinear_{};
     engine::Material defaultMaterial_;
 };

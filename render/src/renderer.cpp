@@ -114,11 +114,13 @@ struct Tracer {
     const Environment& env;
     int maxPathLength;
     float epsilon;
+    float spread;  // a camera ray cone's widening per unit of distance (one pixel's angle)
 
     PathResult trace(Vec3f org, Vec3f dir, Sampler& sampler) const {
         PathResult r;
         Vec3f throughput{1, 1, 1};
         float bsdfPdf = 0;  // density of the last bounce's direction (0: camera ray)
+        float travelled = 0;  // along the path: the cone's width is spread × travelled
         for (int depth = 0; depth < maxPathLength; ++depth) {
             RTCRayHit rh;
             ++r.rays;
@@ -129,7 +131,8 @@ struct Tracer {
                 }
                 break;
             }
-            ShadingPoint sp = scene.shade(rh, org, dir);
+            travelled += rh.ray.tfar * length(dir);
+            ShadingPoint sp = scene.shade(rh, org, dir, spread * travelled);
             Vec3f wo = dir * -1.f;
             Bsdf bsdf(sp.material, sp.shading, wo, tables);
             if (depth == 0) {
@@ -199,7 +202,7 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
                             : o.lighting == Lighting::Map   ? Environment::map(*o.environmentMap, o.lightIntensity)
                                                             : Environment::studio(b.forward, b.up, b.right, o.lightIntensity);
     const float radius = impl_->bound.radius > 0 ? impl_->bound.radius : 1;
-    const Tracer tracer{impl_->scene, impl_->tables, env, o.maxPathLength, 1e-5f * radius};
+    const Tracer tracer{impl_->scene, impl_->tables, env, o.maxPathLength, 1e-5f * radius, 2 * ty / float(o.height)};
 
     const int w = o.width, h = o.height, tile = 16;
     const int tilesX = (w + tile - 1) / tile, tilesY = (h + tile - 1) / tile;

@@ -403,3 +403,53 @@ TEST(RenderEnvironmentMap, AConstantMapIsAFurnaceAndAHalfSkyGivesItsKnownAnswer)
     EXPECT_NEAR(centre[1], 2.f, 0.06f);
     EXPECT_THROW(render::loadEnvironmentMap("/nonexistent/map.exr"), engine::Error);
 }
+
+TEST(RenderTextures, AFarCheckerboardFiltersToItsAverageInsteadOfAliasing) {
+    // A 256 × 256 one-texel checkerboard on a quad seen at 24² pixels: about ten texels per pixel.
+    // With mip levels each pixel shows the average grey; point-sampled, pixels would scatter
+    // between black and white.
+    engine::Scene s = quadScene({});
+    engine::Image img;
+    img.width = img.height = 256, img.channels = 3;
+    for (int y = 0; y < 256; ++y)
+        for (int x = 0; x < 256; ++x) {
+            uint8_t v = (x + y) % 2 ? 255 : 0;
+            img.pixels.insert(img.pixels.end(), {v, v, v});
+        }
+    s.images.push_back(img);
+    engine::Texture t;
+    t.image = 0;
+    s.textures.push_back(t);
+    // Emission only, under a black sky: each pixel is exactly what the texture lookup gives.
+    s.materials[0].baseColorFactor = {0, 0, 0, 1};
+    s.materials[0].emissiveFactor = {1, 1, 1};
+    s.materials[0].emissiveTexture.texture = 0;
+    render::RenderOptions o;
+    o.width = o.height = 24;
+    o.samplesPerPixel = 1;
+    o.denoise = false;
+    o.margin = 0;
+    o.lighting = render::Lighting::Uniform;
+    o.uniformRadiance = {0, 0, 0};
+    render::RenderResult r = renderFrom(s, {0, 0, 1}, o);
+    double sum = 0, sum2 = 0;
+    int n = 0;
+    for (int y = 3; y < 21; ++y)
+        for (int x = 3; x < 21; ++x) {
+            float v = r.image.rgba[4 * size_t(y * 24 + x) + 1];
+            sum += v, sum2 += double(v) * v, ++n;
+        }
+    double mean = sum / n, var = sum2 / n - mean * mean;
+    EXPECT_NEAR(mean, 0.5, 0.03);  // half black, half white, averaged in linear light
+    EXPECT_LT(var, 0.001) << "pixels scatter: the texture aliases";
+    // The same with the sampler's mipmaps off: point samples of black and white.
+    s.textures[0].sampler.mipmaps = false;
+    render::RenderResult aliased = renderFrom(s, {0, 0, 1}, o);
+    sum = sum2 = 0;
+    for (int y = 3; y < 21; ++y)
+        for (int x = 3; x < 21; ++x) {
+            float v = aliased.image.rgba[4 * size_t(y * 24 + x) + 1];
+            sum += v, sum2 += double(v) * v;
+        }
+    EXPECT_GT(sum2 / n - (sum / n) * (sum / n), 0.02);
+}
