@@ -29,6 +29,7 @@ if(NOT VANTAGE_ENGINE_ONLY AND NOT VANTAGE_FUZZ)
   # the matching CPPHTTPLIB_* macros (DEPENDENCIES.md trap 4).
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
+  pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET GLOBAL hiredis)  # the scale-out queue
   if(VANTAGE_BENCH)
     find_package(benchmark CONFIG REQUIRED)
   endif()

@@ -13,6 +13,7 @@ add_library(vantage_server STATIC
   src/job_queue.cpp
   src/metrics.cpp
   src/pipeline.cpp
+  src/redis_jobs.cpp
   src/result_cache.cpp
   src/roi_command.cpp
   src/views_command.cpp
@@ -21,7 +22,7 @@ add_library(vantage_server STATIC
 target_include_directories(vantage_server PUBLIC src)
 target_link_libraries(vantage_server
   PUBLIC vantage_options vantage_engine vantage_render vantage_api
-  PRIVATE nlohmann_json::nlohmann_json PkgConfig::HTTPLIB OpenSSL::Crypto spdlog::spdlog)
+  PRIVATE nlohmann_json::nlohmann_json PkgConfig::HTTPLIB PkgConfig::HIREDIS OpenSSL::Crypto spdlog::spdlog)
 
 add_executable(vantage src/main.cpp)
 target_link_libraries(vantage PRIVATE vantage_server CLI11::CLI11 spdlog::spdlog)

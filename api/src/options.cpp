@@ -102,6 +102,22 @@ std::string normalizedOptions(const ThumbnailOptions& o) {
     return buf;
 }
 
+std::string optionsQuery(const ThumbnailOptions& o) {
+    char buf[256];
+    std::string bg = "transparent";
+    if (!o.transparent) {
+        auto h = [](float c) { return int(std::lround(std::clamp(render::linearToSrgb(c), 0.f, 1.f) * 255)); };
+        char hex[8];
+        std::snprintf(hex, sizeof hex, "%02x%02x%02x", h(o.background.x), h(o.background.y), h(o.background.z));
+        bg = hex;
+    }
+    const char* format = o.format == render::ImageFormat::Jpeg ? "jpeg" : o.format == render::ImageFormat::Webp ? "webp"
+                         : o.format == render::ImageFormat::Exr ? "exr" : "png";
+    std::snprintf(buf, sizeof buf, "width=%d&height=%d&views=%d&spp=%d&format=%s&background=%s&heatmap=%s&min_elevation=%.6f", o.width,
+                  o.height, o.maxViews, o.samplesPerPixel, format, bg.c_str(), o.heatmap ? "true" : "false", double(o.minElevationDeg));
+    return buf;
+}
+
 QueryParams parseQueryString(std::string_view q) {
     QueryParams out;
     auto decode = [](std::string_view s) {

@@ -190,8 +190,13 @@ Candidate viewersSide(const Selector& s, Candidate chosen, const std::vector<Sym
     return chosen;
 }
 
-/// Every directed edge (a, b) has exactly one twin (b, a): watertight and consistently oriented.
-bool isClosedAndOriented(const TriangleMesh& m) {
+/// Every directed edge (a, b) has exactly one twin (b, a), and the enclosed signed volume is
+/// positive: watertight, consistently oriented, normals pointing out.
+bool isClosedAndOutward(const TriangleMesh& m) {
+    double volume = 0;
+    for (const auto& t : m.triangles)
+        volume += double(dot(m.positions[t[0]], cross(m.positions[t[1]], m.positions[t[2]])));
+    if (!(volume > 0)) return false;
     std::vector<uint64_t> edges;
     edges.reserve(3 * m.triangles.size());
     for (const auto& t : m.triangles)
@@ -261,9 +266,9 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
     Occluder occluder(occluderMesh);
     Selector sel{occluder, samples.positions, normals, interest, {}, r.center, o.distanceFactor * r.radius,
                  o.visibilityOffset * r.radius};
-    // On a closed, consistently oriented surface what faces away is hidden by the surface
-    // itself: no rays for it.
-    sel.twoSided = !isClosedAndOriented(samples);
+    // On a closed surface whose normals point out, what faces away is hidden by the surface
+    // itself: no rays for it. (Wound inwards, or open, everything is tested two-sided.)
+    sel.twoSided = !isClosedAndOutward(samples);
     sel.mask.resize(interest.size());
     for (size_t i = 0; i < interest.size(); ++i) sel.mask[i] = interest[i] > 0;
     auto allowed = [&](Vec3f d) {
@@ -320,6 +325,15 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         mirrors.credit(wMax, chosen.w);
         // First rule: the views so far cover coverageStop of the interest.
         if (covered >= o.coverageStop * total) break;
+    }
+    if (r.views.empty()) {  // nothing scored (a degenerate surface): still one sensible view
+        float e = std::clamp(20.f, o.minElevationDeg, o.maxElevationDeg) * kDegree;
+        View v;
+        v.direction = normalizedOr(frame.front * std::cos(e) + frame.up * std::sin(e), frame.front);
+        v.position = r.center + v.direction * sel.distance;
+        v.azimuthDeg = azimuthDeg(frame, v.direction);
+        v.elevationDeg = elevationDeg(frame, v.direction);
+        r.views.push_back(v);
     }
     r.coveredInterest = float(covered / total);
     r.timingsMs["selection"] = selectMs;

@@ -37,6 +37,8 @@ void forEachKey(Config& c, F&& f) {
     f("queue.keep_finished", c.keepFinishedJobs);
     f("queue.backend", c.queueBackend);
     f("queue.redis_url", c.redisUrl);
+    f("queue.visibility_timeout_s", c.redisVisibilitySeconds);
+    f("queue.result_ttl_s", c.redisTtlSeconds);
     f("cache.max_bytes", c.cacheMaxBytes);
     f("auth.api_keys", c.apiKeys);
     f("defaults.size", c.defaultSize);

@@ -33,6 +33,8 @@ struct Config {
     size_t keepFinishedJobs = 200;
     std::string queueBackend = "memory";
     std::string redisUrl = "redis://127.0.0.1:6379";
+    double redisVisibilitySeconds = 30;  // a claim not refreshed for this long is taken over
+    double redisTtlSeconds = 3600;       // job state and results in Redis
     // cache
     size_t cacheMaxBytes = size_t(256) << 20;
     // auth

@@ -8,6 +8,7 @@
 #include "metrics.hpp"
 #include "openapi_document.hpp"
 #include "pipeline.hpp"
+#include "redis_jobs.hpp"
 #include "result_cache.hpp"
 
 #include "vantage/api/error_response.hpp"
@@ -67,6 +68,18 @@ std::string jobStatusJson(const Job& job, const Job::Snapshot& s) {
     return head + "}";
 }
 
+std::string sharedStatusJson(const std::string& id, const Job::Snapshot& s) {
+    nlohmann::json j = {{"id", id}, {"status", jobStateName(s.state)}, {"progress", s.progress}, {"stage", s.stage}};
+    std::string head = j.dump();
+    head.pop_back();
+    if (s.state == JobState::Done && s.result) return head + ",\"result\":" + *s.result + "}";
+    if (s.state == JobState::Failed || s.state == JobState::Cancelled) {
+        nlohmann::json e = {{"code", s.errorCode.empty() ? "cancelled" : s.errorCode}, {"message", s.errorMessage}};
+        return head + ",\"error\":" + e.dump() + "}";
+    }
+    return head + "}";
+}
+
 }  // namespace
 
 struct HttpService::Impl {
@@ -89,8 +102,51 @@ struct HttpService::Impl {
         defaults.format = render::parseImageFormat(config.defaultFormat);
         defaults.minElevationDeg = config.defaultMinElevationDeg;
         limits = {config.maxSize, config.maxSamplesPerPixel, config.maxViews};
+        if (config.queueBackend == "redis") {
+            RedisJobs::Settings rs;
+            rs.url = config.redisUrl;
+            rs.maxQueued = config.maxQueued;
+            rs.workers = config.workers;
+            rs.timeLimitSeconds = config.timeLimitSeconds;
+            rs.visibilitySeconds = config.redisVisibilitySeconds;
+            rs.ttlSeconds = config.redisTtlSeconds;
+            shared = std::make_unique<RedisJobs>(rs, [this](const SharedJobRequest& r, const std::atomic<bool>& cancel, const auto& progress) {
+                return runShared(r, cancel, progress);
+            });
+        }
         routes(main, true);
         if (config.metricsPort) routes(side, false);
+    }
+
+    /// A job from the shared queue, on this replica's worker.
+    std::shared_ptr<const std::string> runShared(const SharedJobRequest& r, const std::atomic<bool>& cancel,
+                                                 const std::function<void(std::string_view, float)>& progress) {
+        engine::MemoryFileSet files;
+        for (const auto& [name, bytes] : r.files) files.add(name, std::string_view(bytes));
+        api::ThumbnailOptions o = api::parseOptions(api::parseQueryString(r.query), defaults, limits);
+        api::ThumbnailResult result = runPipeline(files, r.entry, r.sha256, o, settings, &cancel, progress);
+        for (const auto& [stage, ms] : result.timingsMs) metrics.stage(stage, ms / 1e3);
+        metrics.rays(result.raysTraced);
+        auto body = std::make_shared<const std::string>(api::resultJson(result));
+        cache.put(r.cacheKey, body);
+        return body;
+    }
+
+    SharedJobRequest sharedRequest(const api::Upload& up, const api::ThumbnailOptions& o, const std::string& key) const {
+        SharedJobRequest r;
+        for (const auto& name : up.files.names()) {
+            auto bytes = up.files.find(name);
+            r.files.emplace_back(name, std::string(reinterpret_cast<const char*>(bytes->data()), bytes->size()));
+        }
+        r.entry = up.entry, r.sha256 = up.sha256, r.query = api::optionsQuery(o), r.cacheKey = key;
+        return r;
+    }
+
+    std::string submitShared(const api::Upload& up, const api::ThumbnailOptions& o, const std::string& key) {
+        if (queue.draining()) throw HttpError{"unavailable", "the service is shutting down", 5};
+        auto id = shared->submit(sharedRequest(up, o, key));
+        if (!id) throw HttpError{"busy", "the cluster's job queue is full; retry later", 5};
+        return *id;
     }
 
     Config config;
@@ -103,6 +159,7 @@ struct HttpService::Impl {
     std::vector<std::string> keyDigests;
     std::mutex inflightMutex;
     std::map<std::string, std::weak_ptr<Job>> inflight;  // cache key → its job while queued or running
+    std::unique_ptr<RedisJobs> shared;  // queue.backend = redis: the cluster's queue
     httplib::Server main, side;
     int sidePort = 0;
 
@@ -122,6 +179,8 @@ struct HttpService::Impl {
                 sendError(res, e);
             } catch (const api::BadOption& e) {
                 sendError(res, {"bad_option", e.what()});
+            } catch (const BackendUnavailable& e) {
+                sendError(res, {"unavailable", e.what(), 2});
             } catch (const engine::Error& e) {
                 sendError(res, {std::string(engine::errorCodeName(e.code())), e.what()});
             } catch (const std::bad_alloc&) {
@@ -232,11 +291,28 @@ struct HttpService::Impl {
             return;
         }
         metrics.cache(false);
+        Job::Snapshot s;
+        if (shared) {
+            const std::string id = submitShared(*up, o, key);
+            res.set_header("X-Job-Id", id);
+            for (;;) {
+                auto found = shared->find(id);
+                if (!found) throw HttpError{"internal", "job " + id + " vanished from the shared queue"};
+                s = *found;
+                if (s.state != JobState::Queued && s.state != JobState::Running) break;
+                std::this_thread::sleep_for(std::chrono::milliseconds(50));
+            }
+            if (s.state == JobState::Done) {
+                res.set_content(*s.result, "application/json");
+                return;
+            }
+            throw HttpError{s.errorCode.empty() ? "cancelled" : s.errorCode, s.errorMessage};
+        }
         auto job = submit(key, [&] { return work(up, o, key); });
         res.set_header("X-Job-Id", job->id());
         while (!queue.wait(*job, std::chrono::milliseconds(500))) {
         }
-        Job::Snapshot s = job->snapshot();
+        s = job->snapshot();
         queue.forget(job->id());  // answered here; its result lives on in the cache only
         if (s.state == JobState::Done) {
             res.set_content(*s.result, "application/json");
@@ -249,6 +325,14 @@ struct HttpService::Impl {
         api::ThumbnailOptions o = options(req);
         auto up = upload(req);
         const std::string key = api::sha256Hex(up->sha256 + "|" + api::normalizedOptions(o));
+        if (shared) {  // the cluster's queue: the stored result of a duplicate comes back through it
+            const std::string id = submitShared(*up, o, key);
+            res.status = 202;
+            res.set_header("X-Job-Id", id);
+            res.set_header("Location", "/v1/jobs/" + id);
+            res.set_content(nlohmann::json{{"id", id}, {"status_url", "/v1/jobs/" + id}}.dump(), "application/json");
+            return;
+        }
         std::shared_ptr<Job> job;
         if (auto hit = cache.get(key)) {
             metrics.cache(true);
@@ -274,11 +358,32 @@ struct HttpService::Impl {
             s.Post("/v1/thumbnails", wrap("/v1/thumbnails", true, [this](auto& q, auto& r) { thumbnails(q, r); }));
             s.Post("/v1/jobs", wrap("/v1/jobs", true, [this](auto& q, auto& r) { createJob(q, r); }));
             s.Get(R"(/v1/jobs/([0-9a-zA-Z]{1,64}))", wrap("/v1/jobs/{id}", true, [this](const httplib::Request& q, httplib::Response& r) {
+                      if (shared) {
+                          const std::string id = q.matches[1];
+                          auto found = shared->find(id);
+                          if (!found) throw HttpError{"not_found", "no job '" + id + "'"};
+                          r.set_header("X-Job-Id", id);
+                          r.set_content(sharedStatusJson(id, *found), "application/json");
+                          return;
+                      }
                       auto job = jobOf(q);
                       r.set_header("X-Job-Id", job->id());
                       r.set_content(jobStatusJson(*job, job->snapshot()), "application/json");
                   }));
             s.Delete(R"(/v1/jobs/([0-9a-zA-Z]{1,64}))", wrap("/v1/jobs/{id}", true, [this](const httplib::Request& q, httplib::Response& r) {
+                         if (shared) {
+                             const std::string id = q.matches[1];
+                             if (!shared->cancel(id)) throw HttpError{"not_found", "no job '" + id + "'"};
+                             for (int i = 0; i < 10; ++i) {  // let a running job's worker see it
+                                 auto st = shared->find(id);
+                                 if (!st || (st->state != JobState::Running && st->state != JobState::Queued)) break;
+                                 std::this_thread::sleep_for(std::chrono::milliseconds(50));
+                             }
+                             auto found = shared->find(id);
+                             r.set_header("X-Job-Id", id);
+                             r.set_content(found ? sharedStatusJson(id, *found) : "{}", "application/json");
+                             return;
+                         }
                          auto job = jobOf(q);
                          queue.cancel(job->id());
                          queue.wait(*job, std::chrono::milliseconds(200));
@@ -293,7 +398,8 @@ struct HttpService::Impl {
             s.Get("/healthz", wrap("/healthz", false, [](auto&, httplib::Response& r) { r.set_content("{\"status\":\"ok\"}", "application/json"); }));
             s.Get("/readyz", wrap("/readyz", false, [this](auto&, httplib::Response& r) {
                       if (queue.draining()) throw HttpError{"unavailable", "draining", 5};
-                      if (queue.full()) throw HttpError{"unavailable", "the job queue is full", 5};
+                      if (shared && !shared->ready()) throw HttpError{"unavailable", "redis is unreachable or the cluster's queue is full", 2};
+                      if (!shared && queue.full()) throw HttpError{"unavailable", "the job queue is full", 5};
                       r.set_content("{\"status\":\"ready\"}", "application/json");
                   }));
             s.Get("/metrics", wrap("/metrics", false, [this](auto&, httplib::Response& r) { r.set_content(metricsText(), "text/plain; version=0.0.4"); }));
@@ -345,13 +451,25 @@ struct HttpService::Impl {
         g.cacheEntries = cache.entries();
         for (const auto& [state, n] : queue.countByState()) g.jobsByState[jobStateName(state)] = n;
         g.ready = !queue.draining() && !queue.full();
+        if (shared) {
+            try {
+                auto [depth, age] = shared->depth();
+                g.clusterQueueDepth = double(depth), g.clusterOldestAgeSeconds = age;
+            } catch (const BackendUnavailable&) {
+                g.clusterQueueDepth = -1;  // unknown: Redis unreachable
+            }
+            g.ready = g.ready && shared->ready();
+        }
         return metrics.text(g);
     }
 };
 
 HttpService::HttpService(Config c) : impl_(std::make_unique<Impl>(std::move(c))) {}
 HttpService::~HttpService() {
-    if (impl_) impl_->queue.drain(std::chrono::milliseconds(0));
+    if (impl_) {
+        impl_->queue.drain(std::chrono::milliseconds(0));
+        if (impl_->shared) impl_->shared->stop();
+    }
 }
 
 int HttpService::bind() {
@@ -382,6 +500,7 @@ void HttpService::shutdown() {
     auto& i = *impl_;
     spdlog::info("{}", logText(i.config.logJson, "shutting down: draining jobs for up to " + std::to_string(i.config.shutdownGraceSeconds) + " s"));
     i.queue.drain(std::chrono::milliseconds(int64_t(i.config.shutdownGraceSeconds * 1000)));
+    if (i.shared) i.shared->stop();  // each worker finishes the job it holds
     i.main.stop();
     if (i.sidePort) i.side.stop();
 }

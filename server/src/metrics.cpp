@@ -92,6 +92,12 @@ std::string Metrics::text(const Gauges& g) const {
     line("vantage_cache_bytes %zu\nvantage_cache_entries %zu\n", g.cacheBytes, g.cacheEntries);
     out += "# HELP vantage_rays_traced_total Rays traced by the renderer.\n# TYPE vantage_rays_traced_total counter\n";
     line("vantage_rays_traced_total %llu\n", (unsigned long long)rays_);
+    if (g.clusterQueueDepth > -2) {
+        out += "# HELP vantage_cluster_queue_depth Jobs waiting or running across the cluster (-1: Redis unreachable).\n# TYPE vantage_cluster_queue_depth gauge\n";
+        line("vantage_cluster_queue_depth %.0f\n", g.clusterQueueDepth);
+        out += "# HELP vantage_cluster_oldest_job_age_seconds Age of the oldest unfinished job.\n# TYPE vantage_cluster_oldest_job_age_seconds gauge\n";
+        line("vantage_cluster_oldest_job_age_seconds %.3f\n", g.clusterOldestAgeSeconds);
+    }
     out += "# HELP vantage_ready Whether this replica accepts work.\n# TYPE vantage_ready gauge\n";
     line("vantage_ready %d\n", g.ready ? 1 : 0);
     return out;

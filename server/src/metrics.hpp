@@ -28,6 +28,7 @@ struct Gauges {
     size_t queueDepth = 0, running = 0, cacheBytes = 0, cacheEntries = 0;
     std::map<std::string, size_t> jobsByState;
     bool ready = true;
+    double clusterQueueDepth = -2, clusterOldestAgeSeconds = 0;  // -2: no shared queue; -1: unreachable
 };
 
 class Metrics {

@@ -279,3 +279,17 @@ TEST(Views, BadOptionsAreRejected) {
     EXPECT_THROW(viewsOf(m, interest, o), Error);
     EXPECT_THROW(viewsOf(m, std::vector<float>(3, 1.f)), Error);
 }
+
+TEST(Views, ASphereWoundInwardsIsSeenLikeOneWoundOutwards) {
+    const Vec3f axis = normalizedOr(Vec3f{0.4f, 0.3f, 0.9f}, {});
+    TriangleMesh m = displacedSphere(4, [&](Vec3f p) { return 1 + bump(p, axis, 0.3f, 0.2f); });
+    std::vector<float> interest = bumpInterest(m, {axis}, 0.25f);
+    ViewOptions o;
+    o.symmetry.enabled = false;
+    ViewResult out = viewsOf(m, interest, o);
+    for (auto& t : m.triangles) std::swap(t[1], t[2]);
+    ViewResult in = viewsOf(m, interest, o);
+    ASSERT_FALSE(in.views.empty());
+    EXPECT_LE(angleTo(axis, in.views[0].direction), 10 * kDeg);
+    EXPECT_NEAR(in.views[0].interestGain, out.views[0].interestGain, 0.02f);
+}

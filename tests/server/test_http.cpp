@@ -202,7 +202,9 @@ TEST(Http, EveryErrorPathHasItsStatusAndJson) {
         json e = errorOf(r);
         EXPECT_EQ(e["code"], code) << r->body;
         EXPECT_FALSE(e["message"].get<std::string>().empty());
-        if (!mentions.empty()) EXPECT_NE(e["message"].get<std::string>().find(mentions), std::string::npos) << r->body;
+        if (!mentions.empty()) {
+            EXPECT_NE(e["message"].get<std::string>().find(mentions), std::string::npos) << r->body;
+        }
     };
     expect(c.Post("/v1/thumbnails?size=abc", tri, "model/obj"), 400, "bad_option", "size");
     expect(c.Post("/v1/thumbnails?colour=red", tri, "model/obj"), 400, "bad_option", "colour");

@@ -51,6 +51,9 @@ ThumbnailOptions parseOptions(const QueryParams&, const ThumbnailOptions& defaul
 /// A canonical text of the options: equal options give equal text (the cache key's part).
 std::string normalizedOptions(const ThumbnailOptions&);
 
+/// A query string that parseOptions reads back as `o` (for a worker on another replica).
+std::string optionsQuery(const ThumbnailOptions& o);
+
 /// Splits a raw query string ("a=1&b=x%20y") into decoded pairs; '+' is a space.
 QueryParams parseQueryString(std::string_view);
 

@@ -35,6 +35,12 @@ class MemoryFileSet : public FileSet {
     void add(std::string name, std::string_view bytes);
     std::optional<std::span<const uint8_t>> find(const std::string& name) const override;
     size_t totalBytes() const { return totalBytes_; }
+    /// Every file's name, in order.
+    std::vector<std::string> names() const {
+        std::vector<std::string> out;
+        for (const auto& [name, bytes] : files_) out.push_back(name);
+        return out;
+    }
 
   private:
     std::map<std::string, std::vector<uint8_t>, std::less<>> files_;

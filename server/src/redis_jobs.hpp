@@ -1,0 +1,83 @@
+// The shared job queue of scale-out (queue.backend = redis): jobs in a Redis stream read by one
+// consumer group across every replica, their state, progress and results in Redis hashes with a
+// TTL, so any replica answers GET and DELETE for any job. A job whose worker died is reclaimed
+// after the visibility timeout (XAUTOCLAIM); a live worker keeps its claim fresh.
+#pragma once
+
+#include "job_queue.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace vantage::server {
+
+/// Redis could not be reached or answered with an error: the request gets 503.
+class BackendUnavailable : public std::runtime_error {
+  public:
+    using std::runtime_error::runtime_error;
+};
+
+/// What a worker on any replica needs to run a job.
+struct SharedJobRequest {
+    std::vector<std::pair<std::string, std::string>> files;  // name → bytes
+    std::string entry, sha256, query, cacheKey;
+};
+
+class RedisJobs {
+  public:
+    struct Settings {
+        std::string url = "redis://127.0.0.1:6379";
+        size_t maxQueued = 16;           // across the cluster: stream entries not yet finished
+        int workers = 1;
+        double timeLimitSeconds = 120;
+        double visibilitySeconds = 30;   // an unrefreshed claim older than this is taken over
+        double ttlSeconds = 3600;        // job state and results
+        std::string prefix = "vantage";
+    };
+    /// Runs a job (on this replica's worker); throws engine::Error to fail it.
+    using Runner = std::function<std::shared_ptr<const std::string>(const SharedJobRequest&, const std::atomic<bool>& cancel,
+                                                                     const std::function<void(std::string_view, float)>& progress)>;
+
+    RedisJobs(Settings, Runner);
+    ~RedisJobs();
+    RedisJobs(const RedisJobs&) = delete;
+    RedisJobs& operator=(const RedisJobs&) = delete;
+
+    /// The job's id; an identical request (same cache key) still known returns the first one's
+    /// id. nullopt when the cluster's queue is full. Throws BackendUnavailable.
+    std::optional<std::string> submit(const SharedJobRequest&);
+    /// nullopt for an unknown (or expired) id. Throws BackendUnavailable.
+    std::optional<Job::Snapshot> find(const std::string& id);
+    /// false for an unknown id. Throws BackendUnavailable.
+    bool cancel(const std::string& id);
+    /// Redis answers and the queue has room.
+    bool ready();
+    /// Cluster-wide: jobs waiting or running, and the age of the oldest in seconds.
+    std::pair<size_t, double> depth();
+    void stop();
+
+  private:
+    class Connection;
+    void workerLoop(int index);
+    void process(Connection&, const std::string& entryId, const std::string& jobId, const std::string& consumer);
+    std::string key(const std::string& kind, const std::string& id) const { return settings_.prefix + ":" + kind + ":" + id; }
+    std::string stream() const { return settings_.prefix + ":jobs"; }
+
+    Settings settings_;
+    Runner runner_;
+    std::string host_;
+    int port_ = 6379;
+    std::atomic<bool> stopping_{false};
+    std::unique_ptr<Connection> requests_;  // the request path's connection (guarded by its own mutex)
+    std::vector<std::thread> workers_;
+};
+
+}  // namespace vantage::server
