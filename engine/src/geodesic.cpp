@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <map>
 
@@ -194,7 +195,7 @@ class VertexHeap {
 
 }  // namespace
 
-DistanceMatrix allPairsGeodesics(const TriangleMesh& mesh) {
+DistanceMatrix allPairsGeodesics(const TriangleMesh& mesh, const std::atomic<bool>* cancel) {
     DistanceMatrix m;
     m.n = mesh.positions.size();
     m.d.assign(m.n * m.n, INFINITY);
@@ -221,6 +222,7 @@ DistanceMatrix allPairsGeodesics(const TriangleMesh& mesh) {
             }
     }
     tbb::parallel_for(size_t(0), m.n, [&](size_t source) {
+        if (cancel && cancel->load(std::memory_order_relaxed)) return;  // the caller throws
         float* dist = m.d.data() + source * m.n;
         VertexHeap heap(m.n);
         auto relax = [&](uint32_t w, float nd) {

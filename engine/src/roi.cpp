@@ -142,7 +142,7 @@ RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& o) {
     const size_t n = mesh.positions.size();
     if (n == 0) return r;
     const std::vector<Vec3f> normals = areaWeightedNormals(mesh);
-    const DistanceMatrix geo = allPairsGeodesics(mesh);
+    const DistanceMatrix geo = allPairsGeodesics(mesh, o.cancel);
     timer.lap("geodesics");
 
     // Multi-scale distinctness: F, F/2, F/4, the coarser ones carried back by closest point.

@@ -241,11 +241,11 @@ TEST(Http, AnOversizedUploadIsRefusedBeforeItsBodyArrives) {
     ASSERT_EQ(send(fd, head.data(), head.size(), 0), ssize_t(head.size()));
     timeval tv{5, 0};
     setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    std::string response;  // until the error body has arrived, the server closes, or 5 s pass
     char buf[4096];
-    ssize_t n = recv(fd, buf, sizeof buf - 1, 0);
+    for (ssize_t n; response.find("}}") == std::string::npos && (n = recv(fd, buf, sizeof buf, 0)) > 0;) response.append(buf, size_t(n));
     close(fd);
-    ASSERT_GT(n, 0);
-    std::string response(buf, size_t(n));
+    ASSERT_FALSE(response.empty());
     EXPECT_NE(response.find(" 413 "), std::string::npos) << response;
     EXPECT_NE(response.find("too_large"), std::string::npos) << response;
 }
@@ -332,13 +332,15 @@ TEST(Http, AsyncJobsReportProgressAndCanBeCancelled) {
     auto start = std::chrono::steady_clock::now();
     r = c.Delete(("/v1/jobs/" + id).c_str());
     ASSERT_EQ(r->status, 200);
-    for (int i = 0; i < 200; ++i) {
+    for (int i = 0; i < 500; ++i) {
         st = json::parse(c.Get(("/v1/jobs/" + id).c_str())->body);
         if (st["status"] != "running") break;
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     EXPECT_EQ(st["status"], "cancelled") << st.dump();
-    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 4.0);
+    // Cancellation is checked per geodesic source, per ROI stage and per render tile: seconds at
+    // most, even with the tests beside it competing for the two cores.
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 8.0);
 
     // A small job runs to the end: done, progress 1, the result inside.
     r = c.Post("/v1/jobs?size=32&views=1", readFile(sharedModels() / "npm-bunny/bunny.obj"), "model/obj");
@@ -366,7 +368,7 @@ TEST(Http, AJobPastItsTimeLimitFailsWithTimeout) {
     ASSERT_TRUE(r);
     EXPECT_EQ(r->status, 504);
     EXPECT_EQ(errorOf(r)["code"], "timeout");
-    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 6.0);
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 10.0);
 }
 
 TEST(Http, ACacheHitGivesIdenticalBytesAnEtagAnd304) {

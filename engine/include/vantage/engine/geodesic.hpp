@@ -3,6 +3,7 @@
 
 #include "vantage/engine/mesh.hpp"
 
+#include <atomic>
 #include <cstddef>
 #include <vector>
 
@@ -29,7 +30,8 @@ struct GeodesicGraph {
 GeodesicGraph buildGeodesicGraph(const TriangleMesh&);
 
 /// Dijkstra from every vertex (parallel over sources), normalised by the largest distance so
-/// values are in [0, 1] (Eq. 2's GeodDist).
-DistanceMatrix allPairsGeodesics(const TriangleMesh&);
+/// values are in [0, 1] (Eq. 2's GeodDist). With `cancel` set, the remaining sources are
+/// skipped (the matrix is then incomplete: the caller must check the flag and stop).
+DistanceMatrix allPairsGeodesics(const TriangleMesh&, const std::atomic<bool>* cancel = nullptr);
 
 }  // namespace vantage::engine
