@@ -11,6 +11,7 @@ add_library(vantage_server STATIC
   src/http_service.cpp
   src/inspect_command.cpp
   src/job_queue.cpp
+  src/job_store.cpp
   src/metrics.cpp
   src/pipeline.cpp
   src/redis_jobs.cpp

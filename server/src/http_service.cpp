@@ -4,7 +4,7 @@
 
 #include "http_service.hpp"
 
-#include "job_queue.hpp"
+#include "job_store.hpp"
 #include "metrics.hpp"
 #include "openapi_document.hpp"
 #include "pipeline.hpp"
@@ -56,19 +56,7 @@ std::string randomHex(size_t bytes) {
     return out;
 }
 
-std::string jobStatusJson(const Job& job, const Job::Snapshot& s) {
-    nlohmann::json j = {{"id", job.id()}, {"status", jobStateName(s.state)}, {"progress", s.progress}, {"stage", s.stage}};
-    std::string head = j.dump();
-    head.pop_back();  // the result is JSON already: spliced in, not parsed again
-    if (s.state == JobState::Done && s.result) return head + ",\"result\":" + *s.result + "}";
-    if (s.state == JobState::Failed || s.state == JobState::Cancelled) {
-        nlohmann::json e = {{"code", s.errorCode.empty() ? "cancelled" : s.errorCode}, {"message", s.errorMessage}};
-        return head + ",\"error\":" + e.dump() + "}";
-    }
-    return head + "}";
-}
-
-std::string sharedStatusJson(const std::string& id, const Job::Snapshot& s) {
+std::string statusJson(const std::string& id, const Job::Snapshot& s) {
     nlohmann::json j = {{"id", id}, {"status", jobStateName(s.state)}, {"progress", s.progress}, {"stage", s.stage}};
     std::string head = j.dump();
     head.pop_back();
@@ -83,11 +71,7 @@ std::string sharedStatusJson(const std::string& id, const Job::Snapshot& s) {
 }  // namespace
 
 struct HttpService::Impl {
-    explicit Impl(Config c)
-        : config(std::move(c)),
-          cache(config.cacheMaxBytes),
-          queue({config.maxQueued, config.workers, config.timeLimitSeconds, config.keepFinishedJobs},
-                [this](const Job&, const Job::Snapshot& s) { metrics.job(jobStateName(s.state)); }) {
+    explicit Impl(Config c) : config(std::move(c)), cache(config.cacheMaxBytes) {
         for (const auto& key : config.apiKeys) keyDigests.push_back(api::sha256Hex(key));
         settings.load.maxUploadBytes = config.maxUploadBytes;
         settings.load.maxTriangles = config.maxTriangles;
@@ -102,6 +86,9 @@ struct HttpService::Impl {
         defaults.format = render::parseImageFormat(config.defaultFormat);
         defaults.minElevationDeg = config.defaultMinElevationDeg;
         limits = {config.maxSize, config.maxSamplesPerPixel, config.maxViews};
+        auto runner = [this](const SharedJobRequest& r, const std::atomic<bool>& cancel, const auto& progress) {
+            return runJob(r, cancel, progress);
+        };
         if (config.queueBackend == "redis") {
             RedisJobs::Settings rs;
             rs.url = config.redisUrl;
@@ -110,16 +97,18 @@ struct HttpService::Impl {
             rs.timeLimitSeconds = config.timeLimitSeconds;
             rs.visibilitySeconds = config.redisVisibilitySeconds;
             rs.ttlSeconds = config.redisTtlSeconds;
-            shared = std::make_unique<RedisJobs>(rs, [this](const SharedJobRequest& r, const std::atomic<bool>& cancel, const auto& progress) {
-                return runShared(r, cancel, progress);
-            });
+            jobs = std::make_unique<RedisJobs>(rs, runner);
+        } else {
+            jobs = std::make_unique<MemoryJobStore>(
+                JobQueue::Settings{config.maxQueued, config.workers, config.timeLimitSeconds, config.keepFinishedJobs}, runner,
+                [this](const Job&, const Job::Snapshot& s) { metrics.job(jobStateName(s.state)); });
         }
         routes(main, true);
         if (config.metricsPort) routes(side, false);
     }
 
-    /// A job from the shared queue, on this replica's worker.
-    std::shared_ptr<const std::string> runShared(const SharedJobRequest& r, const std::atomic<bool>& cancel,
+    /// A job, on this replica's worker (whichever store queued it).
+    std::shared_ptr<const std::string> runJob(const SharedJobRequest& r, const std::atomic<bool>& cancel,
                                                  const std::function<void(std::string_view, float)>& progress) {
         engine::MemoryFileSet files;
         for (const auto& [name, bytes] : r.files) files.add(name, std::string_view(bytes));
@@ -142,10 +131,10 @@ struct HttpService::Impl {
         return r;
     }
 
-    std::string submitShared(const api::Upload& up, const api::ThumbnailOptions& o, const std::string& key) {
-        if (queue.draining()) throw HttpError{"unavailable", "the service is shutting down", 5};
-        auto id = shared->submit(sharedRequest(up, o, key));
-        if (!id) throw HttpError{"busy", "the cluster's job queue is full; retry later", 5};
+    std::string submitJob(const api::Upload& up, const api::ThumbnailOptions& o, const std::string& key) {
+        if (jobs->draining()) throw HttpError{"unavailable", "the service is shutting down", 5};
+        auto id = jobs->submit(sharedRequest(up, o, key));
+        if (!id) throw HttpError{"busy", "the job queue is full; retry later", 5};
         return *id;
     }
 
@@ -155,11 +144,8 @@ struct HttpService::Impl {
     api::OptionLimits limits;
     Metrics metrics;
     ResultCache cache;
-    JobQueue queue;
     std::vector<std::string> keyDigests;
-    std::mutex inflightMutex;
-    std::map<std::string, std::weak_ptr<Job>> inflight;  // cache key → its job while queued or running
-    std::unique_ptr<RedisJobs> shared;  // queue.backend = redis: the cluster's queue
+    std::unique_ptr<JobStore> jobs;  // this process's queue, or the cluster's in Redis
     httplib::Server main, side;
     int sidePort = 0;
 
@@ -235,39 +221,6 @@ struct HttpService::Impl {
         return api::parseOptions(params, defaults, limits);
     }
 
-    /// The job of one request: the pipeline, then the result into the cache.
-    JobWork work(std::shared_ptr<api::Upload> up, api::ThumbnailOptions o, std::string cacheKey) {
-        return [this, up = std::move(up), o, cacheKey](Job& job) {
-            api::ThumbnailResult r = runPipeline(up->files, up->entry, up->sha256, o, settings, &job.cancelFlag(),
-                                                 [&job](std::string_view stage, float p) { job.setProgress(std::string(stage), p); });
-            for (const auto& [stage, ms] : r.timingsMs) metrics.stage(stage, ms / 1e3);
-            metrics.rays(r.raysTraced);
-            auto body = std::make_shared<const std::string>(api::resultJson(r));
-            cache.put(cacheKey, body);
-            return body;
-        };
-    }
-
-    /// The job computing `key`: one already queued or running for an identical request (the
-    /// same files and options), so that a burst of duplicates costs one computation, or a new one.
-    std::shared_ptr<Job> submit(const std::string& key, const std::function<JobWork()>& makeWork) {
-        if (queue.draining()) throw HttpError{"unavailable", "the service is shutting down", 5};
-        std::lock_guard lock(inflightMutex);
-        if (auto it = inflight.find(key); it != inflight.end()) {
-            if (auto job = it->second.lock()) {
-                auto st = job->snapshot().state;
-                if (st == JobState::Queued || st == JobState::Running) return job;
-            }
-            inflight.erase(it);
-        }
-        auto job = queue.submit(makeWork());
-        if (!job) throw HttpError{"busy", "the job queue is full; retry later", 5};
-        for (auto it = inflight.begin(); it != inflight.end();)  // forget finished ones
-            it = it->second.expired() ? inflight.erase(it) : std::next(it);
-        inflight[key] = job;
-        return job;
-    }
-
     static std::string etagOf(const std::string& key) {
         std::string tag = "\"";
         tag.append(key, 0, 32);
@@ -291,66 +244,38 @@ struct HttpService::Impl {
             return;
         }
         metrics.cache(false);
-        Job::Snapshot s;
-        if (shared) {
-            const std::string id = submitShared(*up, o, key);
-            res.set_header("X-Job-Id", id);
-            for (;;) {
-                auto found = shared->find(id);
-                if (!found) throw HttpError{"internal", "job " + id + " vanished from the shared queue"};
-                s = *found;
-                if (s.state != JobState::Queued && s.state != JobState::Running) break;
-                std::this_thread::sleep_for(std::chrono::milliseconds(50));
-            }
-            if (s.state == JobState::Done) {
-                res.set_content(*s.result, "application/json");
-                return;
-            }
-            throw HttpError{s.errorCode.empty() ? "cancelled" : s.errorCode, s.errorMessage};
+        const std::string id = submitJob(*up, o, key);
+        res.set_header("X-Job-Id", id);
+        std::optional<Job::Snapshot> s;
+        for (;;) {
+            s = jobs->wait(id, std::chrono::milliseconds(500));
+            if (!s) throw HttpError{"internal", "job " + id + " vanished"};
+            if (s->state != JobState::Queued && s->state != JobState::Running) break;
         }
-        auto job = submit(key, [&] { return work(up, o, key); });
-        res.set_header("X-Job-Id", job->id());
-        while (!queue.wait(*job, std::chrono::milliseconds(500))) {
-        }
-        s = job->snapshot();
-        queue.forget(job->id());  // answered here; its result lives on in the cache only
-        if (s.state == JobState::Done) {
-            res.set_content(*s.result, "application/json");
+        jobs->forget(id);  // answered here; its result lives on in the cache
+        if (s->state == JobState::Done) {
+            res.set_content(*s->result, "application/json");
             return;
         }
-        throw HttpError{s.errorCode.empty() ? "cancelled" : s.errorCode, s.errorMessage};
+        throw HttpError{s->errorCode.empty() ? "cancelled" : s->errorCode, s->errorMessage};
     }
 
     void createJob(const httplib::Request& req, httplib::Response& res) {
         api::ThumbnailOptions o = options(req);
         auto up = upload(req);
         const std::string key = api::sha256Hex(up->sha256 + "|" + api::normalizedOptions(o));
-        if (shared) {  // the cluster's queue: the stored result of a duplicate comes back through it
-            const std::string id = submitShared(*up, o, key);
-            res.status = 202;
-            res.set_header("X-Job-Id", id);
-            res.set_header("Location", "/v1/jobs/" + id);
-            res.set_content(nlohmann::json{{"id", id}, {"status_url", "/v1/jobs/" + id}}.dump(), "application/json");
-            return;
-        }
-        std::shared_ptr<Job> job;
+        std::optional<std::string> id;
         if (auto hit = cache.get(key)) {
             metrics.cache(true);
-            job = queue.finished(hit);
+            id = jobs->finished(hit);  // the memory store keeps it as a done job; Redis dedups itself
         } else {
             metrics.cache(false);
-            job = submit(key, [&] { return work(up, o, key); });
         }
+        if (!id) id = submitJob(*up, o, key);
         res.status = 202;
-        res.set_header("X-Job-Id", job->id());
-        res.set_header("Location", "/v1/jobs/" + job->id());
-        res.set_content(nlohmann::json{{"id", job->id()}, {"status_url", "/v1/jobs/" + job->id()}}.dump(), "application/json");
-    }
-
-    std::shared_ptr<Job> jobOf(const httplib::Request& req) {
-        auto job = queue.find(req.matches[1]);
-        if (!job) throw HttpError{"not_found", "no job '" + std::string(req.matches[1]) + "'"};
-        return job;
+        res.set_header("X-Job-Id", *id);
+        res.set_header("Location", "/v1/jobs/" + *id);
+        res.set_content(nlohmann::json{{"id", *id}, {"status_url", "/v1/jobs/" + *id}}.dump(), "application/json");
     }
 
     void routes(httplib::Server& s, bool api) {
@@ -358,37 +283,18 @@ struct HttpService::Impl {
             s.Post("/v1/thumbnails", wrap("/v1/thumbnails", true, [this](auto& q, auto& r) { thumbnails(q, r); }));
             s.Post("/v1/jobs", wrap("/v1/jobs", true, [this](auto& q, auto& r) { createJob(q, r); }));
             s.Get(R"(/v1/jobs/([0-9a-zA-Z]{1,64}))", wrap("/v1/jobs/{id}", true, [this](const httplib::Request& q, httplib::Response& r) {
-                      if (shared) {
-                          const std::string id = q.matches[1];
-                          auto found = shared->find(id);
-                          if (!found) throw HttpError{"not_found", "no job '" + id + "'"};
-                          r.set_header("X-Job-Id", id);
-                          r.set_content(sharedStatusJson(id, *found), "application/json");
-                          return;
-                      }
-                      auto job = jobOf(q);
-                      r.set_header("X-Job-Id", job->id());
-                      r.set_content(jobStatusJson(*job, job->snapshot()), "application/json");
+                      const std::string id = q.matches[1];
+                      auto found = jobs->find(id);
+                      if (!found) throw HttpError{"not_found", "no job '" + id + "'"};
+                      r.set_header("X-Job-Id", id);
+                      r.set_content(statusJson(id, *found), "application/json");
                   }));
             s.Delete(R"(/v1/jobs/([0-9a-zA-Z]{1,64}))", wrap("/v1/jobs/{id}", true, [this](const httplib::Request& q, httplib::Response& r) {
-                         if (shared) {
-                             const std::string id = q.matches[1];
-                             if (!shared->cancel(id)) throw HttpError{"not_found", "no job '" + id + "'"};
-                             for (int i = 0; i < 10; ++i) {  // let a running job's worker see it
-                                 auto st = shared->find(id);
-                                 if (!st || (st->state != JobState::Running && st->state != JobState::Queued)) break;
-                                 std::this_thread::sleep_for(std::chrono::milliseconds(50));
-                             }
-                             auto found = shared->find(id);
-                             r.set_header("X-Job-Id", id);
-                             r.set_content(found ? sharedStatusJson(id, *found) : "{}", "application/json");
-                             return;
-                         }
-                         auto job = jobOf(q);
-                         queue.cancel(job->id());
-                         queue.wait(*job, std::chrono::milliseconds(200));
-                         r.set_header("X-Job-Id", job->id());
-                         r.set_content(jobStatusJson(*job, job->snapshot()), "application/json");
+                         const std::string id = q.matches[1];
+                         if (!jobs->cancel(id)) throw HttpError{"not_found", "no job '" + id + "'"};
+                         auto found = jobs->wait(id, std::chrono::milliseconds(500));  // let a running job stop
+                         r.set_header("X-Job-Id", id);
+                         r.set_content(found ? statusJson(id, *found) : "{}", "application/json");
                      }));
             s.Get("/openapi.json", wrap("/openapi.json", false, [](auto&, httplib::Response& r) {
                       r.set_content(std::string(openApiDocument()), "application/json");
@@ -397,9 +303,8 @@ struct HttpService::Impl {
         if (!api || !config.metricsPort) {
             s.Get("/healthz", wrap("/healthz", false, [](auto&, httplib::Response& r) { r.set_content("{\"status\":\"ok\"}", "application/json"); }));
             s.Get("/readyz", wrap("/readyz", false, [this](auto&, httplib::Response& r) {
-                      if (queue.draining()) throw HttpError{"unavailable", "draining", 5};
-                      if (shared && !shared->ready()) throw HttpError{"unavailable", "redis is unreachable or the cluster's queue is full", 2};
-                      if (!shared && queue.full()) throw HttpError{"unavailable", "the job queue is full", 5};
+                      if (jobs->draining()) throw HttpError{"unavailable", "draining", 5};
+                      if (!jobs->ready()) throw HttpError{"unavailable", "the job queue is full (or Redis is unreachable)", 5};
                       r.set_content("{\"status\":\"ready\"}", "application/json");
                   }));
             s.Get("/metrics", wrap("/metrics", false, [this](auto&, httplib::Response& r) { r.set_content(metricsText(), "text/plain; version=0.0.4"); }));
@@ -444,32 +349,22 @@ struct HttpService::Impl {
     }
 
     std::string metricsText() const {
+        JobStore::Gauges j = jobs->gauges();
         Gauges g;
-        g.queueDepth = queue.queued();
-        g.running = queue.running();
+        g.queueDepth = j.queued;
+        g.running = j.running;
+        g.jobsByState = j.byState;
+        g.clusterQueueDepth = j.clusterDepth, g.clusterOldestAgeSeconds = j.oldestAgeSeconds;
         g.cacheBytes = cache.bytes();
         g.cacheEntries = cache.entries();
-        for (const auto& [state, n] : queue.countByState()) g.jobsByState[jobStateName(state)] = n;
-        g.ready = !queue.draining() && !queue.full();
-        if (shared) {
-            try {
-                auto [depth, age] = shared->depth();
-                g.clusterQueueDepth = double(depth), g.clusterOldestAgeSeconds = age;
-            } catch (const BackendUnavailable&) {
-                g.clusterQueueDepth = -1;  // unknown: Redis unreachable
-            }
-            g.ready = g.ready && shared->ready();
-        }
+        g.ready = !jobs->draining() && jobs->ready();
         return metrics.text(g);
     }
 };
 
 HttpService::HttpService(Config c) : impl_(std::make_unique<Impl>(std::move(c))) {}
 HttpService::~HttpService() {
-    if (impl_) {
-        impl_->queue.drain(std::chrono::milliseconds(0));
-        if (impl_->shared) impl_->shared->stop();
-    }
+    if (impl_) impl_->jobs->drain(std::chrono::milliseconds(0));
 }
 
 int HttpService::bind() {
@@ -499,8 +394,7 @@ void HttpService::run() {
 void HttpService::shutdown() {
     auto& i = *impl_;
     spdlog::info("{}", logText(i.config.logJson, "shutting down: draining jobs for up to " + std::to_string(i.config.shutdownGraceSeconds) + " s"));
-    i.queue.drain(std::chrono::milliseconds(int64_t(i.config.shutdownGraceSeconds * 1000)));
-    if (i.shared) i.shared->stop();  // each worker finishes the job it holds
+    i.jobs->drain(std::chrono::milliseconds(int64_t(i.config.shutdownGraceSeconds * 1000)));
     i.main.stop();
     if (i.sidePort) i.side.stop();
 }

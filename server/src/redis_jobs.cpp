@@ -121,12 +121,32 @@ RedisJobs::RedisJobs(Settings s, Runner runner) : settings_(std::move(s)), runne
     for (int i = 0; i < std::max(1, settings_.workers); ++i) workers_.emplace_back([this, i] { workerLoop(i); });
 }
 
-RedisJobs::~RedisJobs() { stop(); }
+RedisJobs::~RedisJobs() { drain(std::chrono::milliseconds(0)); }
 
-void RedisJobs::stop() {
+void RedisJobs::drain(std::chrono::milliseconds) {
     stopping_ = true;
     for (auto& w : workers_)
         if (w.joinable()) w.join();
+}
+
+std::optional<Job::Snapshot> RedisJobs::wait(const std::string& id, std::chrono::milliseconds timeout) {
+    const auto end = Clock::now() + timeout;
+    for (;;) {
+        auto s = find(id);
+        if (!s || (s->state != JobState::Queued && s->state != JobState::Running) || Clock::now() >= end) return s;
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+}
+
+JobStore::Gauges RedisJobs::gauges() {
+    Gauges g;
+    try {
+        auto [depth, age] = this->depth();
+        g.clusterDepth = double(depth), g.oldestAgeSeconds = age;
+    } catch (const BackendUnavailable&) {
+        g.clusterDepth = -1;
+    }
+    return g;
 }
 
 std::optional<std::string> RedisJobs::submit(const SharedJobRequest& r) {
@@ -183,6 +203,7 @@ bool RedisJobs::cancel(const std::string& id) {
 }
 
 bool RedisJobs::ready() {
+    if (stopping_) return false;
     try {
         Reply length = requests_->command({"XLEN", stream()}, 500);
         return size_t(length.integer) < settings_.maxQueued;

@@ -4,7 +4,7 @@
 // after the visibility timeout (XAUTOCLAIM); a live worker keeps its claim fresh.
 #pragma once
 
-#include "job_queue.hpp"
+#include "job_store.hpp"
 
 #include <atomic>
 #include <chrono>
@@ -25,13 +25,7 @@ class BackendUnavailable : public std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
-/// What a worker on any replica needs to run a job.
-struct SharedJobRequest {
-    std::vector<std::pair<std::string, std::string>> files;  // name → bytes
-    std::string entry, sha256, query, cacheKey;
-};
-
-class RedisJobs {
+class RedisJobs : public JobStore {
   public:
     struct Settings {
         std::string url = "redis://127.0.0.1:6379";
@@ -42,29 +36,30 @@ class RedisJobs {
         double ttlSeconds = 3600;        // job state and results
         std::string prefix = "vantage";
     };
-    /// Runs a job (on this replica's worker); throws engine::Error to fail it.
-    using Runner = std::function<std::shared_ptr<const std::string>(const SharedJobRequest&, const std::atomic<bool>& cancel,
-                                                                     const std::function<void(std::string_view, float)>& progress)>;
+    using Runner = JobRunner;
 
     RedisJobs(Settings, Runner);
     ~RedisJobs();
     RedisJobs(const RedisJobs&) = delete;
     RedisJobs& operator=(const RedisJobs&) = delete;
 
-    /// The job's id; an identical request (same cache key) still known returns the first one's
-    /// id. nullopt when the cluster's queue is full. Throws BackendUnavailable.
-    std::optional<std::string> submit(const SharedJobRequest&);
-    /// nullopt for an unknown (or expired) id. Throws BackendUnavailable.
-    std::optional<Job::Snapshot> find(const std::string& id);
-    /// false for an unknown id. Throws BackendUnavailable.
-    bool cancel(const std::string& id);
-    /// Redis answers and the queue has room.
-    bool ready();
-    /// Cluster-wide: jobs waiting or running, and the age of the oldest in seconds.
-    std::pair<size_t, double> depth();
-    void stop();
+    /// An identical request (same cache key) still known returns the first one's id; nullopt
+    /// when the cluster's queue is full. These throw BackendUnavailable while Redis is away.
+    std::optional<std::string> submit(const SharedJobRequest&) override;
+    std::optional<Job::Snapshot> find(const std::string& id) override;
+    bool cancel(const std::string& id) override;
+    std::optional<Job::Snapshot> wait(const std::string& id, std::chrono::milliseconds timeout) override;
+    /// Redis answers and the cluster's queue has room.
+    bool ready() override;
+    /// Stops taking new work here; each worker finishes the job it holds (others can take the
+    /// rest from the stream).
+    void drain(std::chrono::milliseconds grace) override;
+    bool draining() const override { return stopping_; }
+    Gauges gauges() override;
 
   private:
+    /// Cluster-wide: jobs waiting or running, and the age of the oldest in seconds.
+    std::pair<size_t, double> depth();
     class Connection;
     void workerLoop(int index);
     void process(Connection&, const std::string& entryId, const std::string& jobId, const std::string& consumer);
