@@ -42,7 +42,7 @@ JobQueue::JobQueue(Settings s, FinishedFn onFinished) : settings_(s), onFinished
 
 JobQueue::~JobQueue() { drain(std::chrono::milliseconds(0)); }
 
-std::string JobQueue::newId() {
+std::string newJobId() {
     std::random_device rd;
     static constexpr char digits[] = "0123456789abcdef";
     std::string id;
@@ -56,7 +56,7 @@ std::string JobQueue::newId() {
 std::shared_ptr<Job> JobQueue::submit(JobWork work) {
     std::lock_guard lock(mutex_);
     if (draining_ || queue_.size() >= settings_.maxQueued) return nullptr;
-    auto job = std::make_shared<Job>(newId(), std::move(work));
+    auto job = std::make_shared<Job>(newJobId(), std::move(work));
     job->submitted_ = Clock::now();
     jobs_[job->id()] = job;
     queue_.push_back(job);
@@ -65,7 +65,7 @@ std::shared_ptr<Job> JobQueue::submit(JobWork work) {
 }
 
 std::shared_ptr<Job> JobQueue::finished(std::shared_ptr<const std::string> result) {
-    auto job = std::make_shared<Job>(newId(), nullptr);
+    auto job = std::make_shared<Job>(newJobId(), nullptr);
     job->submitted_ = job->started_ = Clock::now();
     {
         std::lock_guard lock(mutex_);

@@ -17,6 +17,9 @@
 namespace vantage::server {
 
 enum class JobState { Queued, Running, Done, Failed, Cancelled };
+
+/// 32 random hex digits (std::random_device): a job's id, unguessable and unique in practice.
+std::string newJobId();
 const char* jobStateName(JobState);
 
 class Job;
@@ -94,7 +97,6 @@ class JobQueue {
     void workerLoop();
     void watchdogLoop();
     void finish(Job&, JobState, std::shared_ptr<const std::string>, std::string code, std::string message);
-    std::string newId();
 
     Settings settings_;
     FinishedFn onFinished_;

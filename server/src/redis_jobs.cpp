@@ -6,7 +6,6 @@
 #include <unistd.h>
 
 #include <mutex>
-#include <random>
 
 namespace vantage::server {
 namespace {
@@ -29,17 +28,6 @@ Reply copyReply(const redisReply* r) {
     if (r->str) out.str.assign(r->str, r->len);
     for (size_t i = 0; i < r->elements; ++i) out.elements.push_back(copyReply(r->element[i]));
     return out;
-}
-
-std::string randomId() {
-    std::random_device rd;
-    static constexpr char digits[] = "0123456789abcdef";
-    std::string id;
-    for (int i = 0; i < 4; ++i) {
-        uint32_t r = rd();
-        for (int k = 0; k < 8; ++k) id += digits[(r >> (4 * k)) & 15];
-    }
-    return id;
 }
 
 JobState stateOf(const std::string& s) {
@@ -160,7 +148,7 @@ std::optional<std::string> RedisJobs::submit(const SharedJobRequest& r) {
     }
     Reply length = requests_->command({"XLEN", stream()});
     if (size_t(length.integer) >= settings_.maxQueued) return std::nullopt;
-    const std::string id = randomId();
+    const std::string id = newJobId();
     std::vector<std::string> files = {"HSET", key("files", id)};
     for (const auto& [name, bytes] : r.files) files.push_back("f:" + name), files.push_back(bytes);
     files.push_back("entry"), files.push_back(r.entry);
