@@ -13,7 +13,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <string>
 #include <vector>
 
@@ -21,16 +20,6 @@ namespace fs = std::filesystem;
 using namespace vantage;
 
 namespace {
-
-engine::Scene loadScene(const fs::path& path) {
-    engine::MemoryFileSet files;
-    for (const auto& e : fs::directory_iterator(path.parent_path())) {
-        if (!e.is_regular_file() || e.file_size() > (256u << 20)) continue;
-        std::ifstream in(e.path(), std::ios::binary);
-        files.add(e.path().filename().string(), std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), {}));
-    }
-    return engine::loadScene(files, path.filename().string());
-}
 
 /// Median milliseconds per frame of `pathtracer --benchmark 1 3`, or a negative number.
 double peerMilliseconds(const fs::path& obj, const render::CameraView& cam, int size, int spp, int pathLength) {
@@ -68,7 +57,7 @@ double displayRmse(const render::FloatImage& a, const render::FloatImage& b) {
 }
 
 void qualityTable(const fs::path& root) {
-    engine::Scene scene = loadScene(root / "common-3d-test-models/stanford-bunny.obj");
+    engine::Scene scene = vantage::bench::loadScene(root / "common-3d-test-models/stanford-bunny.obj");
     render::Renderer renderer(scene);
     render::RenderOptions o;
     o.width = o.height = 256;
@@ -119,7 +108,7 @@ int main(int argc, char** argv) {
             std::printf("%-16s missing (%s)\n", name.c_str(), path.c_str());
             continue;
         }
-        engine::Scene scene = loadScene(path);
+        engine::Scene scene = vantage::bench::loadScene(path);
         render::Renderer renderer(scene);
         for (int size : {256, 512}) {
             render::RenderOptions o;

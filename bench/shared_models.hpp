@@ -17,14 +17,16 @@ inline std::filesystem::path sharedModels() {
     return std::filesystem::path(VANTAGE_SOURCE_DIR) / ".." / "shared" / "models";
 }
 
-inline engine::Surface loadSurface(const std::filesystem::path& path) {
+inline engine::Scene loadScene(const std::filesystem::path& path) {
     engine::MemoryFileSet files;
     for (const auto& e : std::filesystem::directory_iterator(path.parent_path())) {
         if (!e.is_regular_file() || e.file_size() > (256u << 20)) continue;
         std::ifstream in(e.path(), std::ios::binary);
         files.add(e.path().filename().string(), std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), {}));
     }
-    return engine::prepare(engine::loadScene(files, path.filename().string()));
+    return engine::loadScene(files, path.filename().string());
 }
+
+inline engine::Surface loadSurface(const std::filesystem::path& path) { return engine::prepare(loadScene(path)); }
 
 }  // namespace vantage::bench
