@@ -1,6 +1,7 @@
 // All-pairs geodesics by Dijkstra on an edge graph with unfolded diagonals and component bridges.
 #include "vantage/engine/geodesic.hpp"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -136,10 +137,14 @@ float wavefrontUpdate(const CornerFrame& f, float da, float db) {
 
 /// Binary min-heap of vertices keyed by their distance, with decrease-key: each vertex is in
 /// it at most once (a lazy heap with duplicates costs several times more here). Keys are kept
-/// beside the vertices, so sifting reads one array.
+/// beside the vertices, so sifting reads one array. Reused across sources by reset().
 class VertexHeap {
   public:
     explicit VertexHeap(size_t n) : pos_(n, kAbsent) { heap_.reserve(n); }
+    void reset() {
+        std::fill(pos_.begin(), pos_.end(), kAbsent);
+        heap_.clear();
+    }
     bool empty() const { return heap_.empty(); }
     bool settled(uint32_t v) const { return pos_[v] == kSettled; }
     void pushOrDecrease(uint32_t v, float key) {
@@ -193,66 +198,192 @@ class VertexHeap {
     std::vector<int32_t> pos_;
 };
 
-}  // namespace
+/// Breadth-first order of the (connected) graph from vertex 0: the order anchors are chosen in,
+/// so that they spread out from one place instead of following the input's vertex order.
+std::vector<uint32_t> breadthFirstOrder(const GeodesicGraph& g) {
+    const size_t n = g.offset.size() - 1;
+    std::vector<uint32_t> order;
+    order.reserve(n);
+    std::vector<char> seen(n, 0);
+    for (uint32_t start = 0; start < n; ++start) {  // the graph is connected; this is a guard
+        if (seen[start]) continue;
+        seen[start] = 1;
+        order.push_back(start);
+        for (size_t head = order.size() - 1; head < order.size(); ++head)
+            for (uint32_t k = g.offset[order[head]]; k < g.offset[order[head] + 1]; ++k)
+                if (!seen[g.target[k]]) seen[g.target[k]] = 1, order.push_back(g.target[k]);
+    }
+    return order;
+}
 
-DistanceMatrix allPairsGeodesics(const TriangleMesh& mesh, const std::atomic<bool>* cancel) {
-    DistanceMatrix m;
-    m.n = mesh.positions.size();
-    m.d.assign(m.n * m.n, INFINITY);
-    const GeodesicGraph g = buildGeodesicGraph(mesh);
+/// The graph and the triangle fans, packed for the marching inner loops.
+struct MarchingGraph {
+    struct Arc {
+        uint32_t target;
+        float length;
+    };
     // For each vertex v and each triangle (v, a, b) around it: the frames of corner b against
-    // the edge (v, a) and of corner a against the edge (b, v), stored contiguously per vertex
-    // so the wavefront step reads one run of memory.
+    // the edge (v, a) and of corner a against the edge (b, v).
     struct Fan {
         uint32_t a, b;
         CornerFrame bFromVA, aFromBV;
     };
-    std::vector<uint32_t> fanStart(m.n + 1, 0);
+    std::vector<uint32_t> arcStart, fanStart;  // #V + 1 each
+    std::vector<Arc> arcs;
+    std::vector<Fan> fans;
+    std::vector<uint32_t> breadthFirst;
+};
+
+MarchingGraph marchingGraph(const TriangleMesh& mesh) {
+    const GeodesicGraph g = buildGeodesicGraph(mesh);
+    const size_t n = mesh.positions.size();
+    MarchingGraph mg;
+    mg.breadthFirst = breadthFirstOrder(g);
+    mg.arcStart = g.offset;
+    mg.arcs.resize(g.target.size());
+    for (size_t k = 0; k < g.target.size(); ++k) mg.arcs[k] = {g.target[k], g.length[k]};
+    mg.fanStart.assign(n + 1, 0);
     for (const auto& t : mesh.triangles)
-        for (uint32_t v : t) ++fanStart[v + 1];
-    for (size_t i = 0; i < m.n; ++i) fanStart[i + 1] += fanStart[i];
-    std::vector<Fan> fans(fanStart[m.n]);
-    {
-        std::vector<uint32_t> fill(fanStart.begin(), fanStart.end() - 1);
-        for (const auto& t : mesh.triangles)
-            for (int k = 0; k < 3; ++k) {
-                uint32_t v = t[size_t(k)], a = t[size_t((k + 1) % 3)], b = t[size_t((k + 2) % 3)];
-                const Vec3f &pv = mesh.positions[v], &pa = mesh.positions[a], &pb = mesh.positions[b];
-                fans[fill[v]++] = {a, b, cornerFrame(pv, pa, pb), cornerFrame(pb, pv, pa)};
+        for (uint32_t v : t) ++mg.fanStart[v + 1];
+    for (size_t i = 0; i < n; ++i) mg.fanStart[i + 1] += mg.fanStart[i];
+    mg.fans.resize(mg.fanStart[n]);
+    std::vector<uint32_t> fill(mg.fanStart.begin(), mg.fanStart.end() - 1);
+    for (const auto& t : mesh.triangles)
+        for (int k = 0; k < 3; ++k) {
+            uint32_t v = t[size_t(k)], a = t[size_t((k + 1) % 3)], b = t[size_t((k + 2) % 3)];
+            const Vec3f &pv = mesh.positions[v], &pa = mesh.positions[a], &pb = mesh.positions[b];
+            mg.fans[fill[v]++] = {a, b, cornerFrame(pv, pa, pb), cornerFrame(pb, pv, pa)};
+        }
+    return mg;
+}
+
+/// Dijkstra with wavefront updates from `source` into `dist`, calling
+/// settle(v) for each vertex as it is settled; marching stops when settle returns false (the
+/// distances of the settled vertices are then final, the others upper bounds or INFINITY).
+template <typename Settle>
+void marchFrom(const MarchingGraph& g, uint32_t source, VertexHeap& heap, std::vector<float>& dist, Settle&& settle) {
+    std::fill(dist.begin(), dist.end(), INFINITY);
+    heap.reset();
+    dist[source] = 0;
+    heap.pushOrDecrease(source, 0.f);
+    while (!heap.empty()) {
+        const uint32_t v = heap.pop();
+        if (!settle(v)) return;
+        const float d = dist[v];
+        // A wavefront update can settle a vertex below an already settled one, so arcs test too.
+        for (uint32_t k = g.arcStart[v]; k < g.arcStart[v + 1]; ++k) {
+            const MarchingGraph::Arc arc = g.arcs[k];
+            const float nd = d + arc.length;
+            if (nd < dist[arc.target] && !heap.settled(arc.target)) {
+                dist[arc.target] = nd;
+                heap.pushOrDecrease(arc.target, nd);
             }
-    }
-    tbb::parallel_for(size_t(0), m.n, [&](size_t source) {
-        if (cancel && cancel->load(std::memory_order_relaxed)) return;  // the caller throws
-        float* dist = m.d.data() + source * m.n;
-        VertexHeap heap(m.n);
-        auto relax = [&](uint32_t w, float nd) {
-            if (nd < dist[w] && !heap.settled(w)) {
+        }
+        // Wavefront updates across the triangles that now have two settled corners; the
+        // corner they update is the unsettled one.
+        for (uint32_t k = g.fanStart[v]; k < g.fanStart[v + 1]; ++k) {
+            const MarchingGraph::Fan& f = g.fans[k];
+            const bool aDone = heap.settled(f.a), bDone = heap.settled(f.b);
+            if (aDone == bDone) continue;
+            const uint32_t w = aDone ? f.b : f.a;
+            const float nd = aDone ? wavefrontUpdate(f.bFromVA, d, dist[f.a]) : wavefrontUpdate(f.aFromBV, dist[f.b], d);
+            if (nd < dist[w]) {
                 dist[w] = nd;
                 heap.pushOrDecrease(w, nd);
             }
-        };
-        dist[source] = 0;
-        heap.pushOrDecrease(uint32_t(source), 0.f);
-        while (!heap.empty()) {
-            uint32_t v = heap.pop();
-            const float d = dist[v];
-            for (uint32_t k = g.offset[v]; k < g.offset[v + 1]; ++k) relax(g.target[k], d + g.length[k]);
-            // Wavefront updates across the triangles that now have two settled corners.
-            for (uint32_t k = fanStart[v]; k < fanStart[v + 1]; ++k) {
-                const Fan& f = fans[k];
-                bool aDone = heap.settled(f.a), bDone = heap.settled(f.b);
-                if (aDone == bDone) continue;
-                if (aDone) relax(f.b, wavefrontUpdate(f.bFromVA, d, dist[f.a]));
-                else relax(f.a, wavefrontUpdate(f.aFromBV, dist[f.b], d));
-            }
+        }
+    }
+}
+
+/// Anchors: a maximal set of vertices no two of which share an arc, chosen greedily in the
+/// breadth-first order. Every other vertex has an anchor one arc away.
+std::vector<char> independentAnchors(const MarchingGraph& g) {
+    const size_t n = g.arcStart.size() - 1;
+    std::vector<char> anchor(n, 0), blocked(n, 0);
+    for (uint32_t v : g.breadthFirst) {
+        if (blocked[v]) continue;
+        anchor[v] = 1;
+        for (uint32_t k = g.arcStart[v]; k < g.arcStart[v + 1]; ++k) blocked[g.arcs[k].target] = 1;
+    }
+    return anchor;
+}
+
+/// Makes the matrix exactly symmetric (Dijkstra from i and from j agree only up to rounding)
+/// by the smaller of each pair, in cache-sized tiles; returns the largest entry.
+float symmetriseByMinimum(DistanceMatrix& m) {
+    constexpr size_t kTile = 64;
+    const size_t tiles = (m.n + kTile - 1) / kTile;
+    std::vector<float> largest(tiles, 0.f);
+    tbb::parallel_for(size_t(0), tiles, [&](size_t ti) {
+        float top = 0;
+        for (size_t tj = ti; tj < tiles; ++tj)
+            for (size_t i = ti * kTile; i < std::min(m.n, (ti + 1) * kTile); ++i)
+                for (size_t j = std::max(i + 1, tj * kTile); j < std::min(m.n, (tj + 1) * kTile); ++j) {
+                    float& a = m.d[i * m.n + j];
+                    float& b = m.d[j * m.n + i];
+                    a = b = std::min(a, b);
+                    top = std::max(top, a);
+                }
+        largest[ti] = top;
+    });
+    return tiles ? *std::max_element(largest.begin(), largest.end()) : 0.f;
+}
+
+}  // namespace
+
+DistanceMatrix allPairsGeodesics(const TriangleMesh& mesh, const std::atomic<bool>* cancel, const GeodesicOptions& o) {
+    DistanceMatrix m;
+    m.n = mesh.positions.size();
+    if (m.n == 0) return m;
+    const size_t n = m.n;
+    const MarchingGraph g = marchingGraph(mesh);
+    const std::vector<char> anchor = n > o.exactUpTo ? independentAnchors(g) : std::vector<char>(n, 1);
+    std::vector<uint32_t> anchors, others;
+    for (uint32_t v = 0; v < n; ++v) (anchor[v] ? anchors : others).push_back(v);
+    m.d.resize(n * n);
+    auto cancelled = [&] { return cancel && cancel->load(std::memory_order_relaxed); };
+    // Full marches from the anchors: their rows are exact.
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, anchors.size(), 8), [&](const tbb::blocked_range<size_t>& r) {
+        VertexHeap heap(n);
+        std::vector<float> dist(n);
+        for (size_t q = r.begin(); q != r.end() && !cancelled(); ++q) {
+            marchFrom(g, anchors[q], heap, dist, [](uint32_t) { return true; });
+            std::copy(dist.begin(), dist.end(), m.d.begin() + std::ptrdiff_t(size_t(anchors[q]) * n));
         }
     });
-    // Dijkstra from i and from j agree only up to rounding: keep the matrix exactly symmetric.
-    for (size_t i = 0; i < m.n; ++i)
-        for (size_t j = i + 1; j < m.n; ++j) m.d[i * m.n + j] = m.d[j * m.n + i] = std::min(m.d[i * m.n + j], m.d[j * m.n + i]);
-    for (float v : m.d) m.largest = std::max(m.largest, v);
-    if (m.largest > 0)
-        for (float& v : m.d) v /= m.largest;
+    // Every other vertex: an exact march over its neighbourhood until it has settled
+    // o.neighbourAnchors anchors, then d(i, j) = min over those anchors a of d(i, a) + d(a, j),
+    // and the exact local distance where that is shorter. The detour through the best anchor
+    // is at most about twice the distance from the path to it, under two edges.
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, others.size(), 8), [&](const tbb::blocked_range<size_t>& r) {
+        VertexHeap heap(n);
+        std::vector<float> dist(n);
+        std::vector<uint32_t> settled, near;
+        for (size_t q = r.begin(); q != r.end() && !cancelled(); ++q) {
+            const uint32_t i = others[q];
+            settled.clear(), near.clear();
+            marchFrom(g, i, heap, dist, [&](uint32_t v) {
+                settled.push_back(v);
+                if (anchor[v]) near.push_back(v);
+                return near.size() < o.neighbourAnchors;
+            });
+            float* row = m.d.data() + size_t(i) * n;
+            std::fill(row, row + n, INFINITY);
+            for (uint32_t a : near) {
+                const float da = dist[a];
+                const float* ra = m.d.data() + size_t(a) * n;
+                for (size_t j = 0; j < n; ++j) row[j] = std::min(row[j], da + ra[j]);
+            }
+            for (uint32_t v : settled) row[v] = std::min(row[v], dist[v]);
+        }
+    });
+    m.largest = symmetriseByMinimum(m);
+    if (m.largest > 0) {
+        const float scale = 1 / m.largest;
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, m.d.size()), [&](const tbb::blocked_range<size_t>& r) {
+            for (size_t i = r.begin(); i != r.end(); ++i) m.d[i] *= scale;
+        });
+    }
     return m;
 }
 

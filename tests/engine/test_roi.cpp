@@ -92,6 +92,31 @@ TEST(RoiGeodesic, IcosphereMatchesGreatCircles) {
     EXPECT_NEAR(g.largest, M_PI, 0.05 * M_PI);
 }
 
+TEST(RoiGeodesic, AnchoredMarchingMatchesMarchingFromEveryVertex) {
+    // 2,562 vertices: above exactUpTo, so only anchors march over the whole sphere.
+    TriangleMesh s = icosphere(4);
+    GeodesicOptions everyVertex;
+    everyVertex.exactUpTo = s.positions.size();
+    DistanceMatrix exact = allPairsGeodesics(s, nullptr, everyVertex), anchored = allPairsGeodesics(s);
+    ASSERT_EQ(anchored.n, exact.n);
+    double err = 0, worst = 0, greatCircleErr = 0;
+    size_t far = 0;
+    for (size_t i = 0; i < exact.n; ++i)
+        for (size_t j = 0; j < exact.n; ++j) {
+            const double a = double(anchored(i, j)) * anchored.largest, e = double(exact(i, j)) * exact.largest;
+            ASSERT_GE(a, e - 1e-4) << "the detour through an anchor is never shorter";
+            ASSERT_FLOAT_EQ(anchored(i, j), anchored(j, i));
+            err += a - e;
+            worst = std::max(worst, a - e);
+            const double arc = std::acos(std::clamp(double(dot(s.positions[i], s.positions[j])), -1.0, 1.0));
+            if (arc > 0.2) greatCircleErr += std::fabs(a - arc) / arc, ++far;
+        }
+    const double edge = 0.08;  // icosphere(4)'s edges are 0.07–0.09 long
+    EXPECT_LE(err / double(exact.n * exact.n), 0.1 * edge);
+    EXPECT_LE(worst, 2 * edge);
+    EXPECT_LE(greatCircleErr / double(far), 0.05);
+}
+
 TEST(RoiGeodesic, FlatGridIsEuclideanWithinOneEdge) {
     TriangleMesh m = grid(20);
     DistanceMatrix g = allPairsGeodesics(m);

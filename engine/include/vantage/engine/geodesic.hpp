@@ -1,6 +1,7 @@
 // Geodesic distances on a working mesh: all pairs, finite across disconnected parts.
 #pragma once
 
+#include "vantage/engine/large_buffer.hpp"
 #include "vantage/engine/mesh.hpp"
 
 #include <atomic>
@@ -12,7 +13,7 @@ namespace vantage::engine {
 /// #V × #V distances, row-major, symmetric.
 struct DistanceMatrix {
     size_t n = 0;
-    std::vector<float> d;  // n * n
+    LargeVector<float> d;  // n * n
     float largest = 0;     // before normalisation
     float operator()(size_t i, size_t j) const { return d[i * n + j]; }
     const float* row(size_t i) const { return d.data() + i * n; }
@@ -29,9 +30,21 @@ struct GeodesicGraph {
 };
 GeodesicGraph buildGeodesicGraph(const TriangleMesh&);
 
-/// Dijkstra from every vertex (parallel over sources), normalised by the largest distance so
-/// values are in [0, 1] (Eq. 2's GeodDist). With `cancel` set, the remaining sources are
-/// skipped (the matrix is then incomplete: the caller must check the flag and stop).
-DistanceMatrix allPairsGeodesics(const TriangleMesh&, const std::atomic<bool>* cancel = nullptr);
+/// How all pairs are computed. A march (Dijkstra with the triangle update of fast marching) from
+/// every vertex costs #V² log #V; above exactUpTo vertices only anchors march over the whole mesh
+/// (a maximal independent set of the graph, about 1/6 of the vertices), and every other vertex
+/// marches over its neighbourhood until it has met neighbourAnchors anchors and reaches the rest
+/// through the best of them. That detour is below two edge lengths, the accuracy of the marching
+/// itself; on a 4,000-vertex mesh it is 4–5× faster than marching from every vertex.
+struct GeodesicOptions {
+    size_t exactUpTo = 1000;
+    size_t neighbourAnchors = 16;
+};
+
+/// Geodesics between every pair of vertices (parallel over sources), normalised by the largest
+/// distance so values are in [0, 1] (Eq. 2's GeodDist). With `cancel` set, the remaining sources
+/// are skipped (the matrix is then incomplete: the caller must check the flag and stop).
+DistanceMatrix allPairsGeodesics(const TriangleMesh&, const std::atomic<bool>* cancel = nullptr,
+                                 const GeodesicOptions& = {});
 
 }  // namespace vantage::engine
