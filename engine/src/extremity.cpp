@@ -3,7 +3,9 @@
 #include "vantage/engine/extremity.hpp"
 
 #include <Eigen/Core>
+#include <Spectra/MatOp/DenseSymMatProd.h>
 #include <Spectra/SymEigsSolver.h>
+#include <tbb/parallel_for.h>
 
 extern "C" {
 #include <libqhull_r/qhull_ra.h>
@@ -17,64 +19,88 @@ extern "C" {
 namespace vantage::engine {
 namespace {
 
-/// y = B x with B = −½ J D² J, applied without forming B (#V² doubles would not fit the budget).
-class CenteredSquaredOp {
-  public:
-    using Scalar = double;
-    explicit CenteredSquaredOp(const DistanceMatrix& m) : m_(m), rowMean_(m.n, 0.0) {
-        for (size_t i = 0; i < m.n; ++i) {
-            double s = 0;
-            const float* r = m.row(i);
-            for (size_t j = 0; j < m.n; ++j) s += double(r[j]) * r[j];
-            rowMean_[i] = s / double(m.n);
-            grandMean_ += rowMean_[i];
-        }
-        grandMean_ /= double(m.n);
+/// `count` landmarks spread by farthest-point sampling over the matrix, starting from the most
+/// eccentric vertex (largest row sum, lowest index on ties), so the choice does not depend on
+/// the vertex order.
+std::vector<uint32_t> farthestPointLandmarks(const DistanceMatrix& m, size_t count) {
+    std::vector<uint32_t> out;
+    double bestSum = -1;
+    uint32_t first = 0;
+    for (size_t i = 0; i < m.n; ++i) {
+        double s = 0;
+        const float* row = m.row(i);
+        for (size_t j = 0; j < m.n; ++j) s += row[j];
+        if (s > bestSum) bestSum = s, first = uint32_t(i);
     }
-    Eigen::Index rows() const { return Eigen::Index(m_.n); }
-    Eigen::Index cols() const { return Eigen::Index(m_.n); }
-    void perform_op(const double* x, double* y) const {
-        const size_t n = m_.n;
-        double sumX = 0, meanDotX = 0;
-        for (size_t j = 0; j < n; ++j) sumX += x[j], meanDotX += rowMean_[j] * x[j];
-        for (size_t i = 0; i < n; ++i) {
-            const float* r = m_.row(i);
-            double s = 0;
-            for (size_t j = 0; j < n; ++j) s += double(r[j]) * r[j] * x[j];
-            y[i] = -0.5 * (s - rowMean_[i] * sumX - meanDotX + grandMean_ * sumX);
+    std::vector<float> nearest(m.n, INFINITY);
+    for (uint32_t next = first; out.size() < count;) {
+        out.push_back(next);
+        const float* row = m.row(next);
+        float far = -1;
+        for (size_t j = 0; j < m.n; ++j) {
+            nearest[j] = std::min(nearest[j], row[j]);
+            if (nearest[j] > far) far = nearest[j], next = uint32_t(j);
         }
+        if (!(far > 0)) break;  // every vertex is a landmark already
     }
-
-  private:
-    const DistanceMatrix& m_;
-    std::vector<double> rowMean_;
-    double grandMean_ = 0;
-};
+    return out;
+}
 
 }  // namespace
 
-std::vector<Vec3f> classicalMds(const DistanceMatrix& m) {
+std::vector<Vec3f> classicalMds(const DistanceMatrix& m, size_t landmarkCount) {
     std::vector<Vec3f> out(m.n, Vec3f{0, 0, 0});
     if (m.n < 5) return out;
-    CenteredSquaredOp op(m);
-    const Eigen::Index nev = 3, ncv = std::min<Eigen::Index>(Eigen::Index(m.n), 20);
-    Spectra::SymEigsSolver<CenteredSquaredOp> eigs(op, nev, ncv);
+    std::vector<uint32_t> landmarks;
+    if (landmarkCount == 0 || landmarkCount >= m.n) {
+        for (uint32_t i = 0; i < m.n; ++i) landmarks.push_back(i);
+    } else {
+        landmarks = farthestPointLandmarks(m, landmarkCount);
+    }
+    const Eigen::Index l = Eigen::Index(landmarks.size());
+    if (l < 5) return out;
+    // B = −½ J Δ² J over the landmarks, with each landmark column's mean of Δ².
+    Eigen::MatrixXd sq(l, l);
+    for (Eigen::Index i = 0; i < l; ++i) {
+        const float* row = m.row(landmarks[size_t(i)]);
+        for (Eigen::Index j = 0; j < l; ++j) sq(i, j) = double(row[landmarks[size_t(j)]]) * row[landmarks[size_t(j)]];
+    }
+    const Eigen::VectorXd columnMean = sq.colwise().mean().transpose();
+    const double grandMean = columnMean.mean();
+    Eigen::MatrixXd b(l, l);
+    for (Eigen::Index i = 0; i < l; ++i)
+        for (Eigen::Index j = 0; j < l; ++j) b(i, j) = -0.5 * (sq(i, j) - columnMean[i] - columnMean[j] + grandMean);
+    Spectra::DenseSymMatProd<double> op(b);
+    const Eigen::Index nev = 3, ncv = std::min<Eigen::Index>(l, 20);
+    Spectra::SymEigsSolver<Spectra::DenseSymMatProd<double>> eigs(op, nev, ncv);
     eigs.init();
     eigs.compute(Spectra::SortRule::LargestAlge, 1000, 1e-8);
     if (eigs.info() != Spectra::CompInfo::Successful) return out;
-    Eigen::VectorXd values = eigs.eigenvalues();
-    Eigen::MatrixXd vectors = eigs.eigenvectors();
+    const Eigen::VectorXd values = eigs.eigenvalues();
+    const Eigen::MatrixXd vectors = eigs.eigenvectors();
+    // Landmark MDS (de Silva and Tenenbaum 2004): a point with squared distances δ to the
+    // landmarks sits at −½ v_k·(δ − mean) / sqrt(λ_k) on axis k. For a landmark that is
+    // sqrt(λ_k) v_k, so with every vertex a landmark this is classical MDS.
+    Eigen::Matrix<double, 3, Eigen::Dynamic> project(3, l);
     for (int k = 0; k < 3; ++k) {
-        double s = values[k] > 0 ? std::sqrt(values[k]) : 0.0;
         // An eigenvector's sign is arbitrary: fix it so the result is deterministic.
         double sign = 1;
-        for (Eigen::Index i = 0; i < vectors.rows(); ++i)
+        for (Eigen::Index i = 0; i < l; ++i)
             if (std::fabs(vectors(i, k)) > 1e-12) {
                 sign = vectors(i, k) > 0 ? 1 : -1;
                 break;
             }
-        for (size_t i = 0; i < m.n; ++i) out[i][k] = float(sign * s * vectors(Eigen::Index(i), k));
+        const double scale = values[k] > 0 ? -0.5 * sign / std::sqrt(values[k]) : 0.0;
+        project.row(k) = scale * vectors.col(k).transpose();
     }
+    tbb::parallel_for(size_t(0), m.n, [&](size_t v) {
+        Eigen::VectorXd delta(l);
+        const float* row = m.row(v);
+        for (Eigen::Index i = 0; i < l; ++i)
+            delta[i] = double(row[landmarks[size_t(i)]]) * row[landmarks[size_t(i)]] - columnMean[i];
+        const Eigen::Vector3d y = project * delta;
+        out[v] = {float(y[0]), float(y[1]), float(y[2])};
+    });
     return out;
 }
 

@@ -121,17 +121,30 @@ std::vector<float> singleScaleDistinctness(const TriangleMesh& mesh, const std::
         std::copy(e.begin(), e.end(), embedded.begin() + std::ptrdiff_t(i * m));
     });
     const size_t k = std::clamp<size_t>(size_t(std::lround(o.neighbourFraction * float(n))), 1, n - 1);
-    tbb::parallel_for(size_t(0), n, [&](size_t i) {
-        std::vector<float> d;
-        d.reserve(n - 1);
-        const float* ei = embedded.data() + i * m;
-        const float* gi = geodesics.row(i);
-        for (size_t j = 0; j < n; ++j)
-            if (j != i) d.push_back(l1Distance(ei, embedded.data() + j * m, m) / (1 + o.geodesicWeight * gi[j]));
-        std::nth_element(d.begin(), d.begin() + std::ptrdiff_t(k - 1), d.end());
-        double sum = 0;
-        for (size_t q = 0; q < k; ++q) sum += d[q];
-        out[i] = float(1 - std::exp(-sum / double(k)));  // Eq. 3
+    // Rows in blocks of four share each read of the other vertices' embeddings.
+    const size_t blocks = (n + 3) / 4;
+    tbb::parallel_for(size_t(0), blocks, [&](size_t block) {
+        const float* rows[4];
+        size_t ids[4];
+        for (size_t r = 0; r < 4; ++r) {
+            ids[r] = std::min(block * 4 + r, n - 1);  // a short last block repeats its last row
+            rows[r] = embedded.data() + ids[r] * m;
+        }
+        std::vector<float> d[4];
+        for (auto& row : d) row.resize(n);
+        for (size_t j = 0; j < n; ++j) {
+            float l1[4];
+            l1Distance4(rows, embedded.data() + j * m, m, l1);
+            for (size_t r = 0; r < 4; ++r) d[r][j] = l1[r] / (1 + o.geodesicWeight * geodesics(ids[r], j));
+        }
+        for (size_t r = 0; r < 4; ++r) {
+            std::vector<float>& di = d[r];
+            di.erase(di.begin() + std::ptrdiff_t(ids[r]));  // not its own neighbour
+            std::nth_element(di.begin(), di.begin() + std::ptrdiff_t(k - 1), di.end());
+            double sum = 0;
+            for (size_t q = 0; q < k; ++q) sum += di[q];
+            out[ids[r]] = float(1 - std::exp(-sum / double(k)));  // Eq. 3
+        }
     });
     return out;
 }

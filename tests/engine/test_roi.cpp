@@ -290,3 +290,40 @@ TEST(RoiDiffusion, L1KernelSumsInOneFixedOrder) {
         EXPECT_EQ(l1Distance(a.data(), b.data(), n), expected) << n;
     }
 }
+
+TEST(RoiDiffusion, FourRowKernelEqualsOneRowKernel) {
+    std::mt19937 rng(4);
+    std::uniform_real_distribution<float> u(-1, 1);
+    for (size_t n : {size_t(342), size_t(13), size_t(7)}) {
+        std::vector<std::vector<float>> rows(4, std::vector<float>(n));
+        std::vector<float> b(n);
+        for (auto& r : rows)
+            for (float& v : r) v = u(rng);
+        for (float& v : b) v = u(rng);
+        const float* a[4] = {rows[0].data(), rows[1].data(), rows[2].data(), rows[3].data()};
+        float out[4];
+        l1Distance4(a, b.data(), n, out);
+        for (int r = 0; r < 4; ++r) EXPECT_EQ(out[r], l1Distance(a[r], b.data(), n)) << n << " row " << r;
+    }
+}
+
+TEST(RoiExtremities, LandmarkMdsRecoversAEuclideanConfiguration) {
+    // Distances between points of a 3-D box are Euclidean, so MDS recovers the points up to a
+    // rigid motion, from any enough landmarks as from all of them.
+    std::mt19937 rng(2);
+    std::uniform_real_distribution<float> u(-1, 1);
+    std::vector<Vec3f> p(1500);
+    for (auto& q : p) q = {3 * u(rng), 2 * u(rng), u(rng)};
+    DistanceMatrix m;
+    m.n = p.size();
+    m.d.resize(m.n * m.n);
+    for (size_t i = 0; i < m.n; ++i)
+        for (size_t j = 0; j < m.n; ++j) m.d[i * m.n + j] = length(p[i] - p[j]);
+    for (size_t landmarks : {size_t(0), size_t(64)}) {
+        std::vector<Vec3f> y = classicalMds(m, landmarks);
+        double worst = 0;
+        for (size_t i = 0; i < m.n; i += 7)
+            for (size_t j = 0; j < m.n; j += 3) worst = std::max(worst, double(std::fabs(length(y[i] - y[j]) - m(i, j))));
+        EXPECT_LT(worst, 1e-3) << landmarks << " landmarks";
+    }
+}

@@ -11,8 +11,10 @@
 namespace vantage::engine {
 
 /// Classical MDS of a distance matrix to 3-D: the top three eigenpairs of −½ J D² J by an
-/// iterative eigensolver (Spectra), never a dense decomposition. #V points.
-std::vector<Vec3f> classicalMds(const DistanceMatrix&);
+/// iterative eigensolver (Spectra), never a dense decomposition. #V points. Above `landmarks`
+/// vertices it is landmark MDS: the eigenproblem of that many farthest-point landmarks, every
+/// vertex placed from its distances to them (0: all vertices are landmarks).
+std::vector<Vec3f> classicalMds(const DistanceMatrix&, size_t landmarks = 512);
 
 struct Hull {
     double volume = 0;

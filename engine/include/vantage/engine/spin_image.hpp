@@ -40,4 +40,7 @@ float diffusionDistanceDirect(const float* h1, const float* h2, int bins, const 
 /// Σ |a_i − b_i| over n floats, vectorised.
 float l1Distance(const float* a, const float* b, size_t n);
 
+/// l1Distance of each of four rows to b, bit for bit, at about a quarter of the cost per row.
+void l1Distance4(const float* const a[4], const float* b, size_t n, float out[4]);
+
 }  // namespace vantage::engine
