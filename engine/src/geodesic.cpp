@@ -48,16 +48,28 @@ void bridgeComponents(const TriangleMesh& mesh, std::vector<Edge>& edges) {
             float d2 = INFINITY;
             uint32_t a = 0, b = 0;
         };
-        std::vector<Best> best(comps.count);
-        for (uint32_t i = 0; i < n; ++i)
-            for (uint32_t j = i + 1; j < n; ++j) {
-                uint32_t gi = find(comps.label[i]), gj = find(comps.label[j]);
-                if (gi == gj) continue;
-                Vec3f d = mesh.positions[i] - mesh.positions[j];
-                float d2 = dot(d, d);
-                if (d2 < best[gi].d2) best[gi] = {d2, i, j};
-                if (d2 < best[gj].d2) best[gj] = {d2, i, j};
+        std::vector<uint32_t> groupOf(n);
+        for (uint32_t i = 0; i < n; ++i) groupOf[i] = find(comps.label[i]);
+        // Each vertex's nearest vertex in another group, in parallel; then per group.
+        std::vector<Best> nearest(n);
+        tbb::parallel_for(uint32_t(0), uint32_t(n), [&](uint32_t i) {
+            const Vec3f p = mesh.positions[i];
+            Best b;
+            for (uint32_t j = 0; j < n; ++j) {
+                if (groupOf[j] == groupOf[i]) continue;
+                const Vec3f d = mesh.positions[j] - p;
+                const float d2 = dot(d, d);
+                if (d2 < b.d2) b = {d2, std::min(i, j), std::max(i, j)};
             }
+            nearest[i] = b;
+        });
+        std::vector<Best> best(comps.count);
+        for (uint32_t i = 0; i < n; ++i) {
+            const Best& b = nearest[i];
+            Best& g = best[groupOf[i]];
+            // Ties go to the lowest pair, so the bridges do not depend on the scan order.
+            if (b.d2 < g.d2 || (b.d2 == g.d2 && std::pair(b.a, b.b) < std::pair(g.a, g.b))) g = b;
+        }
         for (size_t g = 0; g < comps.count; ++g) {
             if (find(uint32_t(g)) != g || !std::isfinite(best[g].d2)) continue;
             const Best& b = best[g];
@@ -295,15 +307,24 @@ void marchFrom(const MarchingGraph& g, uint32_t source, VertexHeap& heap, std::v
     }
 }
 
-/// Anchors: a maximal set of vertices no two of which share an arc, chosen greedily in the
-/// breadth-first order. Every other vertex has an anchor one arc away.
-std::vector<char> independentAnchors(const MarchingGraph& g) {
+/// Anchors: a maximal set of vertices no two of which are within `hops` arcs of each other,
+/// chosen greedily in breadth-first order. Every other vertex has an anchor within `hops` arcs.
+std::vector<char> independentAnchors(const MarchingGraph& g, int hops) {
     const size_t n = g.arcStart.size() - 1;
     std::vector<char> anchor(n, 0), blocked(n, 0);
+    std::vector<uint32_t> ring, next;
     for (uint32_t v : g.breadthFirst) {
         if (blocked[v]) continue;
         anchor[v] = 1;
-        for (uint32_t k = g.arcStart[v]; k < g.arcStart[v + 1]; ++k) blocked[g.arcs[k].target] = 1;
+        blocked[v] = 1;
+        ring.assign(1, v);
+        for (int h = 0; h < hops; ++h) {
+            next.clear();
+            for (uint32_t u : ring)
+                for (uint32_t k = g.arcStart[u]; k < g.arcStart[u + 1]; ++k)
+                    if (!blocked[g.arcs[k].target]) blocked[g.arcs[k].target] = 1, next.push_back(g.arcs[k].target);
+            ring.swap(next);
+        }
     }
     return anchor;
 }
@@ -337,7 +358,7 @@ DistanceMatrix allPairsGeodesics(const TriangleMesh& mesh, const std::atomic<boo
     if (m.n == 0) return m;
     const size_t n = m.n;
     const MarchingGraph g = marchingGraph(mesh);
-    const std::vector<char> anchor = n > o.exactUpTo ? independentAnchors(g) : std::vector<char>(n, 1);
+    const std::vector<char> anchor = n > o.exactUpTo ? independentAnchors(g, o.anchorHops) : std::vector<char>(n, 1);
     std::vector<uint32_t> anchors, others;
     for (uint32_t v = 0; v < n; ++v) (anchor[v] ? anchors : others).push_back(v);
     m.d.resize(n * n);

@@ -6,6 +6,8 @@
 namespace vantage::engine {
 namespace {
 
+constexpr size_t kPreclusterFactor = 8;
+
 Simplified compact(const TriangleMesh& in, const std::vector<unsigned int>& indices) {
     Simplified out;
     std::vector<uint32_t> newIndex(in.positions.size(), UINT32_MAX);
@@ -36,8 +38,25 @@ Simplified simplify(const TriangleMesh& mesh, size_t targetVertices) {
     // Triangles per vertex of this mesh (about 2 when closed, fewer with borders and parts).
     const double ratio = double(targetVertices) / double(mesh.positions.size());
     size_t targetIndices = size_t(double(indices.size()) * ratio) / 3 * 3;
-    std::vector<unsigned int> out(indices.size());
     const float* xyz = &mesh.positions[0].x;
+    if (mesh.positions.size() > kPreclusterFactor * targetVertices) {
+        // QEM's cost grows with the input (1.1 s for 1.1M triangles). Vertex clustering down to
+        // kPreclusterFactor × the target costs a tenth of that and only merges detail far below
+        // the working mesh's edge length; QEM then makes the working mesh from that, on a
+        // vertex buffer of its own size.
+        std::vector<unsigned int> clustered(indices.size());
+        const size_t clusteredIndices = size_t(double(targetIndices) * kPreclusterFactor) / 3 * 3;
+        size_t m = meshopt_simplifySloppy(clustered.data(), indices.data(), indices.size(), xyz, mesh.positions.size(),
+                                          sizeof(Vec3f), clusteredIndices, 1.f, nullptr);
+        clustered.resize(m);
+        Simplified coarse = compact(mesh, clustered);
+        if (coarse.mesh.positions.size() > targetVertices && coarse.mesh.positions.size() < mesh.positions.size() / 2) {
+            Simplified s = simplify(coarse.mesh, targetVertices);
+            for (uint32_t& v : s.sourceVertex) v = coarse.sourceVertex[v];
+            return s;
+        }
+    }
+    std::vector<unsigned int> out(indices.size());
     size_t n = meshopt_simplify(out.data(), indices.data(), indices.size(), xyz, mesh.positions.size(), sizeof(Vec3f),
                                 targetIndices, /*target_error=*/1.f, /*options=*/0, nullptr);
     out.resize(n);

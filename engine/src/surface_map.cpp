@@ -3,6 +3,7 @@
 
 #include "embree_scene.hpp"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -87,12 +88,22 @@ SurfaceLocator::SurfaceLocator(const TriangleMesh& mesh) : mesh_(mesh), bvh_(std
 
 SurfaceLocator::~SurfaceLocator() = default;
 
-SurfacePoint SurfaceLocator::closest(Vec3f p) const {
+SurfacePoint SurfaceLocator::closest(Vec3f p, uint32_t hint) const {
     Query q;
     q.mesh = &mesh_, q.p = p;
     if (!bvh_->scene) return q.best;
     RTCPointQuery query;
     query.x = p.x, query.y = p.y, query.z = p.z, query.time = 0, query.radius = INFINITY;
+    if (hint < mesh_.triangles.size()) {
+        // The hint's distance bounds the answer, so the search starts small. The bound is
+        // padded: a triangle exactly as close (a tie) is still visited, and the lowest wins.
+        const auto& tri = mesh_.triangles[hint];
+        std::array<float, 3> w;
+        q.bestD2 = closestOnTriangle(p, mesh_.positions[tri[0]], mesh_.positions[tri[1]], mesh_.positions[tri[2]], w);
+        q.best = {hint, w};
+        q.found = true;
+        query.radius = std::sqrt(q.bestD2) * (1 + 1e-4f) + 1e-30f;
+    }
     RTCPointQueryContext context;
     rtcInitPointQueryContext(&context);
     rtcPointQuery(bvh_->scene, &query, &context, &visitTriangle, &q);
@@ -102,7 +113,12 @@ SurfacePoint SurfaceLocator::closest(Vec3f p) const {
 std::vector<SurfacePoint> SurfaceLocator::locate(const std::vector<Vec3f>& points) const {
     std::vector<SurfacePoint> out(points.size());
     if (mesh_.triangles.empty()) return out;
-    tbb::parallel_for(size_t(0), points.size(), [&](size_t i) { out[i] = closest(points[i]); });
+    // Consecutive points (a mesh's vertices) are usually close: each run of points starts its
+    // search from the previous answer. The answer is the closest triangle either way.
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, points.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+        uint32_t hint = UINT32_MAX;
+        for (size_t i = r.begin(); i != r.end(); ++i) hint = (out[i] = closest(points[i], hint)).triangle;
+    });
     return out;
 }
 

@@ -31,13 +31,16 @@ struct GeodesicGraph {
 GeodesicGraph buildGeodesicGraph(const TriangleMesh&);
 
 /// How all pairs are computed. A march (Dijkstra with the triangle update of fast marching) from
-/// every vertex costs #V² log #V; above exactUpTo vertices only anchors march over the whole mesh
-/// (a maximal independent set of the graph, about 1/6 of the vertices), and every other vertex
-/// marches over its neighbourhood until it has met neighbourAnchors anchors and reaches the rest
-/// through the best of them. That detour is below two edge lengths, the accuracy of the marching
-/// itself; on a 4,000-vertex mesh it is 4–5× faster than marching from every vertex.
+/// every vertex costs #V² log #V. Above exactUpTo vertices only anchors march over the whole
+/// mesh: a maximal set of vertices at least anchorHops + 1 arcs apart (about 1/15 of the vertices
+/// for 2 hops). Every other vertex marches over its neighbourhood until it has met
+/// neighbourAnchors anchors, and reaches the rest through the best of them. The detour is below
+/// two edge lengths, the accuracy of the marching itself. On armadillo's 4,000-vertex working
+/// mesh this is 7× faster than marching from every vertex, with a mean difference of 0.13 % of
+/// the largest distance.
 struct GeodesicOptions {
     size_t exactUpTo = 1000;
+    int anchorHops = 2;
     size_t neighbourAnchors = 16;
 };
 

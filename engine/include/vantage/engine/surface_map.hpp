@@ -25,8 +25,9 @@ class SurfaceLocator {
     ~SurfaceLocator();
     SurfaceLocator(const SurfaceLocator&) = delete;
     SurfaceLocator& operator=(const SurfaceLocator&) = delete;
-    /// The closest surface point; ties go to the lowest triangle index (deterministic).
-    SurfacePoint closest(Vec3f) const;
+    /// The closest surface point; ties go to the lowest triangle index (deterministic). A hint,
+    /// a triangle likely to be close, only makes the search faster.
+    SurfacePoint closest(Vec3f, uint32_t hint = UINT32_MAX) const;
     /// The closest surface point of each point (in parallel).
     std::vector<SurfacePoint> locate(const std::vector<Vec3f>& points) const;
     /// Per-vertex `values` of the mesh at located points.
