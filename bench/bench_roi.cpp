@@ -2,6 +2,7 @@
 // per-stage time and peak memory, one row per model, each model in a child process so that its
 // peak is its own. bench_roi [--working-vertices N] [--compare M] (M: also run at M working
 // vertices and print the Pearson correlation of the two interest fields on the same vertices).
+// --repeat N: the median of N runs per model (times only; peak memory is of all of them).
 #include "vantage/engine/load.hpp"
 #include "vantage/engine/prepare.hpp"
 #include "vantage/engine/roi.hpp"
@@ -19,6 +20,8 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <map>
+#include <vector>
 
 namespace fs = std::filesystem;
 using namespace vantage::engine;
@@ -32,14 +35,28 @@ Surface subdivided(Surface s, int rounds) {
     return s;
 }
 
-void runOne(const std::string& name, const fs::path& path, int subdivisions, size_t working, size_t compare) {
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+}
+
+void runOne(const std::string& name, const fs::path& path, int subdivisions, size_t working, size_t compare, int repeat) {
     Surface s = vantage::bench::loadSurface(path);
     if (subdivisions) s = subdivided(std::move(s), subdivisions);
     RoiOptions o;
     o.maxWorkingVertices = working;
-    auto t0 = std::chrono::steady_clock::now();
-    RoiResult r = computeRoi(s, o);
-    double total = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    // The median of `repeat` runs, total and per stage: a shared virtual machine is noisy.
+    RoiResult r;
+    std::vector<double> totals;
+    std::map<std::string, std::vector<double>> stages;
+    for (int k = 0; k < repeat; ++k) {
+        auto t0 = std::chrono::steady_clock::now();
+        r = computeRoi(s, o);
+        totals.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        for (const auto& [stage, ms] : r.timingsMs) stages[stage].push_back(ms);
+    }
+    for (auto& [stage, ms] : r.timingsMs) ms = median(stages[stage]);
+    double total = median(totals);
     rusage usage{};
     getrusage(RUSAGE_SELF, &usage);
     std::printf("%-28s %8zu %8.0f %6.0f MB  limb=%d", name.c_str(), s.mesh.positions.size(), total,
@@ -58,10 +75,12 @@ void runOne(const std::string& name, const fs::path& path, int subdivisions, siz
 
 int main(int argc, char** argv) {
     size_t working = RoiOptions{}.maxWorkingVertices, compare = 0;
+    int repeat = 1;
     std::vector<std::string> only;
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--working-vertices") && i + 1 < argc) working = std::stoul(argv[++i]);
         else if (!std::strcmp(argv[i], "--compare") && i + 1 < argc) compare = std::stoul(argv[++i]);
+        else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::max(1, std::stoi(argv[++i]));
         else only.push_back(argv[i]);
     }
     const fs::path root = vantage::bench::sharedModels();
@@ -81,7 +100,7 @@ int main(int argc, char** argv) {
         std::fflush(stdout);
         pid_t child = fork();
         if (child == 0) {
-            runOne(c.name, root / c.path, c.subdivisions, working, compare);
+            runOne(c.name, root / c.path, c.subdivisions, working, compare, repeat);
             _exit(0);
         }
         int status = 0;

@@ -8,6 +8,7 @@
 #include "vantage/engine/spin_image.hpp"
 #include "vantage/engine/surface_map.hpp"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -121,29 +122,43 @@ std::vector<float> singleScaleDistinctness(const TriangleMesh& mesh, const std::
         std::copy(e.begin(), e.end(), embedded.begin() + std::ptrdiff_t(i * m));
     });
     const size_t k = std::clamp<size_t>(size_t(std::lround(o.neighbourFraction * float(n))), 1, n - 1);
-    // Rows in blocks of four share each read of the other vertices' embeddings.
-    const size_t blocks = (n + 3) / 4;
-    tbb::parallel_for(size_t(0), blocks, [&](size_t block) {
-        const float* rows[4];
-        size_t ids[4];
-        for (size_t r = 0; r < 4; ++r) {
-            ids[r] = std::min(block * 4 + r, n - 1);  // a short last block repeats its last row
-            rows[r] = embedded.data() + ids[r] * m;
-        }
-        std::vector<float> d[4];
-        for (auto& row : d) row.resize(n);
-        for (size_t j = 0; j < n; ++j) {
-            float l1[4];
-            l1Distance4(rows, embedded.data() + j * m, m, l1);
-            for (size_t r = 0; r < 4; ++r) d[r][j] = l1[r] / (1 + o.geodesicWeight * geodesics(ids[r], j));
-        }
-        for (size_t r = 0; r < 4; ++r) {
-            std::vector<float>& di = d[r];
-            di.erase(di.begin() + std::ptrdiff_t(ids[r]));  // not its own neighbour
-            std::nth_element(di.begin(), di.begin() + std::ptrdiff_t(k - 1), di.end());
+    // d (Eq. 2) is symmetric: each pair is computed once, by the band of rows holding its lower
+    // index, and stored for both. A band of kBand rows runs over tiles of kTile columns, four
+    // rows at a time (they share each read of a column's embedding); a tile stays in L2 for the
+    // whole band, so the embeddings stream from memory once per band, not once per row.
+    constexpr size_t kBand = 32, kTile = 128;
+    LargeVector<float> d(n * n);
+    const size_t bands = (n + kBand - 1) / kBand;
+    tbb::parallel_for(size_t(0), bands, [&](size_t band) {
+        const size_t first = band * kBand, last = std::min(n, first + kBand);
+        for (size_t tile = first; tile < n; tile += kTile)
+            for (size_t block = first; block < last; block += 4) {
+                const float* rows[4];
+                size_t ids[4];
+                for (size_t r = 0; r < 4; ++r) {
+                    ids[r] = std::min(block + r, last - 1);  // a short block repeats its last row
+                    rows[r] = embedded.data() + ids[r] * m;
+                }
+                for (size_t j = tile; j < std::min(n, tile + kTile); ++j) {
+                    float l1[4];
+                    l1Distance4(rows, embedded.data() + j * m, m, l1);
+                    for (size_t r = 0; r < 4; ++r) {
+                        const size_t i = ids[r];
+                        d[i * n + j] = d[j * n + i] = l1[r] / (1 + o.geodesicWeight * geodesics(i, j));
+                    }
+                }
+            }
+    });
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 16), [&](const tbb::blocked_range<size_t>& range) {
+        std::vector<float> others(n - 1);
+        for (size_t i = range.begin(); i != range.end(); ++i) {
+            const float* row = d.data() + i * n;
+            std::copy(row, row + i, others.begin());  // not its own neighbour
+            std::copy(row + i + 1, row + n, others.begin() + std::ptrdiff_t(i));
+            std::nth_element(others.begin(), others.begin() + std::ptrdiff_t(k - 1), others.end());
             double sum = 0;
-            for (size_t q = 0; q < k; ++q) sum += di[q];
-            out[ids[r]] = float(1 - std::exp(-sum / double(k)));  // Eq. 3
+            for (size_t q = 0; q < k; ++q) sum += others[q];
+            out[i] = float(1 - std::exp(-sum / double(k)));  // Eq. 3
         }
     });
     return out;
