@@ -65,7 +65,11 @@ void runOne(const std::string& name, const fs::path& path, int subdivisions, siz
     if (compare) {
         o.maxWorkingVertices = compare;
         RoiResult big = computeRoi(s, o);
-        std::printf("  pearson(%zu vs %zu)=%.3f", working, compare, vantage::test::pearson(r.interest, big.interest));
+        std::printf("  pearson(%zu vs %zu)=%.3f (distinctness %.3f, association %.3f, extremity %.3f; extremes %zu vs %zu)", working,
+                    compare, vantage::test::pearson(r.interest, big.interest),
+                    vantage::test::pearson(r.distinctness, big.distinctness),
+                    vantage::test::pearson(r.association, big.association), vantage::test::pearson(r.extremity, big.extremity),
+                    r.extremeVertices.size(), big.extremeVertices.size());
     }
     std::printf("\n");
     std::fflush(stdout);

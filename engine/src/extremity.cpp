@@ -127,6 +127,8 @@ Hull convexHull(const std::vector<Vec3f>& points) {
         vertexT* vertex;
         FORALLvertices hull.vertices.push_back(uint32_t(qh_pointid(qh, vertex->point)));
         std::sort(hull.vertices.begin(), hull.vertices.end());
+        facetT* facet;
+        FORALLfacets hull.planes.push_back({facet->normal[0], facet->normal[1], facet->normal[2], facet->offset});
     }
     qh_freeqhull(qh, !qh_ALL);
     int curlong, totlong;
@@ -219,8 +221,50 @@ double enclosedVolume(const TriangleMesh& mesh, int resolution, int closing) {
     return inside * double(voxel) * voxel * voxel;
 }
 
-std::vector<uint32_t> extremeVertices(const TriangleMesh& mesh, const DistanceMatrix& geo, const Hull& mdsHull,
-                                      float neighbourhood) {
+namespace {
+
+/// For each local maximum of f over the graph, its persistence in the superlevel-set filtration:
+/// how far f falls from it before its region joins a region with a higher maximum (infinite
+/// for the global maximum, 0 for vertices that are no maximum). Union-find over the vertices
+/// from the highest f down (ties by index), the younger region dying at each merge.
+std::vector<double> maximumPersistence(const std::vector<double>& f, const std::vector<std::vector<uint32_t>>& ring) {
+    const size_t n = f.size();
+    std::vector<uint32_t> order(n);
+    for (uint32_t v = 0; v < n; ++v) order[v] = v;
+    auto higher = [&](uint32_t a, uint32_t b) { return f[a] > f[b] || (f[a] == f[b] && a < b); };
+    std::sort(order.begin(), order.end(), higher);
+    std::vector<uint32_t> parent(n, UINT32_MAX), peak(n);
+    std::vector<double> out(n, 0.0);
+    auto find = [&](uint32_t v) {
+        while (parent[v] != v) v = parent[v] = parent[parent[v]];
+        return v;
+    };
+    for (uint32_t v : order) {
+        parent[v] = v, peak[v] = v;
+        for (uint32_t w : ring[v]) {
+            if (parent[w] == UINT32_MAX) continue;  // not yet in the superlevel set
+            uint32_t a = find(v), b = find(w);
+            if (a == b) continue;
+            if (higher(peak[b], peak[a])) std::swap(a, b);  // a keeps the higher peak
+            out[peak[b]] = f[peak[b]] - f[v];
+            parent[b] = a;
+        }
+    }
+    for (uint32_t v = 0; v < n; ++v)
+        if (parent[v] == v && peak[v] == v) out[v] = INFINITY;  // the highest peak of a part
+    return out;
+}
+
+}  // namespace
+
+double hullDepth(const Hull& hull, Vec3f p) {
+    double outside = -INFINITY;
+    for (const auto& f : hull.planes) outside = std::max(outside, f[0] * p.x + f[1] * p.y + f[2] * p.z + f[3]);
+    return hull.planes.empty() ? INFINITY : std::max(0.0, -outside);
+}
+
+std::vector<uint32_t> extremeVertices(const TriangleMesh& mesh, const DistanceMatrix& geo, const std::vector<Vec3f>& mds,
+                                      const Hull& mdsHull, float neighbourhood, float minProminence) {
     const size_t n = mesh.positions.size();
     std::vector<double> sum(n, 0.0);
     for (size_t i = 0; i < n; ++i) {
@@ -236,16 +280,26 @@ std::vector<uint32_t> extremeVertices(const TriangleMesh& mesh, const DistanceMa
     double mean = 0;
     for (double v : sum) mean += v;
     mean /= double(std::max<size_t>(n, 1));
+    // Eq. 4 asks for a hull vertex that is a local maximum. On a sampled mesh the maximum at a
+    // tip is often a vertex just inside the hull rather than on it, and which one is on it
+    // changes with the sampling. So: the local maxima within half the neighbourhood of the
+    // hull's surface in MDS space (whose units are the normalised geodesic's), or on the hull
+    // when there is no neighbourhood.
+    std::vector<char> onHull(n, 0);
+    for (uint32_t v : mdsHull.vertices)
+        if (v < n) onHull[v] = 1;
+    const std::vector<double> prominence = maximumPersistence(sum, ring);
     std::vector<uint32_t> out;
-    for (uint32_t v : mdsHull.vertices) {
-        if (v >= n || ring[v].empty() || sum[v] <= mean) continue;
-        bool strict = std::all_of(ring[v].begin(), ring[v].end(), [&](uint32_t w) { return sum[v] > sum[w]; });
-        if (strict && neighbourhood > 0) {
-            const float* r = geo.row(v);
+    for (uint32_t v = 0; v < n; ++v) {
+        if (ring[v].empty() || sum[v] <= mean) continue;
+        if (!std::all_of(ring[v].begin(), ring[v].end(), [&](uint32_t w) { return sum[v] > sum[w]; })) continue;
+        const float* r = geo.row(v);
+        bool strict = true;
+        if (neighbourhood > 0)
             for (size_t w = 0; w < n && strict; ++w)
                 if (w != v && r[w] <= neighbourhood && sum[w] >= sum[v]) strict = false;
-        }
-        if (strict) out.push_back(v);
+        const bool nearHull = onHull[v] || (neighbourhood > 0 && hullDepth(mdsHull, mds[v]) <= neighbourhood / 2);
+        if (strict && nearHull && prominence[v] / double(n) >= minProminence) out.push_back(v);
     }
     return out;
 }

@@ -230,7 +230,7 @@ RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& o) {
     r.limbLike = r.objectVolume > 0 && r.hullVolume / r.objectVolume > o.limbRatio;
     r.extremity.assign(n, 0.f);
     if (r.limbLike) {
-        r.extremeVertices = extremeVertices(mesh, geo, hull, o.extremeNeighbourhood);
+        r.extremeVertices = extremeVertices(mesh, geo, mds, hull, o.extremeNeighbourhood, o.extremeProminence);
         if (!r.extremeVertices.empty()) {
             std::vector<float> geodExt;
             std::vector<uint32_t> nearestExt;

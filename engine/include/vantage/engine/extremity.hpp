@@ -5,6 +5,7 @@
 #include "vantage/engine/geodesic.hpp"
 #include "vantage/engine/mesh.hpp"
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -19,7 +20,11 @@ std::vector<Vec3f> classicalMds(const DistanceMatrix&, size_t landmarks = 512);
 struct Hull {
     double volume = 0;
     std::vector<uint32_t> vertices;  // indices of the input points on the hull
+    std::vector<std::array<double, 4>> planes;  // facets: unit outward normal, offset (n·p + offset ≤ 0 inside)
 };
+
+/// How far a point lies inside the hull (0 on or outside it; infinite for no hull).
+double hullDepth(const Hull&, Vec3f);
 /// Convex hull with Qhull (its reentrant C API); volume 0 and no vertices for flat sets.
 Hull convexHull(const std::vector<Vec3f>&);
 
@@ -30,11 +35,14 @@ Hull convexHull(const std::vector<Vec3f>&);
 /// volume; for one with small holes it is the volume the holes' rims enclose.
 double enclosedVolume(const TriangleMesh&, int resolution = 64, int closing = 2);
 
-/// Eq. 4: hull vertices whose summed geodesic distance exceeds that of every 1-ring neighbour
-/// and the mesh's mean (a prominence condition the paper leaves implicit); with
-/// `neighbourhood` > 0 also of every vertex within that normalised geodesic radius, so the
-/// result does not depend on how finely the mesh is sampled.
-std::vector<uint32_t> extremeVertices(const TriangleMesh&, const DistanceMatrix&, const Hull& mdsHull,
-                                      float neighbourhood = 0);
+/// Eq. 4: vertices whose summed geodesic distance exceeds that of every 1-ring neighbour and the
+/// mesh's mean (a prominence condition the paper leaves implicit), and that lie on the hull of
+/// the MDS points. With `neighbourhood` > 0 the maximum must also hold over that normalised
+/// geodesic radius, and "on the hull" means within half of it of the hull's surface, so the
+/// result does not depend on how finely the mesh is sampled. A tip must also be prominent: its
+/// mean geodesic distance must fall by minProminence (normalised) before its region of the
+/// mesh joins one with a higher tip (its persistence), so a bump on a limb is not a second tip.
+std::vector<uint32_t> extremeVertices(const TriangleMesh&, const DistanceMatrix&, const std::vector<Vec3f>& mds,
+                                      const Hull& mdsHull, float neighbourhood = 0, float minProminence = 0);
 
 }  // namespace vantage::engine

@@ -36,6 +36,9 @@ struct RoiOptions {
     // Two tips closer than twice the extremity width σ (Eq. 6) would make one patch, so a tip
     // must dominate 2σ around it; this keeps the extreme set independent of the sampling.
     float extremeNeighbourhood = 0.1f;
+    // A tip must rise by the extremity width σ (Eq. 6) above where its region joins a higher
+    // tip's: a bump less prominent than the width the extremity is drawn with is no limb.
+    float extremeProminence = 0.05f;
     // Checked between stages; set, the computation throws Error(Cancelled).
     const std::atomic<bool>* cancel = nullptr;
 };
