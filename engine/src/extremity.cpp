@@ -221,12 +221,6 @@ double enclosedVolume(const TriangleMesh& mesh, int resolution, int closing) {
     return inside * double(voxel) * voxel * voxel;
 }
 
-namespace {
-
-/// For each local maximum of f over the graph, its persistence in the superlevel-set filtration:
-/// how far f falls from it before its region joins a region with a higher maximum (infinite
-/// for the global maximum, 0 for vertices that are no maximum). Union-find over the vertices
-/// from the highest f down (ties by index), the younger region dying at each merge.
 std::vector<double> maximumPersistence(const std::vector<double>& f, const std::vector<std::vector<uint32_t>>& ring) {
     const size_t n = f.size();
     std::vector<uint32_t> order(n);
@@ -254,8 +248,6 @@ std::vector<double> maximumPersistence(const std::vector<double>& f, const std::
         if (parent[v] == v && peak[v] == v) out[v] = INFINITY;  // the highest peak of a part
     return out;
 }
-
-}  // namespace
 
 double hullDepth(const Hull& hull, Vec3f p) {
     double outside = -INFINITY;

@@ -327,3 +327,31 @@ TEST(RoiExtremities, LandmarkMdsRecoversAEuclideanConfiguration) {
         EXPECT_LT(worst, 1e-3) << landmarks << " landmarks";
     }
 }
+
+TEST(RoiExtremities, HullDepthIsTheDistanceInsideTheHull) {
+    std::vector<Vec3f> corners;
+    for (int k = 0; k < 8; ++k) corners.push_back({float(k & 1), float((k >> 1) & 1), float((k >> 2) & 1)});
+    corners.push_back({0.5f, 0.5f, 0.5f});
+    Hull h = convexHull(corners);
+    EXPECT_NEAR(h.volume, 1.0, 1e-9);
+    EXPECT_EQ(h.vertices.size(), 8u);  // the centre is inside
+    EXPECT_NEAR(hullDepth(h, {0.5f, 0.5f, 0.5f}), 0.5, 1e-6);
+    EXPECT_NEAR(hullDepth(h, {0.5f, 0.9f, 0.5f}), 0.1, 1e-6);
+    EXPECT_EQ(hullDepth(h, {0.5f, 1.0f, 0.5f}), 0.0);
+    EXPECT_EQ(hullDepth(h, {2.f, 2.f, 2.f}), 0.0);
+}
+
+TEST(RoiExtremities, PersistenceOfMaximaOnAPath) {
+    // f along a path: peaks 5 (index 1), 3 (index 3) and 4 (index 6), valleys 1 (index 2) and
+    // 2 (index 5). Going down, the peaks of 3 and 4 meet first, at the valley of 2: the lower
+    // dies (persistence 3 − 2 = 1). That region meets the peak of 5 at the valley of 1, and
+    // its peak of 4 dies (4 − 1 = 3). The highest lives for ever; other vertices are 0.
+    const std::vector<double> f = {0, 5, 1, 3, 2.5, 2, 4, 0};
+    std::vector<std::vector<uint32_t>> ring(f.size());
+    for (uint32_t v = 0; v + 1 < f.size(); ++v) ring[v].push_back(v + 1), ring[v + 1].push_back(v);
+    const std::vector<double> p = maximumPersistence(f, ring);
+    EXPECT_TRUE(std::isinf(p[1]));
+    EXPECT_DOUBLE_EQ(p[3], 1.0);
+    EXPECT_DOUBLE_EQ(p[6], 3.0);
+    for (size_t v : {0, 2, 4, 5, 7}) EXPECT_EQ(p[v], 0.0) << v;
+}

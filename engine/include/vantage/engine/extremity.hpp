@@ -23,6 +23,13 @@ struct Hull {
     std::vector<std::array<double, 4>> planes;  // facets: unit outward normal, offset (n·p + offset ≤ 0 inside)
 };
 
+/// For each local maximum of f over the graph (`ring`: each vertex's neighbours), its persistence
+/// in the superlevel-set filtration: how far f falls from it before its region joins a region
+/// with a higher maximum. Infinite for the highest maximum of each connected part, 0 for
+/// vertices that are no maximum. Union-find over the vertices from the highest f down (ties
+/// by index); at each merge the region with the lower peak dies.
+std::vector<double> maximumPersistence(const std::vector<double>& f, const std::vector<std::vector<uint32_t>>& ring);
+
 /// How far a point lies inside the hull (0 on or outside it; infinite for no hull).
 double hullDepth(const Hull&, Vec3f);
 /// Convex hull with Qhull (its reentrant C API); volume 0 and no vertices for flat sets.
