@@ -82,6 +82,18 @@ std::pair<TriangleMesh, std::vector<uint32_t>> canonicalMesh(const TriangleMesh&
     return {std::move(out), std::move(order)};
 }
 
+/// Maps values linearly so that `tail` of them lie at or below 0 and as many at or above 1,
+/// clamped (tail 0: min–max); leaves them as they are for a negative tail or a flat field.
+void stretchToUnitRange(std::vector<float>& values, float tail) {
+    if (tail < 0 || values.size() < 2) return;
+    std::vector<float> sorted = values;
+    std::sort(sorted.begin(), sorted.end());
+    const size_t k = std::min(sorted.size() / 2 - 1, size_t(tail * float(sorted.size() - 1)));
+    const float lo = sorted[k], hi = sorted[sorted.size() - 1 - k];
+    if (!(hi > lo)) return;
+    for (float& v : values) v = std::clamp((v - lo) / (hi - lo), 0.f, 1.f);
+}
+
 /// Geodesics between the vertices of a coarser scale, read from the finer mesh's matrix (the
 /// coarse vertices are vertices of it, and its geodesics are the closer to the surface's):
 /// one all-pairs computation serves the three scales. Renormalised by the coarse set's largest.
@@ -112,6 +124,7 @@ std::vector<float> singleScaleDistinctness(const TriangleMesh& mesh, const std::
     SpinImageOptions spin;
     spin.bins = o.spinBins;
     spin.binSize = medianEdgeLength(mesh) * binScale;
+    spin.smoothing = o.spinSmoothing;
     const std::vector<float> images = spinImages(mesh, normals, spin);
     DiffusionOptions diff{o.diffusionLevels, o.diffusionSigma};
     const size_t m = diffusionEmbeddingSize(o.spinBins, diff);
@@ -198,6 +211,7 @@ RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& o) {
     }
     r.distinctness.resize(n);
     for (size_t v = 0; v < n; ++v) r.distinctness[v] = sum[v] / float(scales);
+    stretchToUnitRange(r.distinctness, o.distinctnessRange);
 
     // Patch association (Eq. 5): the 20 % most distinct vertices are the foci.
     std::vector<uint32_t> order(n);
@@ -260,6 +274,9 @@ RoiResult computeRoi(const Surface& surface, const RoiOptions& o) {
     r.distinctness = locator.interpolate(w.distinctness, at);
     r.association = locator.interpolate(w.association, at);
     r.extremity = locator.interpolate(w.extremity, at);
+    // Barycentric weights sum to 1 only up to rounding: keep every field inside [0, 1].
+    for (auto* field : {&r.interest, &r.distinctness, &r.association, &r.extremity})
+        for (float& v : *field) v = std::clamp(v, 0.f, 1.f);
     r.limbLike = w.limbLike;
     r.hullVolume = w.hullVolume;
     r.objectVolume = w.objectVolume;

@@ -27,6 +27,27 @@ float medianEdgeLength(const TriangleMesh& mesh) {
     return *mid;
 }
 
+namespace {
+
+std::vector<float> gaussianTaps(float sigma);
+
+/// Separable Gaussian blur of a bins × bins image in place (zero outside).
+void smoothImage(float* img, int bins, const std::vector<float>& taps, std::vector<float>& scratch) {
+    const int radius = int(taps.size() / 2);
+    scratch.assign(size_t(bins) * size_t(bins), 0.f);
+    for (int a = 0; a < bins; ++a)
+        for (int b = 0; b < bins; ++b)
+            for (int k = -radius; k <= radius; ++k)
+                if (b + k >= 0 && b + k < bins) scratch[size_t(a * bins + b)] += taps[size_t(k + radius)] * img[a * bins + b + k];
+    std::fill(img, img + bins * bins, 0.f);
+    for (int a = 0; a < bins; ++a)
+        for (int k = -radius; k <= radius; ++k)
+            if (a + k >= 0 && a + k < bins)
+                for (int b = 0; b < bins; ++b) img[a * bins + b] += taps[size_t(k + radius)] * scratch[size_t((a + k) * bins + b)];
+}
+
+}  // namespace
+
 std::vector<float> spinImages(const TriangleMesh& mesh, const std::vector<Vec3f>& normals,
                               const SpinImageOptions& options) {
     const size_t n = mesh.positions.size();
@@ -51,6 +72,7 @@ std::vector<float> spinImages(const TriangleMesh& mesh, const std::vector<Vec3f>
     std::unordered_map<std::array<int64_t, 3>, std::vector<uint32_t>, Hash> grid;
     for (uint32_t v = 0; v < n; ++v) grid[cellOf(mesh.positions[v])].push_back(v);
 
+    const std::vector<float> taps = options.smoothing > 0 ? gaussianTaps(options.smoothing) : std::vector<float>{};
     tbb::parallel_for(size_t(0), n, [&](size_t i) {
         float* img = images.data() + i * size;
         const Vec3f p = mesh.positions[i], nrm = normals[i];
@@ -79,6 +101,10 @@ std::vector<float> spinImages(const TriangleMesh& mesh, const std::vector<Vec3f>
                         vote(r0 + 1, h0 + 1, ar * ah);
                     }
                 }
+        if (!taps.empty()) {
+            thread_local std::vector<float> scratch;
+            smoothImage(img, bins, taps, scratch);
+        }
         // Unit sum: the descriptor describes shape, not how densely the mesh is sampled.
         float sum = 0;
         for (size_t k = 0; k < size; ++k) sum += img[k];

@@ -81,7 +81,7 @@ void writeImage(const std::string& file, const render::FloatImage& image) {
 }
 
 int runRoi(const std::string& model, const std::string& json, const std::string& ply, const std::string& heatmap,
-           size_t workingVertices) {
+           const std::string& field, size_t workingVertices) {
     engine::Scene scene = loadModelFile(model, {});
     engine::Surface surface = engine::prepare(scene);
     engine::RoiOptions options;
@@ -90,7 +90,10 @@ int runRoi(const std::string& model, const std::string& json, const std::string&
     if (!heatmap.empty()) {
         formatOf(heatmap);  // a bad name fails before the work
         engine::ViewResult views = engine::selectViews(surface, roi);
-        engine::Scene painted = render::heatmapScene(surface, roi.interest);
+        const std::map<std::string, const std::vector<float>*> fields = {
+            {"interest", &roi.interest}, {"distinctness", &roi.distinctness},
+            {"association", &roi.association}, {"extremity", &roi.extremity}};
+        engine::Scene painted = render::heatmapScene(surface, *fields.at(field));
         render::Renderer renderer(painted);
         render::RenderOptions o;
         o.width = o.height = 512;
@@ -214,6 +217,9 @@ int main(int argc, char** argv) {
     roi->add_option("--working-vertices", workingVertices, "vertices of the finest working mesh")
         ->check(CLI::Range(size_t(64), size_t(50000)));
     roi->add_option("--heatmap", heatmap, "also render the surface coloured by interest from the best view (.png, ...)");
+    std::string heatmapField = "interest";
+    roi->add_option("--heatmap-field", heatmapField, "what the heat map shows")
+        ->check(CLI::IsMember({"interest", "distinctness", "association", "extremity"}));
 
     engine::ViewOptions viewOptions;
     bool noSymmetry = false, noRefine = false;
@@ -280,7 +286,7 @@ int main(int argc, char** argv) {
     }
     try {
         if (*inspect) return runInspect(model, json);
-        if (*roi) return runRoi(model, json, ply, heatmap, workingVertices);
+        if (*roi) return runRoi(model, json, ply, heatmap, heatmapField, workingVertices);
         if (*serve) return runServe(serve->remaining());
         if (*gallery) {
             server::runGallery(galleryModels, galleryOut, galleryOptions);

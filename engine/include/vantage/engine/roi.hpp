@@ -17,6 +17,7 @@ namespace vantage::engine {
 /// The paper's parameters (ALGORITHM.md) with its values as defaults.
 struct RoiOptions {
     int spinBins = 16;                 // §2.1
+    float spinSmoothing = 1.f;         // bins of Gaussian smoothing per spin image (SpinImageOptions)
     int diffusionLevels = 5;           // L in Eq. 1
     float diffusionSigma = 0.5f;       // σ in Eq. 1
     float geodesicWeight = 3.f;        // c in Eq. 2
@@ -24,6 +25,13 @@ struct RoiOptions {
     float focusFraction = 0.2f;        // §2.3
     float associationSigma = 0.05f;    // σ in Eq. 5 and 6
     float limbRatio = 1.5f;            // V_CH / V_O, §2.2
+    // Eq. 7 takes the maximum of distinctness and extremity, which only means something when
+    // both span [0, 1]. Extremity does by definition (1 at a tip); Eq. 3's distinctness lies in
+    // a narrow band whose place depends on the descriptor's scale (0.3–0.5 on the shared
+    // scans), so extremities won every comparison. The multi-scale distinctness is therefore
+    // stretched so that this fraction of the vertices lies at each end (0 at the least
+    // distinct, 1 at the most); a negative value keeps Eq. 3's values.
+    float distinctnessRange = 0.02f;
     size_t maxWorkingVertices = 4000;  // the finest scale; the others are F/2 and F/4
     // Spin-image bins are the median edge of each scale's mesh (§2.1) as long as the finest mesh
     // has at most this many vertices; a finer working mesh keeps the bins of this resolution

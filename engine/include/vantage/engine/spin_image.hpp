@@ -12,6 +12,12 @@ namespace vantage::engine {
 struct SpinImageOptions {
     int bins = 16;       // bins × bins, §2.1
     float binSize = 0;   // 0: the median edge length of the mesh
+    // Each image is smoothed by a Gaussian of this many bins (0: bilinear votes only). A working
+    // mesh gives an image a few hundred votes over 256 bins; on smooth regions they fall on a
+    // thin curve, and a tiny change of curvature moves them all to the next bins, so
+    // neighbours on a flank looked as different as a face from a hoof. The smoothing makes
+    // the histogram the density estimate it stands for.
+    float smoothing = 1.f;
 };
 
 /// Median edge length of the mesh (0 for no edges).
