@@ -355,3 +355,46 @@ TEST(RoiExtremities, PersistenceOfMaximaOnAPath) {
     EXPECT_DOUBLE_EQ(p[6], 3.0);
     for (size_t v : {0, 2, 4, 5, 7}) EXPECT_EQ(p[v], 0.0) << v;
 }
+
+TEST(RoiSpinImage, SmoothingSpreadsAFlatSurfaceByOneBin) {
+    // On a plane every other vertex has h = 0, so the spin image of the centre vertex is one
+    // row (h bin 8 of 16). Smoothed by a Gaussian of one bin, the rows beside it carry
+    // exp(−½) of that row's mass, and the image still sums to 1.
+    TriangleMesh m = grid(41);  // 1 × 1 spacing, x and y in 0..40, normal +Z
+    const std::vector<Vec3f> normals(m.positions.size(), Vec3f{0, 0, 1});
+    const size_t centre = 20 * 41 + 20;
+    auto rowMass = [](const std::vector<float>& images, size_t v, int h) {
+        double s = 0;
+        for (int r = 0; r < 16; ++r) s += images[v * 256 + size_t(r) * 16 + size_t(h)];
+        return s;
+    };
+    SpinImageOptions sharp;
+    sharp.binSize = 1, sharp.smoothing = 0;
+    auto a = spinImages(m, normals, sharp);
+    EXPECT_NEAR(rowMass(a, centre, 8), 1.0, 1e-5);
+    SpinImageOptions soft = sharp;
+    soft.smoothing = 1;
+    auto b = spinImages(m, normals, soft);
+    double total = 0;
+    for (int h = 0; h < 16; ++h) total += rowMass(b, centre, h);
+    EXPECT_NEAR(total, 1.0, 1e-5);
+    EXPECT_NEAR(rowMass(b, centre, 7) / rowMass(b, centre, 8), std::exp(-0.5), 0.01);
+    EXPECT_NEAR(rowMass(b, centre, 9) / rowMass(b, centre, 8), std::exp(-0.5), 0.01);
+}
+
+TEST(RoiInterest, DistinctnessIsStretchedToTheUnitRange) {
+    TriangleMesh m = displacedSphere(3, [](Vec3f p) { return 1 + bump(p, {0, 0, 1}, 0.3f, 0.25f); });
+    RoiResult r = computeRoiOnMesh(m);
+    const size_t n = r.distinctness.size();
+    const size_t zeros = size_t(std::count(r.distinctness.begin(), r.distinctness.end(), 0.f));
+    const size_t ones = size_t(std::count(r.distinctness.begin(), r.distinctness.end(), 1.f));
+    // 2 % tails: about that many vertices at each end (ties can add a few).
+    EXPECT_GE(zeros, n / 50);
+    EXPECT_GE(ones, n / 50);
+    EXPECT_LE(zeros + ones, n / 10);
+    RoiOptions raw;
+    raw.distinctnessRange = -1;
+    RoiResult e = computeRoiOnMesh(m, raw);
+    EXPECT_GT(*std::min_element(e.distinctness.begin(), e.distinctness.end()), 0.f) << "Eq. 3's values are never 0 here";
+    EXPECT_GT(pearson(e.distinctness, r.distinctness), 0.95) << "a monotone stretch of the same field";
+}
