@@ -425,6 +425,10 @@ ShadingPoint RenderScene::shade(const RTCRayHit& rh, Vec3f org, Vec3f dir, float
     sp.material.roughness = std::clamp(roughness, 0.f, 1.f);
     Vec4f e = sampleTexture(m.emissiveTexture, p, t, w, true, footprint, worldArea);
     sp.emission = mul(m.emissiveFactor, Vec3f{e.x, e.y, e.z}) * m.emissiveStrength;
+    if (m.occlusionTexture.present()) {
+        const float r = sampleTexture(m.occlusionTexture, p, t, w, false, footprint, worldArea).x;
+        sp.occlusion = std::clamp(1 + m.occlusionStrength * (r - 1), 0.f, 1.f);
+    }
     return sp;
 }
 

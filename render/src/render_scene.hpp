@@ -22,6 +22,9 @@ struct ShadingPoint {
     Frame shading{Vec3f{0, 0, 1}};
     Material material;
     Vec3f emission;
+    // glTF's occlusion texture (1 + strength · (R − 1)): how much of the environment reaches
+    // this point past detail the mesh does not model (baked from a finer one).
+    float occlusion = 1;
 };
 
 class RenderScene {

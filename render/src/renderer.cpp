@@ -120,6 +120,10 @@ struct Tracer {
         PathResult r;
         Vec3f throughput{1, 1, 1};
         float bsdfPdf = 0;  // density of the last bounce's direction (0: camera ray)
+        // The first hit's occlusion map scales the environment light it receives directly (its
+        // shadow rays and the bounce that escapes); light arriving over more bounces already
+        // found the mesh's own occlusion. Applied once, so occluded detail is not darkened twice.
+        float occlusion = 1;
         float travelled = 0;  // along the path: the cone's width is spread × travelled
         for (int depth = 0; depth < maxPathLength; ++depth) {
             RTCRayHit rh;
@@ -127,7 +131,7 @@ struct Tracer {
             if (!scene.intersect(org, dir, INFINITY, rh)) {
                 if (depth > 0) {
                     float w = powerHeuristic(bsdfPdf, env.pdf(dir));
-                    r.radiance += mul(throughput, env.radiance(dir)) * w;
+                    r.radiance += mul(throughput, env.radiance(dir)) * (w * (depth == 1 ? occlusion : 1.f));
                 }
                 break;
             }
@@ -140,6 +144,7 @@ struct Tracer {
                 r.albedo = bsdf.albedo();
                 r.normal = sp.shading.n;
                 r.depth = rh.ray.tfar * length(dir);
+                occlusion = sp.occlusion;
             }
             r.radiance += mul(throughput, sp.emission);
 
@@ -151,8 +156,10 @@ struct Tracer {
             if (lightPdf > 0 && maxComponent(f) > 0) {
                 ++r.rays;
                 if (!scene.occluded(spawn(sp, wl), wl, INFINITY)) {
-                    float w = powerHeuristic(lightPdf, bsdf.pdf(wl));
-                    r.radiance += mul(throughput, mul(f, env.radiance(wl))) * (w / lightPdf);
+                    // At the last vertex no bounce follows to carry BSDF sampling's share of
+                    // the MIS weight, so the light sample takes all of it.
+                    float w = depth + 1 >= maxPathLength ? 1.f : powerHeuristic(lightPdf, bsdf.pdf(wl));
+                    r.radiance += mul(throughput, mul(f, env.radiance(wl))) * (w / lightPdf * (depth == 0 ? occlusion : 1.f));
                 }
             }
 

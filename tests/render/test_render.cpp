@@ -453,3 +453,39 @@ TEST(RenderTextures, AFarCheckerboardFiltersToItsAverageInsteadOfAliasing) {
         }
     EXPECT_GT(sum2 / n - (sum / n) * (sum / n), 0.02);
 }
+
+TEST(RenderMaterials, AnOcclusionMapDarkensTheEnvironmentLightItMarks) {
+    // A white diffuse quad under a uniform sky of 1, seen from the front with direct light
+    // only: 1 everywhere without a map. An occlusion texture of 0.25 on the left half and 1 on
+    // the right makes the left half 0.25 at strength 1, and 1 − 0.5·0.75 at strength 0.5.
+    engine::Scene s = quadScene({});
+    engine::Image img;
+    img.width = 4, img.height = 4, img.channels = 4;
+    for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < 4; ++x) img.pixels.insert(img.pixels.end(), {uint8_t(x < 2 ? 64 : 255), 0, 0, 255});
+    s.images.push_back(img);
+    engine::Texture t;
+    t.image = 0;
+    t.sampler.magFilter = engine::Filter::Nearest;
+    t.sampler.wrapS = t.sampler.wrapT = engine::Wrap::ClampToEdge;
+    s.textures.push_back(t);
+    s.materials[0].roughnessFactor = 1, s.materials[0].metallicFactor = 0;
+    s.materials[0].occlusionTexture.texture = 0;
+    render::RenderOptions o;
+    o.width = o.height = 40;
+    o.samplesPerPixel = 64;
+    o.margin = 0;
+    o.denoise = false;
+    o.maxPathLength = 1;
+    o.lighting = render::Lighting::Uniform;
+    for (float strength : {1.f, 0.5f}) {
+        s.materials[0].occlusionStrength = strength;
+        render::RenderResult r = renderFrom(s, {0, 0, 1}, o);
+        const float occluded = 1 + strength * (64.f / 255.f - 1);
+        double left = 0, right = 0;
+        int count = 0;
+        for (int y = 4; y < 36; ++y, ++count) left += r.image.rgba[4 * size_t(y * 40 + 8)], right += r.image.rgba[4 * size_t(y * 40 + 31)];
+        EXPECT_NEAR(right / count, 1.0, 0.03) << strength;
+        EXPECT_NEAR(left / count, occluded, 0.03) << strength;
+    }
+}
