@@ -193,6 +193,48 @@ struct PixelSums {
     float hits = 0, depth = 0, lum = 0, lum2 = 0;
 };
 
+/// The ground plane of the shadow catcher: points p with dot(p, up) = height.
+struct GroundPlane {
+    Vec3f up;
+    float height = 0;
+};
+
+/// The shadow is the ground's ambient occlusion under a uniform sky above it (world up, not
+/// the studio's camera-relative lights, so every view of a model shows the same shadow, as in
+/// a product photo on a light table): the cosine-weighted fraction of the sky the model hides
+/// from each point of the plane. It is soft, so it is estimated on a grid of kShadowCell ×
+/// kShadowCell pixel cells, kShadowSamples stratified directions each (8 rays per pixel) through
+/// each cell's centre, smoothed over 3 × 3 cells and interpolated. 0 where the centre's ray misses the
+/// plane or meets it from below.
+constexpr int kShadowCell = 4, kShadowSamples = 128;
+
+struct ShadowGrid {
+    int width = 0, height = 0;
+    std::vector<float> blocked;  // fraction in [0, 1], per cell
+    float at(float px, float py) const {  // bilinear, px and py in pixels
+        const float gx = std::clamp(px / kShadowCell - 0.5f, 0.f, float(width - 1)), gy = std::clamp(py / kShadowCell - 0.5f, 0.f, float(height - 1));
+        const int x0 = int(gx), y0 = int(gy), x1 = std::min(x0 + 1, width - 1), y1 = std::min(y0 + 1, height - 1);
+        const float fx = gx - float(x0), fy = gy - float(y0);
+        auto v = [&](int x, int y) { return blocked[size_t(y) * size_t(width) + size_t(x)]; };
+        return (v(x0, y0) * (1 - fx) + v(x1, y0) * fx) * (1 - fy) + (v(x0, y1) * (1 - fx) + v(x1, y1) * fx) * fy;
+    }
+};
+
+float blockedFraction(const GroundPlane& g, const RenderScene& scene, Vec3f eye, Vec3f dir, float epsilon, uint32_t cell) {
+    const float denom = dot(dir, g.up);
+    if (!(denom < -1e-6f)) return 0;
+    const float t = (g.height - dot(eye, g.up)) / denom;
+    if (!(t > 0) || !std::isfinite(t)) return 0;
+    const Vec3f p = eye + dir * t + g.up * epsilon;
+    const Frame frame(g.up);
+    int blocked = 0;
+    for (int k = 0; k < kShadowSamples; ++k) {
+        Sampler sampler(cell, uint32_t(k));
+        if (scene.occluded(p, frame.toWorld(cosineHemisphere(sampler.next2())), INFINITY)) ++blocked;
+    }
+    return float(blocked) / float(kShadowSamples);
+}
+
 }  // namespace
 
 RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) const {
@@ -211,6 +253,12 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
     const float radius = impl_->bound.radius > 0 ? impl_->bound.radius : 1;
     const Tracer tracer{impl_->scene, impl_->tables, env, o.maxPathLength, 1e-5f * radius, 2 * ty / float(o.height)};
 
+    GroundPlane ground;
+    if (o.shadowCatcher) {
+        ground.up = normalizedOr(o.up, {0, 1, 0});
+        ground.height = INFINITY;
+        for (Vec3f p : impl_->scene.framingPoints()) ground.height = std::min(ground.height, dot(p, ground.up));
+    }
     const int w = o.width, h = o.height, tile = 16;
     const int tilesX = (w + tile - 1) / tile, tilesY = (h + tile - 1) / tile;
     std::vector<PixelSums> sums(size_t(w) * size_t(h));
@@ -267,6 +315,34 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
     }
     if (o.denoise && done <= o.denoiseMaxSpp) denoise(g);
 
+    ShadowGrid shadow;
+    if (o.shadowCatcher && !(o.cancel && o.cancel->load())) {
+        shadow.width = (w + kShadowCell - 1) / kShadowCell, shadow.height = (h + kShadowCell - 1) / kShadowCell;
+        shadow.blocked.assign(size_t(shadow.width) * size_t(shadow.height), 0.f);
+        tbb::parallel_for(0, shadow.height, [&](int gy) {
+            for (int gx = 0; gx < shadow.width; ++gx) {
+                const float px = (float(gx) + 0.5f) * kShadowCell, py = (float(gy) + 0.5f) * kShadowCell;
+                const float sx = (2 * px / float(w) - 1) * tx, sy = (1 - 2 * py / float(h)) * ty;
+                const uint32_t cell = uint32_t(gy) * uint32_t(shadow.width) + uint32_t(gx);
+                shadow.blocked[cell] = blockedFraction(ground, impl_->scene, cam.eye, normalize(b.forward + b.right * sx + b.up * sy), tracer.epsilon, cell);
+            }
+        });
+        std::vector<float> smoothed(shadow.blocked.size());
+        for (int gy = 0; gy < shadow.height; ++gy)
+            for (int gx = 0; gx < shadow.width; ++gx) {
+                float sum = 0, weight = 0;
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) {
+                        const int x = gx + dx, y = gy + dy;
+                        if (x < 0 || y < 0 || x >= shadow.width || y >= shadow.height) continue;
+                        const float k = float((2 - std::abs(dx)) * (2 - std::abs(dy)));  // 1 2 1 binomial
+                        sum += k * shadow.blocked[size_t(y) * size_t(shadow.width) + size_t(x)], weight += k;
+                    }
+                smoothed[size_t(gy) * size_t(shadow.width) + size_t(gx)] = sum / weight;
+            }
+        shadow.blocked.swap(smoothed);
+    }
+    const float opacity = std::clamp(o.shadowOpacity, 0.f, 1.f);
     RenderResult result;
     result.camera = cam;
     result.image.width = w, result.image.height = h;
@@ -274,7 +350,15 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
     for (size_t i = 0; i < n; ++i) {
         float a = g.coverage[i];
         Vec3f c = g.color[i];
-        if (!o.transparentBackground) c = c * a + o.backgroundColor * (1 - a), a = 1;
+        // The shadow is black behind the model's coverage: straight alpha over it, or the
+        // background colour darkened.
+        const float s = shadow.blocked.empty() ? 0.f : opacity * shadow.at(float(i % size_t(w)) + 0.5f, float(i / size_t(w)) + 0.5f);
+        if (!o.transparentBackground) c = c * a + o.backgroundColor * ((1 - a) * (1 - s)), a = 1;
+        else if (s > 0) {
+            const float total = a + (1 - a) * s;
+            c = total > 0 ? c * (a / total) : c;
+            a = total;
+        }
         result.image.rgba[4 * i] = c.x, result.image.rgba[4 * i + 1] = c.y, result.image.rgba[4 * i + 2] = c.z;
         result.image.rgba[4 * i + 3] = a;
     }

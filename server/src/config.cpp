@@ -49,6 +49,7 @@ void forEachKey(Config& c, F&& f) {
     f("roi.max_vertices", c.roiMaxVertices);
     f("render.path_length", c.renderPathLength);
     f("render.environment_map", c.environmentMap);
+    f("render.shadow_catcher", c.shadowCatcher);
     f("log.level", c.logLevel);
     f("log.json", c.logJson);
     f("shutdown.grace_s", c.shutdownGraceSeconds);

@@ -49,6 +49,7 @@ struct Config {
     size_t roiMaxVertices = 4000;
     int renderPathLength = 8;
     std::string environmentMap;  // an equirectangular HDR/EXR lighting the models; "": the studio
+    bool shadowCatcher = false;  // a soft ground shadow under every model
     // logging and shutdown
     std::string logLevel = "info";
     bool logJson = false;

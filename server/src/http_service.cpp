@@ -80,6 +80,7 @@ struct HttpService::Impl {
         settings.roiMaxVertices = config.roiMaxVertices;
         settings.maxPathLength = config.renderPathLength;
         if (!config.environmentMap.empty()) settings.environmentMap = render::loadEnvironmentMap(config.environmentMap);
+        settings.shadowCatcher = config.shadowCatcher;
         defaults.width = defaults.height = config.defaultSize;
         defaults.maxViews = config.defaultViews;
         defaults.samplesPerPixel = config.defaultSamplesPerPixel;

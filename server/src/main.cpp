@@ -252,6 +252,8 @@ int main(int argc, char** argv) {
     renderCmd->add_option("--environment", environment, "an equirectangular HDR/EXR map instead of the studio lights");
     bool noDenoise = false;
     renderCmd->add_flag("--no-denoise", noDenoise, "keep the raw samples");
+    bool shadow = false;
+    renderCmd->add_flag("--shadow", shadow, "a soft ground shadow under the model (shadow catcher)");
 
     std::string galleryModels, galleryOut;
     server::GalleryOptions galleryOptions;
@@ -307,6 +309,7 @@ int main(int argc, char** argv) {
         if (*renderCmd) {
             if (size) renderOptions.width = renderOptions.height = size;
             renderOptions.transparentBackground = !opaque;
+            renderOptions.shadowCatcher = shadow;
             renderOptions.denoise = !noDenoise;
             if (!environment.empty())
                 renderOptions.lighting = render::Lighting::Map, renderOptions.environmentMap = render::loadEnvironmentMap(environment);

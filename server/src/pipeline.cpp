@@ -87,6 +87,7 @@ api::ThumbnailResult runPipeline(const engine::FileSet& files, const std::string
     ro.transparentBackground = true;  // composited at encode
     ro.cancel = cancel;
     if (settings.environmentMap) ro.lighting = render::Lighting::Map, ro.environmentMap = settings.environmentMap;
+    ro.shadowCatcher = settings.shadowCatcher;
     double renderMs = 0, encodeMs = 0;
     const int renders = int(views.views.size()) + (o.heatmap ? 1 : 0);
     {

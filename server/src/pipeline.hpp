@@ -21,6 +21,7 @@ struct PipelineSettings {
     size_t roiMaxVertices = 4000;
     int maxPathLength = 8;
     std::shared_ptr<const render::EnvironmentMap> environmentMap;  // null: the studio lights
+    bool shadowCatcher = false;
 };
 
 /// Called with the stage being entered and the job's overall progress in [0, 1].

@@ -489,3 +489,50 @@ TEST(RenderMaterials, AnOcclusionMapDarkensTheEnvironmentLightItMarks) {
         EXPECT_NEAR(left / count, occluded, 0.03) << strength;
     }
 }
+
+TEST(RenderShadowCatcher, ASphereShadowsThePlaneByItsViewFactor) {
+    // A unit sphere resting on the catcher, seen from straight above. A point of the plane at
+    // distance D from the sphere's centre sees the sphere fill R³/D³ of its cosine-weighted
+    // sky (the view factor of a sphere above a plane element), so that is the shadow's alpha.
+    engine::TriangleMesh sphere = test::icosphere(4);
+    float lowest = INFINITY;
+    for (const auto& p : sphere.positions) lowest = std::min(lowest, p.y);
+    for (auto& p : sphere.positions) p.y -= lowest;  // resting on y = 0, centre near y = 1
+    engine::Material m;
+    m.metallicFactor = 0;
+    render::RenderOptions o;
+    o.width = o.height = 96;
+    o.samplesPerPixel = 4;
+    o.margin = 0.3f;
+    o.shadowCatcher = true;
+    const engine::Scene scene = sceneOf(sphere, m);  // outlives the renderer
+    render::Renderer renderer(scene);
+    const render::RenderResult r = renderer.render(renderer.frame({0, 1, 0.001f}, o), o);
+    const render::CameraView& cam = r.camera;
+    const Vec3f forward = engine::normalizedOr(cam.target - cam.eye, {0, -1, 0});
+    const Vec3f right = engine::normalizedOr(engine::cross(forward, cam.up), {1, 0, 0});
+    const Vec3f up = engine::cross(right, forward);
+    const float ty = std::tan(cam.verticalFovDeg * float(M_PI) / 360), tx = ty;
+    const Vec3f centre{0, -lowest, 0};
+    double err = 0;
+    int count = 0;
+    for (int y = 0; y < o.height; ++y)
+        for (int x = 0; x < o.width; ++x) {
+            const float sx = (2 * (float(x) + 0.5f) / float(o.width) - 1) * tx, sy = (1 - 2 * (float(y) + 0.5f) / float(o.height)) * ty;
+            const Vec3f dir = engine::normalizedOr(forward + right * sx + up * sy, forward);
+            const Vec3f p = cam.eye + dir * (-cam.eye.y / dir.y);  // on y = 0
+            const float d = engine::length(Vec3f{p.x - centre.x, 0, p.z - centre.z});
+            if (d < 1.3f || d > 2.2f) continue;  // clear of the silhouette, inside the frame
+            const float distance = engine::length(p - centre);
+            const float expected = 1 / (distance * distance * distance);
+            err += std::fabs(r.image.rgba[4 * size_t(y * o.width + x) + 3] - expected), ++count;
+        }
+    ASSERT_GT(count, 500);
+    EXPECT_LT(err / count, 0.03);
+
+    o.shadowCatcher = false;
+    const render::RenderResult plain = renderer.render(renderer.frame({0, 1, 0.001f}, o), o);
+    float outside = 0;
+    for (int y = 0; y < o.height; ++y) outside = std::max(outside, plain.image.rgba[4 * size_t(y * o.width) + 3]);
+    EXPECT_EQ(outside, 0.f) << "without the catcher the plane is not there";
+}

@@ -49,6 +49,12 @@ struct RenderOptions {
     float lightIntensity = 1;        // scales the studio environment
     Vec3f uniformRadiance{1, 1, 1};  // the sky of Lighting::Uniform
     std::shared_ptr<const EnvironmentMap> environmentMap;  // Lighting::Map, scaled by lightIntensity
+    // A soft ground shadow: an invisible plane under the model (touching its lowest point along
+    // `up`) that shows only the shadow the model casts on it: the fraction of a uniform sky
+    // above the plane that the model hides (cosine-weighted), times shadowOpacity. Over a
+    // transparent background it is black with that alpha; over a colour it darkens it.
+    bool shadowCatcher = false;
+    float shadowOpacity = 1.f;
     double timeBudgetMs = 0;         // 0: none; else stops after the pass that crosses it
     const std::atomic<bool>* cancel = nullptr;  // checked per tile; throws Cancelled
 };
