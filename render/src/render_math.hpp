@@ -46,12 +46,16 @@ struct Frame {
 /// uncorrelated between dimension pairs and pixels.
 class Sampler {
   public:
-    Sampler(uint32_t pixel, uint32_t sample) : seed_(hash(pixel ^ 0x9E3779B9u)), sample_(sample) {}
+    Sampler(uint32_t pixel, uint32_t sample)
+        : seed_(hash(pixel ^ 0x9E3779B9u)), reversedSample_(reverseBits(sample)) {}
     Vec2f next2() {
         const uint32_t pairSeed = hash(seed_ ^ hash(pair_++ + 0x632BE5ABu));
-        const uint32_t index = owenScramble(sample_, pairSeed);
-        const uint32_t x = owenScramble(reverseBits(index), hash(pairSeed ^ 0xA511E9B3u));
-        const uint32_t y = owenScramble(sobolSecond(index), hash(pairSeed ^ 0x63D83595u));
+        // Owen scrambling works on bit-reversed values: scramble(v, s) = reverse(LK(reverse(v), s)).
+        // Written out, the reversals of the index, of x and of the second dimension cancel in
+        // pairs, leaving three instead of seven (the same numbers).
+        const uint32_t index = reverseBits(laineKarras(reversedSample_, pairSeed));
+        const uint32_t x = reverseBits(laineKarras(index, hash(pairSeed ^ 0xA511E9B3u)));
+        const uint32_t y = reverseBits(laineKarras(sobolSecondReversed(index), hash(pairSeed ^ 0x63D83595u)));
         return {unit(x), unit(y)};
     }
     float next1() { return next2().x; }
@@ -64,19 +68,23 @@ class Sampler {
 
   private:
     static uint32_t reverseBits(uint32_t x) {
-        x = (x << 16) | (x >> 16);
-        x = ((x & 0x00ff00ffu) << 8) | ((x & 0xff00ff00u) >> 8);
+        x = __builtin_bswap32(x);
         x = ((x & 0x0f0f0f0fu) << 4) | ((x & 0xf0f0f0f0u) >> 4);
         x = ((x & 0x33333333u) << 2) | ((x & 0xccccccccu) >> 2);
         return ((x & 0x55555555u) << 1) | ((x & 0xaaaaaaaau) >> 1);
     }
-    /// The second Sobol dimension, bit-reversed into the high bits like the first: the XOR of
-    /// the generator columns of the index's set bits, a byte at a time from a table.
+    /// The second Sobol dimension in index-bit order (its usual form bit-reversed): the XOR of
+    /// the bit-reversed generator columns of the index's set bits, a byte at a time from a table.
     struct SobolTable {
         uint32_t bytes[4][256];
         constexpr SobolTable() : bytes{} {
             uint32_t column[32] = {};
-            for (uint32_t k = 0, v = 1u << 31; k < 32; ++k, v ^= v >> 1) column[k] = v;
+            for (uint32_t k = 0, v = 1u << 31; k < 32; ++k, v ^= v >> 1) {
+                uint32_t r = 0;
+                for (int b = 0; b < 32; ++b)
+                    if (v >> b & 1) r |= 1u << (31 - b);
+                column[k] = r;
+            }
             for (int b = 0; b < 4; ++b)
                 for (uint32_t x = 0; x < 256; ++x) {
                     uint32_t r = 0;
@@ -86,20 +94,19 @@ class Sampler {
                 }
         }
     };
-    static uint32_t sobolSecond(uint32_t i) {
+    static uint32_t sobolSecondReversed(uint32_t i) {
         static constexpr SobolTable table;
         return table.bytes[0][i & 255] ^ table.bytes[1][i >> 8 & 255] ^ table.bytes[2][i >> 16 & 255] ^ table.bytes[3][i >> 24];
     }
-    static uint32_t owenScramble(uint32_t x, uint32_t seed) {  // on bit-reversed values
-        x = reverseBits(x);
+    static uint32_t laineKarras(uint32_t x, uint32_t seed) {  // on bit-reversed values
         x += seed;  // Laine-Karras permutation, as Burley tuned it
         x ^= x * 0x6c50b47cu;
         x ^= x * 0xb82f1e52u;
         x ^= x * 0xc7afe638u;
         x ^= x * 0x8d22f6e6u;
-        return reverseBits(x);
+        return x;
     }
-    uint32_t seed_, sample_, pair_ = 0;
+    uint32_t seed_, reversedSample_, pair_ = 0;
 };
 
 inline Vec3f cosineHemisphere(Vec2f u) {

@@ -250,6 +250,35 @@ bool RenderScene::intersect(Vec3f org, Vec3f dir, float tmax, RTCRayHit& rh) con
     return rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
 }
 
+void RenderScene::intersect16(Vec3f org, const Vec3f* dirs, const int* valid, RTCRayHit* hits) const {
+    for (int i = 0; i < 16; ++i) hits[i] = {}, hits[i].hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    if (!top_) return;
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    alignas(64) RTCRayHit16 packet;
+    alignas(64) int lanes[16];
+    for (int i = 0; i < 16; ++i) {
+        lanes[i] = valid[i] ? -1 : 0;
+        packet.ray.org_x[i] = org.x, packet.ray.org_y[i] = org.y, packet.ray.org_z[i] = org.z;
+        packet.ray.dir_x[i] = dirs[i].x, packet.ray.dir_y[i] = dirs[i].y, packet.ray.dir_z[i] = dirs[i].z;
+        packet.ray.tnear[i] = 0, packet.ray.tfar[i] = INFINITY, packet.ray.time[i] = 0;
+        packet.ray.mask[i] = ~0u, packet.ray.id[i] = unsigned(i), packet.ray.flags[i] = 0;
+        packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID, packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect16(lanes, top_, &context, &packet);
+    for (int i = 0; i < 16; ++i) {
+        if (!valid[i]) continue;
+        RTCRayHit& h = hits[i];
+        h.ray.org_x = org.x, h.ray.org_y = org.y, h.ray.org_z = org.z;
+        h.ray.dir_x = dirs[i].x, h.ray.dir_y = dirs[i].y, h.ray.dir_z = dirs[i].z;
+        h.ray.tnear = 0, h.ray.tfar = packet.ray.tfar[i], h.ray.mask = ~0u;
+        h.hit.geomID = packet.hit.geomID[i], h.hit.primID = packet.hit.primID[i], h.hit.instID[0] = packet.hit.instID[0][i];
+        h.hit.u = packet.hit.u[i], h.hit.v = packet.hit.v[i];
+        h.hit.Ng_x = packet.hit.Ng_x[i], h.hit.Ng_y = packet.hit.Ng_y[i], h.hit.Ng_z = packet.hit.Ng_z[i];
+    }
+}
+
 bool RenderScene::occluded(Vec3f org, Vec3f dir, float tmax) const {
     if (!top_) return false;
     RTCIntersectContext context;

@@ -36,6 +36,9 @@ class RenderScene {
 
     /// Closest hit along org + t·dir, t in (0, tmax).
     bool intersect(Vec3f org, Vec3f dir, float tmax, RTCRayHit& hit) const;
+    /// Closest hits of 16 rays from one origin (a camera's), t in (0, ∞), as one packet:
+    /// coherent rays share the traversal. Lanes with valid[i] == 0 are ignored.
+    void intersect16(Vec3f org, const Vec3f* dirs, const int* valid, RTCRayHit* hits) const;
     bool occluded(Vec3f org, Vec3f dir, float tmax) const;
     /// `footprint`: the width of the ray's cone at the hit (world units), for the texture level.
     ShadingPoint shade(const RTCRayHit&, Vec3f org, Vec3f dir, float footprint = 0) const;

@@ -14,6 +14,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <optional>
 
 namespace vantage::render {
 
@@ -116,7 +117,8 @@ struct Tracer {
     float epsilon;
     float spread;  // a camera ray cone's widening per unit of distance (one pixel's angle)
 
-    PathResult trace(Vec3f org, Vec3f dir, Sampler& sampler) const {
+    /// `first`: the camera ray's hit when it was traced already (in a packet).
+    PathResult trace(Vec3f org, Vec3f dir, Sampler& sampler, const RTCRayHit* first = nullptr) const {
         PathResult r;
         Vec3f throughput{1, 1, 1};
         float bsdfPdf = 0;  // density of the last bounce's direction (0: camera ray)
@@ -128,7 +130,8 @@ struct Tracer {
         for (int depth = 0; depth < maxPathLength; ++depth) {
             RTCRayHit rh;
             ++r.rays;
-            if (!scene.intersect(org, dir, INFINITY, rh)) {
+            const bool hit = depth == 0 && first ? (rh = *first).hit.geomID != RTC_INVALID_GEOMETRY_ID : scene.intersect(org, dir, INFINITY, rh);
+            if (!hit) {
                 if (depth > 0) {
                     float w = powerHeuristic(bsdfPdf, env.pdf(dir));
                     r.radiance += mul(throughput, env.radiance(dir)) * (w * (depth == 1 ? occlusion : 1.f));
@@ -271,26 +274,41 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
             if (o.cancel && o.cancel->load(std::memory_order_relaxed)) return;
             uint64_t local = 0;
             const int x0 = (t % tilesX) * tile, y0 = (t / tilesX) * tile;
-            for (int y = y0; y < std::min(h, y0 + tile); ++y)
-                for (int x = x0; x < std::min(w, x0 + tile); ++x) {
-                    PixelSums& px = sums[size_t(y) * size_t(w) + size_t(x)];
-                    const uint32_t pixel = uint32_t(y) * uint32_t(w) + uint32_t(x);
+            // 4 × 4 pixel blocks: each sample's camera rays go as one packet, then each path
+            // goes on alone. Per pixel the samples are still summed in order.
+            for (int by = y0; by < std::min(h, y0 + tile); by += 4)
+                for (int bx = x0; bx < std::min(w, x0 + tile); bx += 4)
                     for (int s = first; s < last; ++s) {
-                        Sampler sampler(pixel, uint32_t(s));
-                        Vec2f j = sampler.next2();
-                        float sx = (2 * (float(x) + j.x) / float(w) - 1) * tx, sy = (1 - 2 * (float(y) + j.y) / float(h)) * ty;
-                        Vec3f dir = normalize(b.forward + b.right * sx + b.up * sy);
-                        PathResult r = tracer.trace(cam.eye, dir, sampler);
-                        local += r.rays;
-                        if (!r.hit) continue;
-                        Vec3f l = r.radiance;
-                        if (!std::isfinite(l.x + l.y + l.z)) l = {};
-                        px.radiance += l, px.albedo += r.albedo, px.normal += r.normal;
-                        px.hits += 1, px.depth += r.depth;
-                        float lum = luminance(l);
-                        px.lum += lum, px.lum2 += lum * lum;
+                        Vec3f dirs[16];
+                        int valid[16];
+                        std::optional<Sampler> samplers[16];
+                        for (int k = 0; k < 16; ++k) {
+                            const int x = bx + (k & 3), y = by + (k >> 2);
+                            valid[k] = x < w && y < h;
+                            dirs[k] = b.forward;
+                            if (!valid[k]) continue;
+                            Sampler& sampler = samplers[k].emplace(uint32_t(y) * uint32_t(w) + uint32_t(x), uint32_t(s));
+                            Vec2f j = sampler.next2();
+                            float sx = (2 * (float(x) + j.x) / float(w) - 1) * tx, sy = (1 - 2 * (float(y) + j.y) / float(h)) * ty;
+                            dirs[k] = normalize(b.forward + b.right * sx + b.up * sy);
+                        }
+                        RTCRayHit hits[16];
+                        impl_->scene.intersect16(cam.eye, dirs, valid, hits);
+                        for (int k = 0; k < 16; ++k) {
+                            if (!valid[k]) continue;
+                            const int x = bx + (k & 3), y = by + (k >> 2);
+                            PixelSums& px = sums[size_t(y) * size_t(w) + size_t(x)];
+                            PathResult r = tracer.trace(cam.eye, dirs[k], *samplers[k], &hits[k]);
+                            local += r.rays;
+                            if (!r.hit) continue;
+                            Vec3f l = r.radiance;
+                            if (!std::isfinite(l.x + l.y + l.z)) l = {};
+                            px.radiance += l, px.albedo += r.albedo, px.normal += r.normal;
+                            px.hits += 1, px.depth += r.depth;
+                            float lum = luminance(l);
+                            px.lum += lum, px.lum2 += lum * lum;
+                        }
                     }
-                }
             rays += local;
         });
         if (o.cancel && o.cancel->load()) throw Error(ErrorCode::Cancelled, "render cancelled");
