@@ -21,7 +21,7 @@ using namespace vantage;
 
 namespace {
 
-/// Median milliseconds per frame of `pathtracer --benchmark 1 3`, or a negative number.
+/// Milliseconds per frame of `pathtracer --benchmark 1 3` (its average of 3), or a negative number.
 double peerMilliseconds(const fs::path& obj, const render::CameraView& cam, int size, int spp, int pathLength) {
     char cmd[2048];
     std::snprintf(cmd, sizeof cmd,
@@ -100,7 +100,8 @@ int main(int argc, char** argv) {
         {"stanford-bunny", "common-3d-test-models/stanford-bunny.obj"},
         {"armadillo", "odedstein-meshes/armadillo.obj"},
         {"truck", "libigl-tutorial-data/truck.obj"}};
-    std::printf("%-16s %5s %4s %9s %9s %10s %11s %9s\n", "model", "size", "spp", "ours ms", "Mrays/s", "Msamples/s", "embree ms", "ratio");
+    std::printf("%-16s %5s %4s %9s %9s %10s %9s %11s %9s %9s\n", "model", "size", "spp", "ours ms", "Mrays/s", "Msamples/s",
+                "raw ms", "embree ms", "ratio", "raw ratio");
     for (const auto& [name, rel] : models) {
         if (!only.empty() && std::find(only.begin(), only.end(), name) == only.end()) continue;
         const fs::path path = root / rel;
@@ -116,23 +117,31 @@ int main(int argc, char** argv) {
             o.samplesPerPixel = spp;
             o.maxPathLength = pathLength;
             render::CameraView cam = renderer.frame(engine::Vec3f{0.3f, 0.35f, 1}, o);
-            std::vector<double> ms;
-            render::RenderStats stats;
-            for (int run = 0; run < 3; ++run) {
-                auto r = renderer.render(cam, o);
-                ms.push_back(r.stats.milliseconds);
-                stats = r.stats;
-            }
-            std::sort(ms.begin(), ms.end());
-            double median = ms[1];
+            // Medians of 5: ours as shipped (with the denoiser), and raw (without it, the
+            // peer's settings exactly: it has none).
+            auto medianMs = [&](const render::RenderOptions& options, render::RenderStats& stats) {
+                std::vector<double> ms;
+                for (int run = 0; run < 5; ++run) {
+                    auto r = renderer.render(cam, options);
+                    ms.push_back(r.stats.milliseconds);
+                    stats = r.stats;
+                }
+                std::sort(ms.begin(), ms.end());
+                return ms[2];
+            };
+            render::RenderStats stats, rawStats;
+            const double median = medianMs(o, stats);
+            render::RenderOptions raw = o;
+            raw.denoise = false;
+            const double rawMedian = medianMs(raw, rawStats);
             double peerMs = peer ? peerMilliseconds(path, cam, size, spp, pathLength) : -1;
-            std::printf("%-16s %5d %4d %9.0f %9.2f %10.2f", name.c_str(), size, spp, median,
-                        double(stats.rays) / (median * 1e3), double(size) * size * spp / (median * 1e3));
-            if (peerMs > 0) std::printf(" %11.0f %9.2f\n", peerMs, median / peerMs);
-            else std::printf(" %11s %9s\n", "-", "-");
+            std::printf("%-16s %5d %4d %9.0f %9.2f %10.2f %9.0f", name.c_str(), size, spp, median,
+                        double(stats.rays) / (median * 1e3), double(size) * size * spp / (median * 1e3), rawMedian);
+            if (peerMs > 0) std::printf(" %11.0f %9.2f %9.2f\n", peerMs, median / peerMs, rawMedian / peerMs);
+            else std::printf(" %11s %9s %9s\n", "-", "-", "-");
             std::fflush(stdout);
         }
     }
-    std::printf("ratio = ours / embree pathtracer (lower is better); 2-core AMD EPYC, medians of 3\n");
+    std::printf("ratio = ours / embree pathtracer (lower is better; raw: without our denoiser); 2-core AMD EPYC, medians of 5 (the peer: of 3)\n");
     return 0;
 }

@@ -40,40 +40,57 @@ void denoise(GuideBuffers& g, int iterations) {
         float l = luminance(a);
         var[i] /= std::max(l * l, 1e-4f);
     }
-    const float kernel[3] = {3.f / 8, 1.f / 4, 1.f / 16};  // B3 spline
-    std::vector<float> lum(n);
+    const float kernel[2] = {1.f / 2, 1.f / 4};  // linear B-spline: 3 × 3 taps
+    // What a tap reads, packed per pixel: one or two cache lines instead of six arrays.
+    struct Guide {
+        Vec3f normal, albedo;
+        float depth, covered;
+    };
+    std::vector<Guide> guide(n);
+    for (size_t i = 0; i < n; ++i) guide[i] = {g.normal[i], g.albedo[i], g.depth[i], g.coverage[i] > 0 ? 1.f : 0.f};
+    struct Value {
+        Vec3f irr;
+        float lum;
+    };
+    std::vector<Value> value(n);
     for (int it = 0, step = 1; it < iterations; ++it, step *= 2) {
-        for (size_t i = 0; i < n; ++i) lum[i] = luminance(irr[i]);
+        for (size_t i = 0; i < n; ++i) value[i] = {irr[i], luminance(irr[i])};
         tbb::parallel_for(0, h, [&](int y) {
             for (int x = 0; x < w; ++x) {
                 const size_t p = size_t(y) * size_t(w) + size_t(x);
-                if (g.coverage[p] <= 0) {
+                const Guide& gp = guide[p];
+                if (gp.covered == 0) {
                     next[p] = irr[p], nextVar[p] = var[p];
                     continue;
                 }
-                const float lp = lum[p];
+                const float lp = value[p].lum;
                 const float lumScale = 1 / (4 * std::sqrt(std::max(var[p], 0.f)) + 1e-3f);
-                const float depthScale = 1 / (0.02f * g.depth[p] * float(step) + 1e-6f);
+                const float depthScale = 1 / (0.02f * gp.depth * float(step) + 1e-6f);
                 Vec3f sum{};
                 float wsum = 0, vsum = 0;
-                for (int dy = -2; dy <= 2; ++dy)
-                    for (int dx = -2; dx <= 2; ++dx) {
-                        int qx = x + dx * step, qy = y + dy * step;
-                        if (qx < 0 || qy < 0 || qx >= w || qy >= h) continue;
+                for (int dy = -1; dy <= 1; ++dy) {
+                    const int qy = y + dy * step;
+                    if (qy < 0 || qy >= h) continue;
+                    for (int dx = -1; dx <= 1; ++dx) {
+                        const int qx = x + dx * step;
+                        if (qx < 0 || qx >= w) continue;
                         const size_t q = size_t(qy) * size_t(w) + size_t(qx);
-                        if (g.coverage[q] <= 0) continue;
-                        float k = kernel[std::abs(dx)] * kernel[std::abs(dy)];
-                        float wn = std::max(0.f, dot(g.normal[p], g.normal[q]));
+                        const Guide& gq = guide[q];
+                        if (gq.covered == 0) continue;
+                        float wn = std::max(0.f, dot(gp.normal, gq.normal));
                         for (int i = 0; i < 6; ++i) wn *= wn;  // cos^64
-                        Vec3f da = g.albedo[p] - g.albedo[q];
+                        if (wn < 1e-4f) continue;  // a crease: the tap would weigh nothing
+                        const float k = kernel[std::abs(dx)] * kernel[std::abs(dy)];
+                        const Vec3f da = gp.albedo - gq.albedo;
                         // depth, albedo and luminance stops in one exponential
-                        float e = std::fabs(g.depth[p] - g.depth[q]) * depthScale + dot(da, da) * 100.f +
-                                  std::fabs(lp - lum[q]) * lumScale;
-                        float wt = k * wn * expNegative(e);
-                        sum += irr[q] * wt;
+                        const float e = std::fabs(gp.depth - gq.depth) * depthScale + dot(da, da) * 100.f +
+                                        std::fabs(lp - value[q].lum) * lumScale;
+                        const float wt = k * wn * expNegative(e);
+                        sum += value[q].irr * wt;
                         wsum += wt;
                         vsum += wt * wt * var[q];
                     }
+                }
                 next[p] = wsum > 0 ? sum * (1 / wsum) : irr[p];
                 nextVar[p] = wsum > 0 ? vsum / (wsum * wsum) : var[p];
             }
