@@ -5,6 +5,9 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 #include <atomic>
 #include <cmath>
 #include <map>
@@ -149,18 +152,22 @@ float wavefrontUpdate(const CornerFrame& f, float da, float db) {
 
 /// Binary min-heap of vertices keyed by their distance, with decrease-key: each vertex is in
 /// it at most once (a lazy heap with duplicates costs several times more here). Keys are kept
-/// beside the vertices, so sifting reads one array. Reused across sources by reset().
+/// beside the vertices, so sifting reads one array. Reused across sources: reset() clears only
+/// the vertices the last march reached (a march over a neighbourhood touches a few hundred).
 class VertexHeap {
   public:
     explicit VertexHeap(size_t n) : pos_(n, kAbsent) { heap_.reserve(n); }
-    void reset() {
-        std::fill(pos_.begin(), pos_.end(), kAbsent);
+    /// Forgets the last march, and sets its vertices' distances back to INFINITY.
+    void reset(std::vector<float>& dist) {
+        for (uint32_t v : touched_) pos_[v] = kAbsent, dist[v] = INFINITY;
+        touched_.clear();
         heap_.clear();
     }
     bool empty() const { return heap_.empty(); }
     bool settled(uint32_t v) const { return pos_[v] == kSettled; }
     void pushOrDecrease(uint32_t v, float key) {
         if (pos_[v] == kAbsent) {
+            touched_.push_back(v);
             pos_[v] = int32_t(heap_.size());
             heap_.push_back({key, v});
         }
@@ -208,6 +215,7 @@ class VertexHeap {
     }
     std::vector<Entry> heap_;
     std::vector<int32_t> pos_;
+    std::vector<uint32_t> touched_;
 };
 
 /// Breadth-first order of the (connected) graph from vertex 0: the order anchors are chosen in,
@@ -274,8 +282,7 @@ MarchingGraph marchingGraph(const TriangleMesh& mesh) {
 /// distances of the settled vertices are then final, the others upper bounds or INFINITY).
 template <typename Settle>
 void marchFrom(const MarchingGraph& g, uint32_t source, VertexHeap& heap, std::vector<float>& dist, Settle&& settle) {
-    std::fill(dist.begin(), dist.end(), INFINITY);
-    heap.reset();
+    heap.reset(dist);
     dist[source] = 0;
     heap.pushOrDecrease(source, 0.f);
     while (!heap.empty()) {
@@ -329,6 +336,37 @@ std::vector<char> independentAnchors(const MarchingGraph& g, int hops) {
     return anchor;
 }
 
+/// out[j] = min over k of offsets[k] + rows[k][j]: each entry one addition and exact minima, so
+/// the SIMD and scalar paths give the same bits.
+void minPlusScalar(const float* offsets, const float* const* rows, size_t count, size_t n, float* out, size_t from) {
+    for (size_t j = from; j < n; ++j) {
+        float best = INFINITY;
+        for (size_t k = 0; k < count; ++k) best = std::min(best, offsets[k] + rows[k][j]);
+        out[j] = best;
+    }
+}
+
+#if defined(__x86_64__)
+__attribute__((target("avx2"))) void minPlusAvx2(const float* offsets, const float* const* rows, size_t count, size_t n, float* out) {
+    size_t j = 0;
+    for (; j + 8 <= n; j += 8) {
+        __m256 best = _mm256_set1_ps(INFINITY);
+        for (size_t k = 0; k < count; ++k)
+            best = _mm256_min_ps(best, _mm256_add_ps(_mm256_set1_ps(offsets[k]), _mm256_loadu_ps(rows[k] + j)));
+        _mm256_storeu_ps(out + j, best);
+    }
+    minPlusScalar(offsets, rows, count, n, out, j);
+}
+#endif
+
+void minPlus(const float* offsets, const float* const* rows, size_t count, size_t n, float* out) {
+#if defined(__x86_64__)
+    static const bool avx2 = __builtin_cpu_supports("avx2");
+    if (avx2) return minPlusAvx2(offsets, rows, count, n, out);
+#endif
+    minPlusScalar(offsets, rows, count, n, out, 0);
+}
+
 /// Makes the matrix exactly symmetric (Dijkstra from i and from j agree only up to rounding)
 /// by the smaller of each pair, in cache-sized tiles; returns the largest entry.
 float symmetriseByMinimum(DistanceMatrix& m) {
@@ -366,7 +404,7 @@ DistanceMatrix allPairsGeodesics(const TriangleMesh& mesh, const std::atomic<boo
     // Full marches from the anchors: their rows are exact.
     tbb::parallel_for(tbb::blocked_range<size_t>(0, anchors.size(), 8), [&](const tbb::blocked_range<size_t>& r) {
         VertexHeap heap(n);
-        std::vector<float> dist(n);
+        std::vector<float> dist(n, INFINITY);
         for (size_t q = r.begin(); q != r.end() && !cancelled(); ++q) {
             marchFrom(g, anchors[q], heap, dist, [](uint32_t) { return true; });
             std::copy(dist.begin(), dist.end(), m.d.begin() + std::ptrdiff_t(size_t(anchors[q]) * n));
@@ -378,8 +416,10 @@ DistanceMatrix allPairsGeodesics(const TriangleMesh& mesh, const std::atomic<boo
     // is at most about twice the distance from the path to it, under two edges.
     tbb::parallel_for(tbb::blocked_range<size_t>(0, others.size(), 8), [&](const tbb::blocked_range<size_t>& r) {
         VertexHeap heap(n);
-        std::vector<float> dist(n);
+        std::vector<float> dist(n, INFINITY);
         std::vector<uint32_t> settled, near;
+        std::vector<float> via;
+        std::vector<const float*> viaRows;
         for (size_t q = r.begin(); q != r.end() && !cancelled(); ++q) {
             const uint32_t i = others[q];
             settled.clear(), near.clear();
@@ -389,12 +429,9 @@ DistanceMatrix allPairsGeodesics(const TriangleMesh& mesh, const std::atomic<boo
                 return near.size() < o.neighbourAnchors;
             });
             float* row = m.d.data() + size_t(i) * n;
-            std::fill(row, row + n, INFINITY);
-            for (uint32_t a : near) {
-                const float da = dist[a];
-                const float* ra = m.d.data() + size_t(a) * n;
-                for (size_t j = 0; j < n; ++j) row[j] = std::min(row[j], da + ra[j]);
-            }
+            via.clear(), viaRows.clear();
+            for (uint32_t a : near) via.push_back(dist[a]), viaRows.push_back(m.d.data() + size_t(a) * n);
+            minPlus(via.data(), viaRows.data(), via.size(), n, row);
             for (uint32_t v : settled) row[v] = std::min(row[v], dist[v]);
         }
     });

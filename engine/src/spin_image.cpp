@@ -59,11 +59,14 @@ std::vector<float> spinImages(const TriangleMesh& mesh, const std::vector<Vec3f>
     const float rMax = float(bins) * b, hMax = float(bins) / 2 * b;
     const float support = std::sqrt(rMax * rMax + hMax * hMax);
 
-    // Grid of cells the size of the support: the neighbours of a vertex are in its 27 cells.
+    // Grid of cells half the support: the neighbours of a vertex are in the 5 × 5 × 5 cells
+    // around its own, which hold 40 % fewer candidates than 27 cells of the full support.
+    const float cell = support / 2;
     auto cellOf = [&](Vec3f p) {
-        return std::array<int64_t, 3>{int64_t(std::floor(p.x / support)), int64_t(std::floor(p.y / support)),
-                                      int64_t(std::floor(p.z / support))};
+        return std::array<int64_t, 3>{int64_t(std::floor(p.x / cell)), int64_t(std::floor(p.y / cell)),
+                                      int64_t(std::floor(p.z / cell))};
     };
+    const float support2 = support * support;
     struct Hash {
         size_t operator()(const std::array<int64_t, 3>& c) const {
             return size_t(c[0] * 73856093) ^ size_t(c[1] * 19349663) ^ size_t(c[2] * 83492791);
@@ -77,15 +80,17 @@ std::vector<float> spinImages(const TriangleMesh& mesh, const std::vector<Vec3f>
         float* img = images.data() + i * size;
         const Vec3f p = mesh.positions[i], nrm = normals[i];
         auto c = cellOf(p);
-        for (int dx = -1; dx <= 1; ++dx)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dz = -1; dz <= 1; ++dz) {
+        for (int dx = -2; dx <= 2; ++dx)
+            for (int dy = -2; dy <= 2; ++dy)
+                for (int dz = -2; dz <= 2; ++dz) {
                     auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
                     if (it == grid.end()) continue;
                     for (uint32_t j : it->second) {
                         Vec3f d = mesh.positions[j] - p;
+                        const float d2 = dot(d, d);
+                        if (d2 > support2) continue;
                         float h = dot(nrm, d);
-                        float r2 = dot(d, d) - h * h;
+                        float r2 = d2 - h * h;
                         float r = r2 > 0 ? std::sqrt(r2) : 0.f;
                         // Continuous bin coordinates; a vote is shared by the four nearest bins.
                         float fr = r / b, fh = h / b + float(bins) / 2;
