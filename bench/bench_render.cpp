@@ -117,31 +117,34 @@ int main(int argc, char** argv) {
             o.samplesPerPixel = spp;
             o.maxPathLength = pathLength;
             render::CameraView cam = renderer.frame(engine::Vec3f{0.3f, 0.35f, 1}, o);
-            // Medians of 5: ours as shipped (with the denoiser), and raw (without it, the
-            // peer's settings exactly: it has none).
-            auto medianMs = [&](const render::RenderOptions& options, render::RenderStats& stats) {
-                std::vector<double> ms;
-                for (int run = 0; run < 5; ++run) {
-                    auto r = renderer.render(cam, options);
-                    ms.push_back(r.stats.milliseconds);
-                    stats = r.stats;
-                }
-                std::sort(ms.begin(), ms.end());
-                return ms[2];
-            };
-            render::RenderStats stats, rawStats;
-            const double median = medianMs(o, stats);
+            // Five rounds, each: ours as shipped (with the denoiser), ours raw (without it, the
+            // peer's settings exactly: it has none), then the peer. Ratios are taken within a
+            // round, so the shared machine's drifting speed cancels; medians are printed.
             render::RenderOptions raw = o;
             raw.denoise = false;
-            const double rawMedian = medianMs(raw, rawStats);
-            double peerMs = peer ? peerMilliseconds(path, cam, size, spp, pathLength) : -1;
-            std::printf("%-16s %5d %4d %9.0f %9.2f %10.2f %9.0f", name.c_str(), size, spp, median,
-                        double(stats.rays) / (median * 1e3), double(size) * size * spp / (median * 1e3), rawMedian);
-            if (peerMs > 0) std::printf(" %11.0f %9.2f %9.2f\n", peerMs, median / peerMs, rawMedian / peerMs);
+            std::vector<double> ours, rawMs, peerMs, ratio, rawRatio;
+            render::RenderStats stats;
+            for (int round = 0; round < 5; ++round) {
+                auto r = renderer.render(cam, o);
+                stats = r.stats;
+                ours.push_back(r.stats.milliseconds);
+                rawMs.push_back(renderer.render(cam, raw).stats.milliseconds);
+                if (!peer) continue;
+                peerMs.push_back(peerMilliseconds(path, cam, size, spp, pathLength));
+                ratio.push_back(ours.back() / peerMs.back()), rawRatio.push_back(rawMs.back() / peerMs.back());
+            }
+            auto median = [](std::vector<double> v) {
+                std::sort(v.begin(), v.end());
+                return v.empty() ? -1.0 : v[v.size() / 2];
+            };
+            const double oursMedian = median(ours);
+            std::printf("%-16s %5d %4d %9.0f %9.2f %10.2f %9.0f", name.c_str(), size, spp, oursMedian,
+                        double(stats.rays) / (oursMedian * 1e3), double(size) * size * spp / (oursMedian * 1e3), median(rawMs));
+            if (peer && median(peerMs) > 0) std::printf(" %11.0f %9.2f %9.2f\n", median(peerMs), median(ratio), median(rawRatio));
             else std::printf(" %11s %9s %9s\n", "-", "-", "-");
             std::fflush(stdout);
         }
     }
-    std::printf("ratio = ours / embree pathtracer (lower is better; raw: without our denoiser); 2-core AMD EPYC, medians of 5 (the peer: of 3)\n");
+    std::printf("ratio = ours / embree pathtracer (lower is better; raw: without our denoiser); medians of 5 rounds, ratios within a round; 2-core AMD EPYC\n");
     return 0;
 }

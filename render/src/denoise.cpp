@@ -14,7 +14,8 @@ namespace {
 /// and pass, and std::exp was a third of the filter's time; a weight needs no more digits.
 inline float expNegative(float x) {
     const float t = std::min(x, 80.f) * 1.44269504f;  // −log2 of the result
-    const float whole = std::floor(t), f = t - whole;  // 2^−t = 2^−whole · 2^−f
+    const int whole = int(t);  // t ≥ 0: truncation is the floor (std::floor is a libm call here)
+    const float f = t - float(whole);  // 2^−t = 2^−whole · 2^−f
     // 2^−f on [0, 1): Taylor series of e^(−f·ln2), five terms.
     const float g = f * 0.69314718f;
     const float p = 1 - g * (1 - g * (0.5f - g * (1.f / 6 - g * (1.f / 24 - g * (1.f / 120)))));
@@ -32,8 +33,8 @@ void denoise(GuideBuffers& g, int iterations) {
     const int w = g.width, h = g.height;
     const size_t n = size_t(w) * size_t(h);
     auto demodulate = [](Vec3f a) { return Vec3f{std::max(a.x, 0.02f), std::max(a.y, 0.02f), std::max(a.z, 0.02f)}; };
-    std::vector<Vec3f> irr(n), next(n);
-    std::vector<float> var = g.variance, nextVar(n);
+    engine::LargeVector<Vec3f> irr(n), next(n);
+    engine::LargeVector<float> var = g.variance, nextVar(n);
     for (size_t i = 0; i < n; ++i) {
         Vec3f a = demodulate(g.albedo[i]);
         irr[i] = {g.color[i].x / a.x, g.color[i].y / a.y, g.color[i].z / a.z};
@@ -46,13 +47,13 @@ void denoise(GuideBuffers& g, int iterations) {
         Vec3f normal, albedo;
         float depth, covered;
     };
-    std::vector<Guide> guide(n);
+    engine::LargeVector<Guide> guide(n);
     for (size_t i = 0; i < n; ++i) guide[i] = {g.normal[i], g.albedo[i], g.depth[i], g.coverage[i] > 0 ? 1.f : 0.f};
     struct Value {
         Vec3f irr;
         float lum;
     };
-    std::vector<Value> value(n);
+    engine::LargeVector<Value> value(n);
     for (int it = 0, step = 1; it < iterations; ++it, step *= 2) {
         for (size_t i = 0; i < n; ++i) value[i] = {irr[i], luminance(irr[i])};
         tbb::parallel_for(0, h, [&](int y) {

@@ -8,15 +8,19 @@
 
 #include "render_math.hpp"
 
+#include "vantage/engine/large_buffer.hpp"
+
 #include <vector>
 
 namespace vantage::render {
 
 struct GuideBuffers {
     int width = 0, height = 0;
-    std::vector<Vec3f> color;     // radiance per pixel (straight, over the pixel's hits)
-    std::vector<Vec3f> albedo, normal;
-    std::vector<float> depth, coverage, variance;  // variance of the pixel mean's luminance
+    // Frame-sized buffers come from 2 MB pages: a 512² frame's buffers are tens of MB, and
+    // faulting them in 4 KB at a time on a virtual machine cost more than the filter.
+    engine::LargeVector<Vec3f> color;  // radiance per pixel (straight, over the pixel's hits)
+    engine::LargeVector<Vec3f> albedo, normal;
+    engine::LargeVector<float> depth, coverage, variance;  // variance of the pixel mean's luminance
 };
 
 /// Filters `g.color` in place.

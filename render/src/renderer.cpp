@@ -264,7 +264,7 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
     }
     const int w = o.width, h = o.height, tile = 16;
     const int tilesX = (w + tile - 1) / tile, tilesY = (h + tile - 1) / tile;
-    std::vector<PixelSums> sums(size_t(w) * size_t(h));
+    engine::LargeVector<PixelSums> sums(size_t(w) * size_t(h));  // huge pages: see GuideBuffers
     std::atomic<uint64_t> rays{0};
     const int pass = std::min(o.samplesPerPixel, 8);
     int done = 0;
