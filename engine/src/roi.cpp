@@ -125,11 +125,11 @@ std::vector<float> singleScaleDistinctness(const TriangleMesh& mesh, const std::
     spin.bins = o.spinBins;
     spin.binSize = medianEdgeLength(mesh) * binScale;
     spin.smoothing = o.spinSmoothing;
-    const std::vector<float> images = spinImages(mesh, normals, spin);
+    const LargeVector<float> images = spinImages(mesh, normals, spin);
     DiffusionOptions diff{o.diffusionLevels, o.diffusionSigma};
     const size_t m = diffusionEmbeddingSize(o.spinBins, diff);
     const size_t bins2 = size_t(o.spinBins) * size_t(o.spinBins);
-    std::vector<float> embedded(n * m);
+    LargeVector<float> embedded(n * m);
     tbb::parallel_for(size_t(0), n, [&](size_t i) {
         auto e = diffusionEmbedding(images.data() + i * bins2, o.spinBins, diff);
         std::copy(e.begin(), e.end(), embedded.begin() + std::ptrdiff_t(i * m));

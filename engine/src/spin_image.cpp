@@ -48,12 +48,12 @@ void smoothImage(float* img, int bins, const std::vector<float>& taps, std::vect
 
 }  // namespace
 
-std::vector<float> spinImages(const TriangleMesh& mesh, const std::vector<Vec3f>& normals,
+LargeVector<float> spinImages(const TriangleMesh& mesh, const std::vector<Vec3f>& normals,
                               const SpinImageOptions& options) {
     const size_t n = mesh.positions.size();
     const int bins = options.bins;
     const size_t size = size_t(bins) * size_t(bins);
-    std::vector<float> images(n * size, 0.f);
+    LargeVector<float> images(n * size, 0.f);
     float b = options.binSize > 0 ? options.binSize : medianEdgeLength(mesh);
     if (!(b > 0) || n == 0) return images;
     const float rMax = float(bins) * b, hMax = float(bins) / 2 * b;

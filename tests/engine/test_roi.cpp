@@ -363,7 +363,7 @@ TEST(RoiSpinImage, SmoothingSpreadsAFlatSurfaceByOneBin) {
     TriangleMesh m = grid(41);  // 1 × 1 spacing, x and y in 0..40, normal +Z
     const std::vector<Vec3f> normals(m.positions.size(), Vec3f{0, 0, 1});
     const size_t centre = 20 * 41 + 20;
-    auto rowMass = [](const std::vector<float>& images, size_t v, int h) {
+    auto rowMass = [](const LargeVector<float>& images, size_t v, int h) {
         double s = 0;
         for (int r = 0; r < 16; ++r) s += images[v * 256 + size_t(r) * 16 + size_t(h)];
         return s;

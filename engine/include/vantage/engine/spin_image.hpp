@@ -2,6 +2,7 @@
 // L1 distance between per-vertex vectors.
 #pragma once
 
+#include "vantage/engine/large_buffer.hpp"
 #include "vantage/engine/mesh.hpp"
 
 #include <cstddef>
@@ -26,7 +27,7 @@ float medianEdgeLength(const TriangleMesh&);
 /// #V spin images, each bins × bins floats ([r][h], r = distance to the normal line, h = signed
 /// distance to the tangent plane, h's zero in the middle row), bilinear votes of every vertex
 /// within the support, normalised to sum 1. Uses a uniform grid, not all pairs.
-std::vector<float> spinImages(const TriangleMesh&, const std::vector<Vec3f>& normals, const SpinImageOptions& = {});
+LargeVector<float> spinImages(const TriangleMesh&, const std::vector<Vec3f>& normals, const SpinImageOptions& = {});
 
 struct DiffusionOptions {
     int levels = 5;      // L
