@@ -64,6 +64,24 @@ engine::Scene quadScene(const engine::Material& material) {
     return s;
 }
 
+/// Texture 0 of the scene: a 4 × 4 RGBA image whose left half (u < 0.5) is `left` and right
+/// half `right`, nearest-filtered and clamped, so texels map to the quad's halves exactly.
+void addHalvesTexture(engine::Scene& s, std::array<uint8_t, 4> left, std::array<uint8_t, 4> right) {
+    engine::Image img;
+    img.width = 4, img.height = 4, img.channels = 4;
+    for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < 4; ++x) {
+            const auto& c = x < 2 ? left : right;
+            img.pixels.insert(img.pixels.end(), c.begin(), c.end());
+        }
+    s.images.push_back(img);
+    engine::Texture t;
+    t.image = int(s.images.size() - 1);
+    t.sampler.magFilter = engine::Filter::Nearest;
+    t.sampler.wrapS = t.sampler.wrapT = engine::Wrap::ClampToEdge;
+    s.textures.push_back(t);
+}
+
 struct Stats {
     double mean = 0, maxDeviation = 0;
     size_t pixels = 0;
@@ -153,16 +171,7 @@ TEST(RenderMaterials, ARedEmissiveQuadRendersRed) {
 
 TEST(RenderMaterials, AnAlphaMaskedQuadIsTransparentWhereTheMaskSays) {
     engine::Scene s = quadScene({});
-    engine::Image img;
-    img.width = 4, img.height = 4, img.channels = 4;
-    for (int y = 0; y < 4; ++y)
-        for (int x = 0; x < 4; ++x) img.pixels.insert(img.pixels.end(), {200, 200, 200, uint8_t(x < 2 ? 0 : 255)});
-    s.images.push_back(img);
-    engine::Texture t;
-    t.image = 0;
-    t.sampler.magFilter = engine::Filter::Nearest;
-    t.sampler.wrapS = t.sampler.wrapT = engine::Wrap::ClampToEdge;
-    s.textures.push_back(t);
+    addHalvesTexture(s, {200, 200, 200, 0}, {200, 200, 200, 255});
     s.materials[0].baseColorTexture.texture = 0;
     s.materials[0].alphaMode = engine::AlphaMode::Mask;
     // The framing sees the whole quad (its geometry), so columns map to u linearly.
@@ -459,16 +468,7 @@ TEST(RenderMaterials, AnOcclusionMapDarkensTheEnvironmentLightItMarks) {
     // only: 1 everywhere without a map. An occlusion texture of 0.25 on the left half and 1 on
     // the right makes the left half 0.25 at strength 1, and 1 − 0.5·0.75 at strength 0.5.
     engine::Scene s = quadScene({});
-    engine::Image img;
-    img.width = 4, img.height = 4, img.channels = 4;
-    for (int y = 0; y < 4; ++y)
-        for (int x = 0; x < 4; ++x) img.pixels.insert(img.pixels.end(), {uint8_t(x < 2 ? 64 : 255), 0, 0, 255});
-    s.images.push_back(img);
-    engine::Texture t;
-    t.image = 0;
-    t.sampler.magFilter = engine::Filter::Nearest;
-    t.sampler.wrapS = t.sampler.wrapT = engine::Wrap::ClampToEdge;
-    s.textures.push_back(t);
+    addHalvesTexture(s, {64, 0, 0, 255}, {255, 0, 0, 255});
     s.materials[0].roughnessFactor = 1, s.materials[0].metallicFactor = 0;
     s.materials[0].occlusionTexture.texture = 0;
     render::RenderOptions o;
