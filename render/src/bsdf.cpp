@@ -94,6 +94,7 @@ Bsdf::Bsdf(const Material& m, const Frame& shading, Vec3f wo, const EnergyTables
     wo_ = normalize(wo_);
     roughness_ = std::clamp(m.roughness, 0.02f, 1.f);
     alpha_ = alphaOf(roughness_);
+    lambdaO_ = ggxLambda(wo_.z, alpha_);
     const float metal = std::clamp(m.metallic, 0.f, 1.f);
     f0_ = lerp({0.04f, 0.04f, 0.04f}, m.baseColor, metal);
     Vec2f ab = tables_.singleScatter(wo_.z, roughness_);
@@ -113,36 +114,45 @@ Bsdf::Bsdf(const Material& m, const Frame& shading, Vec3f wo, const EnergyTables
     if (d <= 0) specularChance_ = 1;
 }
 
-Vec3f Bsdf::specular(Vec3f wi) const {
+Bsdf::Half Bsdf::half(Vec3f wi) const {
+    const Vec3f h = normalize(wo_ + wi);
+    return {h, ggxD(h.z, alpha_)};
+}
+
+Vec3f Bsdf::specular(Vec3f wi, const Half& hd) const {
     if (wi.z <= 0) return {};
-    Vec3f h = normalize(wo_ + wi);
-    float d = ggxD(h.z, alpha_);
-    float g2 = 1 / (1 + ggxLambda(wo_.z, alpha_) + ggxLambda(wi.z, alpha_));
-    float fw = schlickWeight(dot(wo_, h));
+    float g2 = 1 / (1 + lambdaO_ + ggxLambda(wi.z, alpha_));
+    float fw = schlickWeight(dot(wo_, hd.h));
     Vec3f f = f0_ * (1 - fw) + Vec3f{fw, fw, fw};
-    Vec3f single = f * (d * g2 / (4 * wo_.z * wi.z));
+    Vec3f single = f * (hd.d * g2 / (4 * wo_.z * wi.z));
     Vec2f ab = tables_.singleScatter(wi.z, roughness_);
     float ms = (1 - e1o_) * (1 - (ab.x + ab.y)) / (kPi * std::max(1e-4f, 1 - eAvg_));
     return single + msScale_ * ms;
 }
 
-float Bsdf::specularPdf(Vec3f wi) const {
-    if (wi.z <= 0) return 0;
-    Vec3f h = normalize(wo_ + wi);
-    float g1 = 1 / (1 + ggxLambda(wo_.z, alpha_));
-    return g1 * ggxD(h.z, alpha_) / (4 * wo_.z);
+float Bsdf::specularPdf(const Half& hd) const {
+    float g1 = 1 / (1 + lambdaO_);
+    return g1 * hd.d / (4 * wo_.z);
 }
 
 Vec3f Bsdf::eval(Vec3f wiWorld) const {
-    Vec3f wi = frame_.toLocal(wiWorld);
-    if (wi.z <= 0) return {};
-    return (specular(wi) + diffuse_) * wi.z;
+    float unused;
+    return evalWithPdf(wiWorld, unused);
 }
 
 float Bsdf::pdf(Vec3f wiWorld) const {
     Vec3f wi = frame_.toLocal(wiWorld);
     if (wi.z <= 0) return 0;
-    return specularChance_ * specularPdf(wi) + (1 - specularChance_) * wi.z / kPi;
+    return specularChance_ * specularPdf(half(wi)) + (1 - specularChance_) * wi.z / kPi;
+}
+
+Vec3f Bsdf::evalWithPdf(Vec3f wiWorld, float& pdf) const {
+    Vec3f wi = frame_.toLocal(wiWorld);
+    pdf = 0;
+    if (wi.z <= 0) return {};
+    const Half hd = half(wi);
+    pdf = specularChance_ * specularPdf(hd) + (1 - specularChance_) * wi.z / kPi;
+    return (specular(wi, hd) + diffuse_) * wi.z;
 }
 
 Bsdf::Sample Bsdf::sample(Vec2f u, float uLobe) const {
@@ -155,10 +165,11 @@ Bsdf::Sample Bsdf::sample(Vec2f u, float uLobe) const {
         wi = cosineHemisphere(u);
     }
     if (wi.z <= 1e-6f) return s;
-    s.pdf = specularChance_ * specularPdf(wi) + (1 - specularChance_) * wi.z / kPi;
+    const Half hd = half(wi);
+    s.pdf = specularChance_ * specularPdf(hd) + (1 - specularChance_) * wi.z / kPi;
     if (!(s.pdf > 0)) return s;
     s.wi = frame_.toWorld(wi);
-    s.weight = (specular(wi) + diffuse_) * (wi.z / s.pdf);
+    s.weight = (specular(wi, hd) + diffuse_) * (wi.z / s.pdf);
     s.valid = std::isfinite(s.weight.x + s.weight.y + s.weight.z);
     return s;
 }

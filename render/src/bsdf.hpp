@@ -41,6 +41,8 @@ class Bsdf {
     Vec3f eval(Vec3f wi) const;
     /// Solid-angle density with which sample() picks wi.
     float pdf(Vec3f wi) const;
+    /// eval(wi) and pdf(wi) at once (they share the half vector and the distribution).
+    Vec3f evalWithPdf(Vec3f wi, float& pdf) const;
 
     struct Sample {
         Vec3f wi, weight;  // weight = f · cos / pdf
@@ -53,8 +55,14 @@ class Bsdf {
     Vec3f albedo() const { return diffuseAlbedo_ + specularAlbedo_; }
 
   private:
-    Vec3f specular(Vec3f wiLocal) const;
-    float specularPdf(Vec3f wiLocal) const;
+    /// The half-vector terms shared by the specular value and its density.
+    struct Half {
+        Vec3f h;
+        float d;
+    };
+    Half half(Vec3f wiLocal) const;
+    Vec3f specular(Vec3f wiLocal, const Half&) const;
+    float specularPdf(const Half&) const;
 
     Frame frame_;
     Vec3f wo_;  // local
@@ -62,6 +70,7 @@ class Bsdf {
     Vec3f f0_, diffuse_;         // diffuse_ = diffuse colour × (1 − specular albedo(wo)) / π
     Vec3f msScale_;              // Kulla-Conty lobe scale, per channel
     float eAvg_, e1o_;           // F0 = 1 albedo: hemispherical average, towards wo
+    float lambdaO_;              // Smith Λ(wo)
     const EnergyTables& tables_;
     float roughness_;
     Vec3f diffuseAlbedo_, specularAlbedo_;

@@ -155,13 +155,14 @@ struct Tracer {
             Vec2f ul = sampler.next2();
             float pick = sampler.next1(), lightPdf = 0;
             Vec3f wl = env.sample(pick, ul, lightPdf);
-            Vec3f f = bsdf.eval(wl);
+            float bsdfPdfL = 0;
+            Vec3f f = bsdf.evalWithPdf(wl, bsdfPdfL);
             if (lightPdf > 0 && maxComponent(f) > 0) {
                 ++r.rays;
                 if (!scene.occluded(spawn(sp, wl), wl, INFINITY)) {
                     // At the last vertex no bounce follows to carry BSDF sampling's share of
                     // the MIS weight, so the light sample takes all of it.
-                    float w = depth + 1 >= maxPathLength ? 1.f : powerHeuristic(lightPdf, bsdf.pdf(wl));
+                    float w = depth + 1 >= maxPathLength ? 1.f : powerHeuristic(lightPdf, bsdfPdfL);
                     r.radiance += mul(throughput, mul(f, env.radiance(wl))) * (w / lightPdf * (depth == 0 ? occlusion : 1.f));
                 }
             }
