@@ -3,10 +3,32 @@
 
 #include <meshoptimizer.h>
 
+#include <sys/mman.h>
+
+#include <cstdlib>
+#include <mutex>
+
 namespace vantage::engine {
 namespace {
 
 constexpr size_t kPreclusterFactor = 8;
+
+/// meshoptimizer's scratch for a 556k-vertex mesh is tens of MB, freshly faulted in 4 KB pages
+/// at every call; on a virtual machine that doubled the time of a first simplification. Large
+/// blocks get transparent huge pages (as engine::LargeVector does). free() releases both kinds.
+void* meshoptAllocate(size_t bytes) {
+    constexpr size_t kHuge = size_t(2) << 20;
+    if (bytes < 2 * kHuge) return std::malloc(bytes);
+    const size_t rounded = (bytes + kHuge - 1) / kHuge * kHuge;
+    void* p = std::aligned_alloc(kHuge, rounded);
+    if (p) madvise(p, rounded, MADV_HUGEPAGE);
+    return p;
+}
+
+void useHugePagesForMeshopt() {
+    static std::once_flag once;  // meshoptimizer's allocator is process-wide: set it once
+    std::call_once(once, [] { meshopt_setAllocator(meshoptAllocate, std::free); });
+}
 
 Simplified compact(const TriangleMesh& in, const std::vector<unsigned int>& indices) {
     Simplified out;
@@ -30,6 +52,7 @@ Simplified compact(const TriangleMesh& in, const std::vector<unsigned int>& indi
 }  // namespace
 
 Simplified simplify(const TriangleMesh& mesh, size_t targetVertices) {
+    useHugePagesForMeshopt();
     std::vector<unsigned int> indices;
     indices.reserve(mesh.triangles.size() * 3);
     for (const auto& t : mesh.triangles) indices.insert(indices.end(), t.begin(), t.end());
