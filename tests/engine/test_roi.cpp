@@ -398,3 +398,27 @@ TEST(RoiInterest, DistinctnessIsStretchedToTheUnitRange) {
     EXPECT_GT(*std::min_element(e.distinctness.begin(), e.distinctness.end()), 0.f) << "Eq. 3's values are never 0 here";
     EXPECT_GT(pearson(e.distinctness, r.distinctness), 0.95) << "a monotone stretch of the same field";
 }
+
+TEST(RoiSurfaceMap, ManyPointsGetTheSameAnswersAsOneByOne) {
+    // locate() bounds each search by the previous point's answer: it must find the same
+    // closest triangles as a search from scratch, with the same tie rule, near and far.
+    TriangleMesh m = displacedSphere(3, [](Vec3f p) { return 1 + bump(p, {0, 1, 0}, 0.4f, 0.3f); });
+    SurfaceLocator loc(m);
+    std::mt19937 rng(5);
+    std::normal_distribution<float> g(0, 1);
+    std::uniform_real_distribution<float> radius(0.5f, 3.f);
+    std::vector<Vec3f> points;
+    for (size_t i = 0; i < 12 * m.triangles.size(); ++i) {
+        Vec3f d = normalizedOr(Vec3f{g(rng), g(rng), g(rng)}, {0, 0, 1});
+        points.push_back(i % 3 == 0 ? d * radius(rng) : d * (1 + 0.01f * g(rng)));
+    }
+    points.insert(points.end(), m.positions.begin(), m.positions.end());  // on vertices: ties
+    const auto many = loc.locate(points);
+    size_t differ = 0;
+    for (size_t i = 0; i < points.size(); ++i) {
+        const SurfacePoint one = loc.closest(points[i]);
+        differ += one.triangle != many[i].triangle;
+        for (int k = 0; k < 3; ++k) ASSERT_NEAR(one.weight[size_t(k)], many[i].weight[size_t(k)], 1e-5) << i;
+    }
+    EXPECT_EQ(differ, 0u);
+}
