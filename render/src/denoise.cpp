@@ -6,6 +6,10 @@
 #include <cstdint>
 #include <cstring>
 
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
 namespace vantage::render {
 namespace {
 
@@ -27,6 +31,132 @@ inline float expNegative(float x) {
     return out;
 }
 
+/// The filter's inputs as planes, so eight neighbouring pixels' taps are eight neighbouring
+/// floats: guides (normal, albedo, depth, coverage) and, per pass, irradiance, its luminance
+/// and variance.
+struct Planes {
+    explicit Planes(size_t n) : storage(13 * n) {
+        float* at = storage.data();
+        for (float** plane : {&nx, &ny, &nz, &ax, &ay, &az, &depth, &covered, &r, &g, &b, &lum, &var}) *plane = at, at += n;
+    }
+    engine::LargeVector<float> storage;  // one block: thirteen small ones each faulted in 4 KB pages
+    float *nx, *ny, *nz, *ax, *ay, *az, *depth, *covered, *r, *g, *b, *lum, *var;
+};
+
+constexpr float kKernel[2] = {1.f / 2, 1.f / 4};  // linear B-spline: 3 × 3 taps
+
+/// One pixel of one pass. filterEight does the same arithmetic in the same order on eight
+/// pixels at once, so both give the same bits.
+void filterPixel(const Planes& P, int w, int h, int x, int y, int step, engine::LargeVector<Vec3f>& next,
+                 engine::LargeVector<float>& nextVar) {
+    const size_t p = size_t(y) * size_t(w) + size_t(x);
+    if (P.covered[p] == 0) {
+        next[p] = {P.r[p], P.g[p], P.b[p]}, nextVar[p] = P.var[p];
+        return;
+    }
+    const float lumScale = 1 / (4 * std::sqrt(std::max(P.var[p], 0.f)) + 1e-3f);
+    const float depthScale = 1 / (0.02f * P.depth[p] * float(step) + 1e-6f);
+    float sr = 0, sg = 0, sb = 0, wsum = 0, vsum = 0;
+    for (int dy = -1; dy <= 1; ++dy) {
+        const int qy = y + dy * step;
+        if (qy < 0 || qy >= h) continue;
+        for (int dx = -1; dx <= 1; ++dx) {
+            const int qx = x + dx * step;
+            if (qx < 0 || qx >= w) continue;
+            const size_t q = size_t(qy) * size_t(w) + size_t(qx);
+            if (P.covered[q] == 0) continue;
+            float wn = std::max(0.f, P.nx[p] * P.nx[q] + P.ny[p] * P.ny[q] + P.nz[p] * P.nz[q]);
+            for (int i = 0; i < 6; ++i) wn *= wn;  // cos^64
+            if (wn < 1e-4f) continue;  // a crease: the tap would weigh nothing
+            const float k = kKernel[std::abs(dx)] * kKernel[std::abs(dy)];
+            const float dax = P.ax[p] - P.ax[q], day = P.ay[p] - P.ay[q], daz = P.az[p] - P.az[q];
+            // depth, albedo and luminance stops in one exponential
+            const float e = std::fabs(P.depth[p] - P.depth[q]) * depthScale + (dax * dax + day * day + daz * daz) * 100.f +
+                            std::fabs(P.lum[p] - P.lum[q]) * lumScale;
+            const float wt = k * wn * expNegative(e);
+            sr += P.r[q] * wt, sg += P.g[q] * wt, sb += P.b[q] * wt;
+            wsum += wt;
+            vsum += wt * wt * P.var[q];
+        }
+    }
+    if (wsum > 0) {
+        const float inv = 1 / wsum;
+        next[p] = {sr * inv, sg * inv, sb * inv}, nextVar[p] = vsum / (wsum * wsum);
+    } else {
+        next[p] = {P.r[p], P.g[p], P.b[p]}, nextVar[p] = P.var[p];
+    }
+}
+
+#if defined(__x86_64__)
+__attribute__((target("avx2"))) inline __m256 expNegative8(__m256 x) {
+    const __m256 t = _mm256_mul_ps(_mm256_min_ps(x, _mm256_set1_ps(80.f)), _mm256_set1_ps(1.44269504f));
+    const __m256i whole = _mm256_cvttps_epi32(t);
+    const __m256 f = _mm256_sub_ps(t, _mm256_cvtepi32_ps(whole));
+    const __m256 g = _mm256_mul_ps(f, _mm256_set1_ps(0.69314718f));
+    // 1 − g·(1 − g·(½ − g·(1/6 − g·(1/24 − g/120)))), as expNegative nests it
+    __m256 q = _mm256_sub_ps(_mm256_set1_ps(1.f / 24), _mm256_mul_ps(g, _mm256_set1_ps(1.f / 120)));
+    q = _mm256_sub_ps(_mm256_set1_ps(1.f / 6), _mm256_mul_ps(g, q));
+    q = _mm256_sub_ps(_mm256_set1_ps(0.5f), _mm256_mul_ps(g, q));
+    q = _mm256_sub_ps(_mm256_set1_ps(1.f), _mm256_mul_ps(g, q));
+    q = _mm256_sub_ps(_mm256_set1_ps(1.f), _mm256_mul_ps(g, q));
+    return _mm256_castsi256_ps(_mm256_sub_epi32(_mm256_castps_si256(q), _mm256_slli_epi32(whole, 23)));
+}
+
+/// filterPixel for pixels x … x + 7 of row y, all with x − step ≥ 0 and x + 7 + step < w.
+__attribute__((target("avx2"))) void filterEight(const Planes& P, int w, int h, int x, int y, int step,
+                                                  engine::LargeVector<Vec3f>& next, engine::LargeVector<float>& nextVar) {
+    const size_t p = size_t(y) * size_t(w) + size_t(x);
+    const __m256 zero = _mm256_setzero_ps(), absMask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
+    const __m256 coveredP = _mm256_cmp_ps(_mm256_loadu_ps(P.covered + p), zero, _CMP_NEQ_OQ);
+    if (_mm256_movemask_ps(coveredP) == 0) {
+        for (int k = 0; k < 8; ++k) next[p + size_t(k)] = {P.r[p + size_t(k)], P.g[p + size_t(k)], P.b[p + size_t(k)]}, nextVar[p + size_t(k)] = P.var[p + size_t(k)];
+        return;
+    }
+    const __m256 nxp = _mm256_loadu_ps(P.nx + p), nyp = _mm256_loadu_ps(P.ny + p), nzp = _mm256_loadu_ps(P.nz + p);
+    const __m256 axp = _mm256_loadu_ps(P.ax + p), ayp = _mm256_loadu_ps(P.ay + p), azp = _mm256_loadu_ps(P.az + p);
+    const __m256 dp = _mm256_loadu_ps(P.depth + p), lp = _mm256_loadu_ps(P.lum + p), vp = _mm256_loadu_ps(P.var + p);
+    const __m256 lumScale = _mm256_div_ps(_mm256_set1_ps(1.f), _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(4.f), _mm256_sqrt_ps(_mm256_max_ps(vp, zero))), _mm256_set1_ps(1e-3f)));
+    const __m256 depthScale = _mm256_div_ps(_mm256_set1_ps(1.f), _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(_mm256_set1_ps(0.02f), dp), _mm256_set1_ps(float(step))), _mm256_set1_ps(1e-6f)));
+    __m256 sr = zero, sg = zero, sb = zero, wsum = zero, vsum = zero;
+    for (int dy = -1; dy <= 1; ++dy) {
+        const int qy = y + dy * step;
+        if (qy < 0 || qy >= h) continue;
+        for (int dx = -1; dx <= 1; ++dx) {
+            const size_t q = size_t(qy) * size_t(w) + size_t(x + dx * step);
+            const __m256 coveredQ = _mm256_cmp_ps(_mm256_loadu_ps(P.covered + q), zero, _CMP_NEQ_OQ);
+            __m256 wn = _mm256_max_ps(zero, _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(nxp, _mm256_loadu_ps(P.nx + q)), _mm256_mul_ps(nyp, _mm256_loadu_ps(P.ny + q))), _mm256_mul_ps(nzp, _mm256_loadu_ps(P.nz + q))));
+            for (int i = 0; i < 6; ++i) wn = _mm256_mul_ps(wn, wn);
+            const __m256 use = _mm256_and_ps(coveredQ, _mm256_cmp_ps(wn, _mm256_set1_ps(1e-4f), _CMP_GE_OQ));
+            if (_mm256_movemask_ps(use) == 0) continue;
+            const __m256 k = _mm256_set1_ps(kKernel[std::abs(dx)] * kKernel[std::abs(dy)]);
+            const __m256 dax = _mm256_sub_ps(axp, _mm256_loadu_ps(P.ax + q)), day = _mm256_sub_ps(ayp, _mm256_loadu_ps(P.ay + q)), daz = _mm256_sub_ps(azp, _mm256_loadu_ps(P.az + q));
+            const __m256 da2 = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dax, dax), _mm256_mul_ps(day, day)), _mm256_mul_ps(daz, daz));
+            const __m256 e = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_and_ps(absMask, _mm256_sub_ps(dp, _mm256_loadu_ps(P.depth + q))), depthScale),
+                                                         _mm256_mul_ps(da2, _mm256_set1_ps(100.f))),
+                                           _mm256_mul_ps(_mm256_and_ps(absMask, _mm256_sub_ps(lp, _mm256_loadu_ps(P.lum + q))), lumScale));
+            const __m256 wt = _mm256_and_ps(use, _mm256_mul_ps(_mm256_mul_ps(k, wn), expNegative8(e)));
+            sr = _mm256_add_ps(sr, _mm256_mul_ps(_mm256_loadu_ps(P.r + q), wt));
+            sg = _mm256_add_ps(sg, _mm256_mul_ps(_mm256_loadu_ps(P.g + q), wt));
+            sb = _mm256_add_ps(sb, _mm256_mul_ps(_mm256_loadu_ps(P.b + q), wt));
+            wsum = _mm256_add_ps(wsum, wt);
+            vsum = _mm256_add_ps(vsum, _mm256_mul_ps(_mm256_mul_ps(wt, wt), _mm256_loadu_ps(P.var + q)));
+        }
+    }
+    alignas(32) float r[8], gg[8], b[8], ws[8], vs[8], cov[8];
+    _mm256_store_ps(r, sr), _mm256_store_ps(gg, sg), _mm256_store_ps(b, sb), _mm256_store_ps(ws, wsum), _mm256_store_ps(vs, vsum);
+    _mm256_store_ps(cov, coveredP);
+    for (int k = 0; k < 8; ++k) {
+        const size_t i = p + size_t(k);
+        if (cov[k] == 0 || !(ws[k] > 0)) {
+            next[i] = {P.r[i], P.g[i], P.b[i]}, nextVar[i] = P.var[i];
+            continue;
+        }
+        const float inv = 1 / ws[k];
+        next[i] = {r[k] * inv, gg[k] * inv, b[k] * inv}, nextVar[i] = vs[k] / (ws[k] * ws[k]);
+    }
+}
+#endif
+
 }  // namespace
 
 void denoise(GuideBuffers& g, int iterations) {
@@ -41,60 +171,27 @@ void denoise(GuideBuffers& g, int iterations) {
         float l = luminance(a);
         var[i] /= std::max(l * l, 1e-4f);
     }
-    const float kernel[2] = {1.f / 2, 1.f / 4};  // linear B-spline: 3 × 3 taps
-    // What a tap reads, packed per pixel: one or two cache lines instead of six arrays.
-    struct Guide {
-        Vec3f normal, albedo;
-        float depth, covered;
-    };
-    engine::LargeVector<Guide> guide(n);
-    for (size_t i = 0; i < n; ++i) guide[i] = {g.normal[i], g.albedo[i], g.depth[i], g.coverage[i] > 0 ? 1.f : 0.f};
-    struct Value {
-        Vec3f irr;
-        float lum;
-    };
-    engine::LargeVector<Value> value(n);
+    Planes planes(n);
+    for (size_t i = 0; i < n; ++i) {
+        planes.nx[i] = g.normal[i].x, planes.ny[i] = g.normal[i].y, planes.nz[i] = g.normal[i].z;
+        planes.ax[i] = g.albedo[i].x, planes.ay[i] = g.albedo[i].y, planes.az[i] = g.albedo[i].z;
+        planes.depth[i] = g.depth[i], planes.covered[i] = g.coverage[i] > 0 ? 1.f : 0.f;
+    }
     for (int it = 0, step = 1; it < iterations; ++it, step *= 2) {
-        for (size_t i = 0; i < n; ++i) value[i] = {irr[i], luminance(irr[i])};
+        for (size_t i = 0; i < n; ++i) {
+            planes.r[i] = irr[i].x, planes.g[i] = irr[i].y, planes.b[i] = irr[i].z;
+            planes.lum[i] = luminance(irr[i]), planes.var[i] = var[i];
+        }
         tbb::parallel_for(0, h, [&](int y) {
-            for (int x = 0; x < w; ++x) {
-                const size_t p = size_t(y) * size_t(w) + size_t(x);
-                const Guide& gp = guide[p];
-                if (gp.covered == 0) {
-                    next[p] = irr[p], nextVar[p] = var[p];
-                    continue;
-                }
-                const float lp = value[p].lum;
-                const float lumScale = 1 / (4 * std::sqrt(std::max(var[p], 0.f)) + 1e-3f);
-                const float depthScale = 1 / (0.02f * gp.depth * float(step) + 1e-6f);
-                Vec3f sum{};
-                float wsum = 0, vsum = 0;
-                for (int dy = -1; dy <= 1; ++dy) {
-                    const int qy = y + dy * step;
-                    if (qy < 0 || qy >= h) continue;
-                    for (int dx = -1; dx <= 1; ++dx) {
-                        const int qx = x + dx * step;
-                        if (qx < 0 || qx >= w) continue;
-                        const size_t q = size_t(qy) * size_t(w) + size_t(qx);
-                        const Guide& gq = guide[q];
-                        if (gq.covered == 0) continue;
-                        float wn = std::max(0.f, dot(gp.normal, gq.normal));
-                        for (int i = 0; i < 6; ++i) wn *= wn;  // cos^64
-                        if (wn < 1e-4f) continue;  // a crease: the tap would weigh nothing
-                        const float k = kernel[std::abs(dx)] * kernel[std::abs(dy)];
-                        const Vec3f da = gp.albedo - gq.albedo;
-                        // depth, albedo and luminance stops in one exponential
-                        const float e = std::fabs(gp.depth - gq.depth) * depthScale + dot(da, da) * 100.f +
-                                        std::fabs(lp - value[q].lum) * lumScale;
-                        const float wt = k * wn * expNegative(e);
-                        sum += value[q].irr * wt;
-                        wsum += wt;
-                        vsum += wt * wt * var[q];
-                    }
-                }
-                next[p] = wsum > 0 ? sum * (1 / wsum) : irr[p];
-                nextVar[p] = wsum > 0 ? vsum / (wsum * wsum) : var[p];
+            int x = 0;
+#if defined(__x86_64__)
+            static const bool avx2 = __builtin_cpu_supports("avx2");
+            if (avx2 && w >= 2 * step + 8) {
+                for (; x < step; ++x) filterPixel(planes, w, h, x, y, step, next, nextVar);
+                for (; x + step + 8 <= w; x += 8) filterEight(planes, w, h, x, y, step, next, nextVar);
             }
+#endif
+            for (; x < w; ++x) filterPixel(planes, w, h, x, y, step, next, nextVar);
         });
         std::swap(irr, next);
         std::swap(var, nextVar);
