@@ -60,7 +60,7 @@ LargeVector<float> spinImages(const TriangleMesh& mesh, const std::vector<Vec3f>
     const float support = std::sqrt(rMax * rMax + hMax * hMax);
 
     // Grid of cells half the support: the neighbours of a vertex are in the 5 × 5 × 5 cells
-    // around its own, which hold 40 % fewer candidates than 27 cells of the full support.
+    // around its own, a searched volume of 15.6 support³ instead of 27 with full-size cells.
     const float cell = support / 2;
     auto cellOf = [&](Vec3f p) {
         return std::array<int64_t, 3>{int64_t(std::floor(p.x / cell)), int64_t(std::floor(p.y / cell)),

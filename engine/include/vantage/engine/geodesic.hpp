@@ -32,7 +32,7 @@ GeodesicGraph buildGeodesicGraph(const TriangleMesh&);
 
 /// How all pairs are computed. A march (Dijkstra with the triangle update of fast marching) from
 /// every vertex costs #V² log #V. Above exactUpTo vertices only anchors march over the whole
-/// mesh: a maximal set of vertices at least anchorHops + 1 arcs apart (about 1/15 of the vertices
+/// mesh: a maximal set of vertices at least anchorHops + 1 arcs apart (about 1/14 of the vertices
 /// for 2 hops). Every other vertex marches over its neighbourhood until it has met
 /// neighbourAnchors anchors, and reaches the rest through the best of them. The detour is below
 /// two edge lengths, the accuracy of the marching itself. On armadillo's 4,000-vertex working
