@@ -52,14 +52,31 @@ float closestOnTriangle(Vec3f p, Vec3f a, Vec3f b, Vec3f c, std::array<float, 3>
 
 }  // namespace
 
+/// A triangle's plane: corner a and the normal n = (b − a) × (c − a) scaled by 1/|n|, so that
+/// n · (p − a) is p's signed distance from the plane.
+struct TrianglePlane {
+    Vec3f a, unitNormal;
+};
+
 struct SurfaceLocator::Bvh : EmbreeScene {
-    using EmbreeScene::EmbreeScene;
+    explicit Bvh(const TriangleMesh& mesh) : EmbreeScene(mesh) {
+        planes.reserve(mesh.triangles.size());
+        for (const auto& t : mesh.triangles) {
+            const Vec3f a = mesh.positions[t[0]];
+            const Vec3f n = cross(mesh.positions[t[1]] - a, mesh.positions[t[2]] - a);
+            const float len = length(n);
+            // A degenerate triangle has no plane: a zero normal bounds nothing and never rejects.
+            planes.push_back({a, len > 0 ? n * (1 / len) : Vec3f{0, 0, 0}});
+        }
+    }
+    std::vector<TrianglePlane> planes;
 };
 
 namespace {
 
 struct Query {
     const TriangleMesh* mesh;
+    const std::vector<TrianglePlane>* planes;
     Vec3f p;
     float bestD2 = INFINITY;
     SurfacePoint best;
@@ -69,6 +86,12 @@ struct Query {
 bool visitTriangle(RTCPointQueryFunctionArguments* args) {
     auto& q = *static_cast<Query*>(args->userPtr);
     const uint32_t t = args->primID;
+    // The distance to a triangle's plane bounds the distance to the triangle from below: most
+    // of the triangles whose boxes the search sphere touches are rejected by one dot product.
+    // Strictly greater, so that a tie still reaches the exact test (the lowest index wins).
+    const TrianglePlane& plane = (*q.planes)[t];
+    const float h = dot(q.p - plane.a, plane.unitNormal);
+    if (q.found && h * h > q.bestD2 * (1 + 1e-4f)) return false;
     const auto& tri = q.mesh->triangles[t];
     std::array<float, 3> w;
     float d2 = closestOnTriangle(q.p, q.mesh->positions[tri[0]], q.mesh->positions[tri[1]], q.mesh->positions[tri[2]], w);
@@ -90,7 +113,7 @@ SurfaceLocator::~SurfaceLocator() = default;
 
 SurfacePoint SurfaceLocator::closest(Vec3f p, uint32_t hint) const {
     Query q;
-    q.mesh = &mesh_, q.p = p;
+    q.mesh = &mesh_, q.planes = &bvh_->planes, q.p = p;
     if (!bvh_->scene) return q.best;
     RTCPointQuery query;
     query.x = p.x, query.y = p.y, query.z = p.z, query.time = 0, query.radius = INFINITY;
@@ -125,10 +148,12 @@ std::vector<SurfacePoint> SurfaceLocator::locate(const std::vector<Vec3f>& point
 std::vector<float> SurfaceLocator::interpolate(const std::vector<float>& values, const std::vector<SurfacePoint>& at) const {
     std::vector<float> out(at.size(), 0.f);
     if (mesh_.triangles.empty()) return out;
-    for (size_t i = 0; i < at.size(); ++i) {
-        const auto& tri = mesh_.triangles[at[i].triangle];
-        out[i] = at[i].weight[0] * values[tri[0]] + at[i].weight[1] * values[tri[1]] + at[i].weight[2] * values[tri[2]];
-    }
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, at.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t i = r.begin(); i != r.end(); ++i) {
+            const auto& tri = mesh_.triangles[at[i].triangle];
+            out[i] = at[i].weight[0] * values[tri[0]] + at[i].weight[1] * values[tri[1]] + at[i].weight[2] * values[tri[2]];
+        }
+    });
     return out;
 }
 
