@@ -125,6 +125,7 @@ std::vector<float> singleScaleDistinctness(const TriangleMesh& mesh, const std::
     spin.bins = o.spinBins;
     spin.binSize = medianEdgeLength(mesh) * binScale;
     spin.smoothing = o.spinSmoothing;
+    spin.samplesPerVertex = o.spinSamplesPerVertex;
     const LargeVector<float> images = spinImages(mesh, normals, spin);
     DiffusionOptions diff{o.diffusionLevels, o.diffusionSigma};
     const size_t m = diffusionEmbeddingSize(o.spinBins, diff);

@@ -27,6 +27,35 @@ float medianEdgeLength(const TriangleMesh& mesh) {
     return *mid;
 }
 
+SurfaceSamples surfaceSamples(const TriangleMesh& mesh, size_t count) {
+    SurfaceSamples out;
+    double total = 0;
+    std::vector<float> areas(mesh.triangles.size());
+    for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+        const auto& tri = mesh.triangles[t];
+        const Vec3f a = mesh.positions[tri[0]];
+        total += double(areas[t] = 0.5f * length(cross(mesh.positions[tri[1]] - a, mesh.positions[tri[2]] - a)));
+    }
+    if (!(total > 0) || count == 0) return out;
+    const double perArea = double(count) / total;
+    for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+        if (!(areas[t] > 0)) continue;
+        const size_t k = std::max<size_t>(1, size_t(std::llround(double(areas[t]) * perArea)));
+        const auto& tri = mesh.triangles[t];
+        const Vec3f a = mesh.positions[tri[0]], b = mesh.positions[tri[1]], c = mesh.positions[tri[2]];
+        for (size_t s = 0; s < k; ++s) {
+            // The R2 sequence (Roberts 2018) on the unit square, folded onto the triangle by
+            // the square-root warp: evenly spread, and the same points for the same triangle.
+            const double u1 = std::fmod(0.5 + 0.7548776662466927 * double(s), 1.0);
+            const double u2 = std::fmod(0.5 + 0.5698402909980532 * double(s), 1.0);
+            const float r = float(std::sqrt(u1)), wa = 1 - r, wb = r * (1 - float(u2)), wc = r * float(u2);
+            out.points.push_back(a * wa + b * wb + c * wc);
+            out.weights.push_back(areas[t] / float(k));
+        }
+    }
+    return out;
+}
+
 namespace {
 
 std::vector<float> gaussianTaps(float sigma);
@@ -44,6 +73,113 @@ void smoothImage(float* img, int bins, const std::vector<float>& taps, std::vect
         for (int k = -radius; k <= radius; ++k)
             if (a + k >= 0 && a + k < bins)
                 for (int b = 0; b < bins; ++b) img[a * bins + b] += taps[size_t(k + radius)] * scratch[size_t((a + k) * bins + b)];
+}
+
+}  // namespace
+
+namespace {
+
+/// What one image's votes need: the owner's point and normal, and the image's geometry.
+struct SpinFrame {
+    Vec3f p, normal;
+    float binSize, support2;
+    int bins;
+};
+
+/// Voters sorted by grid cell, coordinates in separate arrays, so that a cell's voters are
+/// read as a run (eight at a time by the AVX2 kernel).
+struct VoterRuns {
+    std::vector<float> x, y, z, weight;
+};
+
+/// One voter's bilinear votes into `img`; the scalar reference of the kernels below.
+inline void voteOne(float* img, const SpinFrame& f, float vx, float vy, float vz, float weight) {
+    const float dx = vx - f.p.x, dy = vy - f.p.y, dz = vz - f.p.z;
+    const float d2 = dx * dx + dy * dy + dz * dz;
+    if (d2 > f.support2) return;
+    const float h = f.normal.x * dx + f.normal.y * dy + f.normal.z * dz;
+    const float r2 = d2 - h * h;
+    const float r = r2 > 0 ? std::sqrt(r2) : 0.f;
+    // Continuous bin coordinates; a vote is shared by the four nearest bins.
+    const float fr = r / f.binSize, fh = h / f.binSize + float(f.bins) / 2;
+    if (fr >= float(f.bins) || fh < 0 || fh >= float(f.bins)) return;
+    const int r0 = int(fr), h0 = int(fh);
+    const float ar = fr - float(r0), ah = fh - float(h0);
+    const float w[4] = {(1 - ar) * (1 - ah) * weight, ar * (1 - ah) * weight, (1 - ar) * ah * weight, ar * ah * weight};
+    const size_t bins = size_t(f.bins), at = size_t(r0) * bins + size_t(h0);
+    const bool rIn = r0 + 1 < f.bins, hIn = h0 + 1 < f.bins;
+    img[at] += w[0];
+    if (rIn) img[at + bins] += w[1];
+    if (hIn) img[at + 1] += w[2];
+    if (rIn && hIn) img[at + bins + 1] += w[3];
+}
+
+void voteRunScalar(float* img, const SpinFrame& f, const VoterRuns& v, size_t begin, size_t end) {
+    for (size_t j = begin; j < end; ++j) voteOne(img, f, v.x[j], v.y[j], v.z[j], v.weight[j]);
+}
+
+#if defined(__x86_64__)
+/// voteRunScalar eight voters at a time: the coordinates, tests and weights in vectors with the
+/// scalar path's operations in its order (no fused multiply-adds), the votes added one voter
+/// at a time in voter order. The same bits as the scalar path.
+__attribute__((target("avx2"))) void voteRunAvx2(float* img, const SpinFrame& f, const VoterRuns& v, size_t begin,
+                                                 size_t end) {
+    const __m256 px = _mm256_set1_ps(f.p.x), py = _mm256_set1_ps(f.p.y), pz = _mm256_set1_ps(f.p.z);
+    const __m256 nx = _mm256_set1_ps(f.normal.x), ny = _mm256_set1_ps(f.normal.y), nz = _mm256_set1_ps(f.normal.z);
+    const __m256 support2 = _mm256_set1_ps(f.support2), binSize = _mm256_set1_ps(f.binSize);
+    const __m256 binsF = _mm256_set1_ps(float(f.bins)), halfBins = _mm256_set1_ps(float(f.bins) / 2);
+    const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.f);
+    const size_t bins = size_t(f.bins);
+    size_t j = begin;
+    for (; j + 8 <= end; j += 8) {
+        const __m256 dx = _mm256_sub_ps(_mm256_loadu_ps(&v.x[j]), px);
+        const __m256 dy = _mm256_sub_ps(_mm256_loadu_ps(&v.y[j]), py);
+        const __m256 dz = _mm256_sub_ps(_mm256_loadu_ps(&v.z[j]), pz);
+        const __m256 d2 = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)), _mm256_mul_ps(dz, dz));
+        const __m256 h = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(nx, dx), _mm256_mul_ps(ny, dy)), _mm256_mul_ps(nz, dz));
+        const __m256 r2 = _mm256_sub_ps(d2, _mm256_mul_ps(h, h));
+        const __m256 r = _mm256_and_ps(_mm256_cmp_ps(r2, zero, _CMP_GT_OQ), _mm256_sqrt_ps(_mm256_max_ps(r2, zero)));
+        const __m256 fr = _mm256_div_ps(r, binSize);
+        const __m256 fh = _mm256_add_ps(_mm256_div_ps(h, binSize), halfBins);
+        // In: d2 ≤ support², fr < bins, 0 ≤ fh < bins (NaN fails every test, as in voteOne).
+        __m256 in = _mm256_cmp_ps(d2, support2, _CMP_LE_OQ);
+        in = _mm256_and_ps(in, _mm256_cmp_ps(fr, binsF, _CMP_LT_OQ));
+        in = _mm256_and_ps(in, _mm256_cmp_ps(fh, zero, _CMP_GE_OQ));
+        in = _mm256_and_ps(in, _mm256_cmp_ps(fh, binsF, _CMP_LT_OQ));
+        int mask = _mm256_movemask_ps(in);
+        if (!mask) continue;
+        const __m256 frSafe = _mm256_and_ps(in, fr), fhSafe = _mm256_and_ps(in, fh);
+        const __m256i r0 = _mm256_cvttps_epi32(frSafe), h0 = _mm256_cvttps_epi32(fhSafe);
+        const __m256 ar = _mm256_sub_ps(frSafe, _mm256_cvtepi32_ps(r0)), ah = _mm256_sub_ps(fhSafe, _mm256_cvtepi32_ps(h0));
+        const __m256 br = _mm256_sub_ps(one, ar), bh = _mm256_sub_ps(one, ah), w = _mm256_loadu_ps(&v.weight[j]);
+        alignas(32) float w00[8], w10[8], w01[8], w11[8];
+        alignas(32) int32_t ri[8], hi[8];
+        _mm256_store_ps(w00, _mm256_mul_ps(_mm256_mul_ps(br, bh), w));
+        _mm256_store_ps(w10, _mm256_mul_ps(_mm256_mul_ps(ar, bh), w));
+        _mm256_store_ps(w01, _mm256_mul_ps(_mm256_mul_ps(br, ah), w));
+        _mm256_store_ps(w11, _mm256_mul_ps(_mm256_mul_ps(ar, ah), w));
+        _mm256_store_si256(reinterpret_cast<__m256i*>(ri), r0);
+        _mm256_store_si256(reinterpret_cast<__m256i*>(hi), h0);
+        for (; mask; mask &= mask - 1) {
+            const int k = __builtin_ctz(unsigned(mask));
+            const size_t at = size_t(ri[k]) * bins + size_t(hi[k]);
+            const bool rIn = ri[k] + 1 < f.bins, hIn = hi[k] + 1 < f.bins;
+            img[at] += w00[k];
+            if (rIn) img[at + bins] += w10[k];
+            if (hIn) img[at + 1] += w01[k];
+            if (rIn && hIn) img[at + bins + 1] += w11[k];
+        }
+    }
+    voteRunScalar(img, f, v, j, end);
+}
+#endif
+
+void voteRun(float* img, const SpinFrame& f, const VoterRuns& v, size_t begin, size_t end, bool simd) {
+#if defined(__x86_64__)
+    if (simd) return voteRunAvx2(img, f, v, begin, end);
+#endif
+    (void)simd;
+    voteRunScalar(img, f, v, begin, end);
 }
 
 }  // namespace
@@ -66,45 +202,52 @@ LargeVector<float> spinImages(const TriangleMesh& mesh, const std::vector<Vec3f>
         return std::array<int64_t, 3>{int64_t(std::floor(p.x / cell)), int64_t(std::floor(p.y / cell)),
                                       int64_t(std::floor(p.z / cell))};
     };
-    const float support2 = support * support;
     struct Hash {
         size_t operator()(const std::array<int64_t, 3>& c) const {
             return size_t(c[0] * 73856093) ^ size_t(c[1] * 19349663) ^ size_t(c[2] * 83492791);
         }
     };
-    std::unordered_map<std::array<int64_t, 3>, std::vector<uint32_t>, Hash> grid;
-    for (uint32_t v = 0; v < n; ++v) grid[cellOf(mesh.positions[v])].push_back(v);
-
+    SurfaceSamples sampled = options.samplesPerVertex > 0 ? surfaceSamples(mesh, size_t(options.samplesPerVertex * float(n)))
+                                                          : SurfaceSamples{mesh.positions, {}};
+    const std::vector<Vec3f>& voters = sampled.points;
+    if (sampled.weights.empty()) sampled.weights.assign(voters.size(), 1.f);  // each vertex one vote
+    // Voters grouped by cell, each cell's run in the voters' own order.
+    std::unordered_map<std::array<int64_t, 3>, std::pair<size_t, size_t>, Hash> runs;  // cell → [begin, end)
+    VoterRuns soa;
+    {
+        std::unordered_map<std::array<int64_t, 3>, std::vector<uint32_t>, Hash> members;
+        std::vector<std::array<int64_t, 3>> order;  // cells in order of first appearance
+        for (uint32_t v = 0; v < voters.size(); ++v) {
+            auto [it, fresh] = members.try_emplace(cellOf(voters[v]));
+            if (fresh) order.push_back(it->first);
+            it->second.push_back(v);
+        }
+        for (const auto& c : order) {
+            const auto& list = members[c];
+            runs[c] = {soa.x.size(), soa.x.size() + list.size()};
+            for (uint32_t v : list) {
+                soa.x.push_back(voters[v].x), soa.y.push_back(voters[v].y), soa.z.push_back(voters[v].z);
+                soa.weight.push_back(sampled.weights[v]);
+            }
+        }
+    }
     const std::vector<float> taps = options.smoothing > 0 ? gaussianTaps(options.smoothing) : std::vector<float>{};
+#if defined(__x86_64__)
+    static const bool avx2 = __builtin_cpu_supports("avx2");
+    const bool simd = avx2 && options.vectorised;
+#else
+    const bool simd = false;
+#endif
+    const float support2 = support * support;
     tbb::parallel_for(size_t(0), n, [&](size_t i) {
         float* img = images.data() + i * size;
-        const Vec3f p = mesh.positions[i], nrm = normals[i];
-        auto c = cellOf(p);
+        const SpinFrame frame{mesh.positions[i], normals[i], b, support2, bins};
+        auto c = cellOf(frame.p);
         for (int dx = -2; dx <= 2; ++dx)
             for (int dy = -2; dy <= 2; ++dy)
                 for (int dz = -2; dz <= 2; ++dz) {
-                    auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
-                    if (it == grid.end()) continue;
-                    for (uint32_t j : it->second) {
-                        Vec3f d = mesh.positions[j] - p;
-                        const float d2 = dot(d, d);
-                        if (d2 > support2) continue;
-                        float h = dot(nrm, d);
-                        float r2 = d2 - h * h;
-                        float r = r2 > 0 ? std::sqrt(r2) : 0.f;
-                        // Continuous bin coordinates; a vote is shared by the four nearest bins.
-                        float fr = r / b, fh = h / b + float(bins) / 2;
-                        if (fr >= float(bins) || fh < 0 || fh >= float(bins)) continue;
-                        int r0 = int(fr), h0 = int(fh);
-                        float ar = fr - float(r0), ah = fh - float(h0);
-                        auto vote = [&](int rr, int hh, float w) {
-                            if (rr < bins && hh < bins) img[size_t(rr) * size_t(bins) + size_t(hh)] += w;
-                        };
-                        vote(r0, h0, (1 - ar) * (1 - ah));
-                        vote(r0 + 1, h0, ar * (1 - ah));
-                        vote(r0, h0 + 1, (1 - ar) * ah);
-                        vote(r0 + 1, h0 + 1, ar * ah);
-                    }
+                    auto it = runs.find({c[0] + dx, c[1] + dy, c[2] + dz});
+                    if (it != runs.end()) voteRun(img, frame, soa, it->second.first, it->second.second, simd);
                 }
         if (!taps.empty()) {
             thread_local std::vector<float> scratch;

@@ -53,20 +53,24 @@ float closestOnTriangle(Vec3f p, Vec3f a, Vec3f b, Vec3f c, std::array<float, 3>
 }  // namespace
 
 /// A triangle's plane: corner a and the normal n = (b − a) × (c − a) scaled by 1/|n|, so that
-/// n · (p − a) is p's signed distance from the plane.
+/// n · (p − a) is p's signed distance from the plane, up to `slack` of rounding.
 struct TrianglePlane {
     Vec3f a, unitNormal;
+    float slack;
 };
 
 struct SurfaceLocator::Bvh : EmbreeScene {
     explicit Bvh(const TriangleMesh& mesh) : EmbreeScene(mesh) {
         planes.reserve(mesh.triangles.size());
         for (const auto& t : mesh.triangles) {
-            const Vec3f a = mesh.positions[t[0]];
-            const Vec3f n = cross(mesh.positions[t[1]] - a, mesh.positions[t[2]] - a);
+            const Vec3f a = mesh.positions[t[0]], ab = mesh.positions[t[1]] - a, ac = mesh.positions[t[2]] - a;
+            const Vec3f n = cross(ab, ac);
             const float len = length(n);
+            // The rounding of the distance grows with the coordinates' size (a point on a
+            // corner other than a is at a distance of a few ulps, not 0).
+            const float size = std::max({std::fabs(a.x), std::fabs(a.y), std::fabs(a.z)}) + length(ab) + length(ac);
             // A degenerate triangle has no plane: a zero normal bounds nothing and never rejects.
-            planes.push_back({a, len > 0 ? n * (1 / len) : Vec3f{0, 0, 0}});
+            planes.push_back({a, len > 0 ? n * (1 / len) : Vec3f{0, 0, 0}, 1e-5f * size});
         }
     }
     std::vector<TrianglePlane> planes;
@@ -90,8 +94,8 @@ bool visitTriangle(RTCPointQueryFunctionArguments* args) {
     // of the triangles whose boxes the search sphere touches are rejected by one dot product.
     // Strictly greater, so that a tie still reaches the exact test (the lowest index wins).
     const TrianglePlane& plane = (*q.planes)[t];
-    const float h = dot(q.p - plane.a, plane.unitNormal);
-    if (q.found && h * h > q.bestD2 * (1 + 1e-4f)) return false;
+    const float h = std::fabs(dot(q.p - plane.a, plane.unitNormal)) - plane.slack;
+    if (q.found && h > 0 && h * h > q.bestD2 * (1 + 1e-4f)) return false;
     const auto& tri = q.mesh->triangles[t];
     std::array<float, 3> w;
     float d2 = closestOnTriangle(q.p, q.mesh->positions[tri[0]], q.mesh->positions[tri[1]], q.mesh->positions[tri[2]], w);

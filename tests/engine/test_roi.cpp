@@ -422,3 +422,72 @@ TEST(RoiSurfaceMap, ManyPointsGetTheSameAnswersAsOneByOne) {
     }
     EXPECT_EQ(differ, 0u);
 }
+
+TEST(RoiSpinImage, SurfaceSamplesFollowArea) {
+    // Two triangles of areas 1 and 3: samples split 1 : 3, every one inside its triangle.
+    TriangleMesh m;
+    m.positions = {{0, 0, 0}, {2, 0, 0}, {0, 1, 0}, {10, 0, 0}, {13, 0, 0}, {10, 2, 0}};
+    m.triangles = {{0, 1, 2}, {3, 4, 5}};
+    const auto [samples, weights] = surfaceSamples(m, 400);
+    ASSERT_EQ(samples.size(), 400u);
+    size_t small = 0;
+    double smallArea = 0, bigArea = 0;
+    for (size_t i = 0; i < samples.size(); ++i) {
+        const Vec3f p = samples[i];
+        (p.x < 5 ? smallArea : bigArea) += weights[i];
+        EXPECT_EQ(p.z, 0.f);
+        if (p.x < 5) {
+            ++small;
+            EXPECT_LE(p.x / 2 + p.y, 1 + 1e-5f);
+        } else {
+            EXPECT_LE((p.x - 10) / 3 + p.y / 2, 1 + 1e-5f);
+        }
+        EXPECT_GE(p.x - (p.x < 5 ? 0 : 10), -1e-5f);
+        EXPECT_GE(p.y, -1e-5f);
+    }
+    EXPECT_EQ(small, 100u);
+    EXPECT_NEAR(smallArea, 1, 1e-5);
+    EXPECT_NEAR(bigArea, 3, 1e-5);
+    // The same points again (deterministic).
+    const auto again = surfaceSamples(m, 400).points;
+    for (size_t i = 0; i < samples.size(); ++i) EXPECT_EQ(dot(samples[i] - again[i], samples[i] - again[i]), 0.f);
+}
+
+TEST(RoiSpinImage, AreaVotesDoNotDependOnHowDenselyAPlaneIsSampled) {
+    // The same 40 × 40 square twice: an even grid, and one whose columns crowd towards the
+    // centre line (x = 20 ± 20 u², u even in [−1, 1]). Counted by vertices, the centre's image
+    // is heavy at small radii; counted by area, both images describe the same plane.
+    TriangleMesh even = grid(41), uneven;
+    for (int y = 0; y <= 40; ++y)
+        for (int x = 0; x <= 40; ++x) {
+            const float u = float(x - 20) / 20;
+            uneven.positions.push_back({20 + 20 * u * std::fabs(u), float(y), 0});
+        }
+    uneven.triangles = even.triangles;
+    const size_t centreEven = 20 * 41 + 20, centreUneven = centreEven;
+    auto imageAt = [](const TriangleMesh& m, size_t v, float samplesPerVertex) {
+        SpinImageOptions o;
+        o.binSize = 1, o.samplesPerVertex = samplesPerVertex;
+        auto all = spinImages(m, std::vector<Vec3f>(m.positions.size(), Vec3f{0, 0, 1}), o);
+        return std::vector<float>(all.begin() + std::ptrdiff_t(v * 256), all.begin() + std::ptrdiff_t((v + 1) * 256));
+    };
+    const float byVertex = embeddedDistance(imageAt(even, centreEven, 0), imageAt(uneven, centreUneven, 0));
+    const float byArea = embeddedDistance(imageAt(even, centreEven, 4), imageAt(uneven, centreUneven, 4));
+    EXPECT_GT(byVertex, 0.2f);
+    EXPECT_LT(byArea, byVertex / 10) << byVertex;
+}
+
+TEST(RoiSpinImage, VectorisedVotesEqualScalarVotes) {
+    TriangleMesh m = displacedSphere(4, [](Vec3f p) { return 1 + bump(p, {0, 0, 1}, 0.3f, 0.25f); });
+    const auto normals = areaWeightedNormals(m);
+    for (float samples : {0.f, 2.f}) {
+        SpinImageOptions simd, scalar;
+        simd.samplesPerVertex = scalar.samplesPerVertex = samples;
+        scalar.vectorised = false;
+        auto a = spinImages(m, normals, simd), b = spinImages(m, normals, scalar);
+        ASSERT_EQ(a.size(), b.size());
+        size_t differing = 0;
+        for (size_t k = 0; k < a.size(); ++k) differing += a[k] != b[k];
+        EXPECT_EQ(differing, 0u) << samples;
+    }
+}

@@ -18,6 +18,14 @@ namespace vantage::engine {
 struct RoiOptions {
     int spinBins = 16;                 // §2.1
     float spinSmoothing = 1.f;         // bins of Gaussian smoothing per spin image (SpinImageOptions)
+    // Spin-image voters: this many points per vertex, spread over the surface by area (0: the
+    // vertices, §2.1). The paper counts vertices of evenly sampled scans, where that measures
+    // area. A QEM working mesh is not even: it keeps few vertices on flat regions and many on
+    // curved ones, so images on a flank or a back got a few scattered votes, looked unlike
+    // every other vertex and came out as the most distinct regions (cow's flank, spot's back,
+    // the bunny's back in `vantage roi --heatmap-field distinctness`). Votes by area put the
+    // cow's head and muzzle and the bunny's ears and face on top instead.
+    float spinSamplesPerVertex = 2.f;
     int diffusionLevels = 5;           // L in Eq. 1
     float diffusionSigma = 0.5f;       // σ in Eq. 1
     float geodesicWeight = 3.f;        // c in Eq. 2

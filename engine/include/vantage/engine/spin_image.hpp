@@ -19,7 +19,24 @@ struct SpinImageOptions {
     // neighbours on a flank looked as different as a face from a hoof. The smoothing makes
     // the histogram the density estimate it stands for.
     float smoothing = 1.f;
+    // Who votes: 0 counts the mesh's vertices (the paper's definition, right for the evenly
+    // sampled scans it used); k > 0 counts k × #V points spread evenly over the surface by area,
+    // so that an image measures surface, not how densely each region happens to be sampled.
+    float samplesPerVertex = 0;
+    bool vectorised = true;  // false: the scalar path (the same bits; for tests)
 };
+
+/// Points standing for the surface, each weighted by the area it stands for.
+struct SurfaceSamples {
+    std::vector<Vec3f> points;
+    std::vector<float> weights;  // the weights of a triangle's points sum to its area
+};
+
+/// About `count` points spread over the surface by area, deterministic: each triangle gets
+/// its share rounded, at least one, at the points of a fixed low-discrepancy sequence on it,
+/// and weights that sum to its area. A triangle's points depend on that triangle alone, and the
+/// weights are continuous in its corners, so a rounding change moves no vote far.
+SurfaceSamples surfaceSamples(const TriangleMesh&, size_t count);
 
 /// Median edge length of the mesh (0 for no edges).
 float medianEdgeLength(const TriangleMesh&);
