@@ -24,6 +24,7 @@ void forEachKey(Config& c, F&& f) {
     f("server.http_threads", c.httpThreads);
     f("server.metrics_port", c.metricsPort);
     f("server.read_timeout_s", c.readTimeoutSeconds);
+    f("server.warm_up", c.warmUp);
     f("limits.max_upload_bytes", c.maxUploadBytes);
     f("limits.max_triangles", c.maxTriangles);
     f("limits.max_vertices", c.maxVertices);

@@ -18,6 +18,10 @@ struct Config {
     int httpThreads = 16;
     int metricsPort = 0;  // 0: health and metrics on the main port
     int readTimeoutSeconds = 30;
+    // One built-in model through the whole pipeline before listening: thread pools, Embree,
+    // OpenImageIO and the allocator are set up then, not during the first request (it ran
+    // 0.1–0.3 s slower than the ones after it).
+    bool warmUp = true;
     // limits
     size_t maxUploadBytes = size_t(64) << 20;
     size_t maxTriangles = 5'000'000;

@@ -368,6 +368,19 @@ HttpService::~HttpService() {
     if (impl_) impl_->jobs->drain(std::chrono::milliseconds(0));
 }
 
+double HttpService::warmUp() {
+    const auto start = std::chrono::steady_clock::now();
+    engine::MemoryFileSet files;
+    files.add("warm-up.obj", warmUpModelObj());
+    api::ThumbnailOptions o = impl_->defaults;
+    o.width = o.height = 64;
+    o.samplesPerPixel = 4;
+    o.maxViews = 2;
+    o.heatmap = true;
+    runPipeline(files, "warm-up.obj", "", o, impl_->settings);
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
 int HttpService::bind() {
     auto& i = *impl_;
     int port = i.config.port;

@@ -18,6 +18,9 @@ class HttpService {
     /// Binds the configured host and port (port 0: any free port); returns the port. Throws
     /// engine::Error(InvalidInput) when the address cannot be bound.
     int bind();
+    /// Runs a small built-in model through the pipeline with this service's settings, so that
+    /// what is set up once per process is set up before the first request; returns its ms.
+    double warmUp();
     /// The metrics/health port when configured separately (after bind()), else 0.
     int metricsPort() const;
     /// Serves until shutdown(); call from its own thread after bind().

@@ -154,6 +154,7 @@ int runServe(const std::vector<std::string>& args) {
     auto say = [&](const std::string& text) { spdlog::info("{}", server::logText(config.logJson, text)); };
     say("effective config " + server::describeConfig(config));
     server::HttpService service(config);
+    if (config.warmUp) say("warm-up: a built-in model through the pipeline in " + std::to_string(std::lround(service.warmUp())) + " ms");
     int port = service.bind();
     say("listening on " + config.host + ":" + std::to_string(port));
     std::fflush(stdout);

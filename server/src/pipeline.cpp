@@ -8,7 +8,10 @@
 #include "vantage/render/heatmap.hpp"
 #include "vantage/render/render.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 
 namespace vantage::server {
 namespace {
@@ -34,6 +37,39 @@ api::EncodedImage encode(const render::FloatImage& img, const api::ThumbnailOpti
 }
 
 }  // namespace
+
+std::string warmUpModelObj() {
+    constexpr int kRings = 24, kSegments = 48;
+    constexpr double kPi = 3.14159265358979323846;
+    std::string obj = "# Vantage warm-up model\n";
+    char line[96];
+    // Poles, then the rings between them; radius 1 with a bump around +Z.
+    auto vertex = [&](double theta, double phi) {
+        const double x = std::sin(theta) * std::cos(phi), y = std::sin(theta) * std::sin(phi), z = std::cos(theta);
+        const double r = 1 + 0.3 * std::pow(std::max(0.0, z), 8);
+        std::snprintf(line, sizeof line, "v %.6f %.6f %.6f\n", r * x, r * y, r * z);
+        obj += line;
+    };
+    vertex(0, 0);
+    for (int i = 1; i < kRings; ++i)
+        for (int j = 0; j < kSegments; ++j) vertex(kPi * i / kRings, 2 * kPi * j / kSegments);
+    vertex(kPi, 0);
+    const int south = 1 + (kRings - 1) * kSegments + 1;  // OBJ indices are 1-based
+    auto at = [](int ring, int j) { return 2 + (ring - 1) * kSegments + (j % kSegments); };
+    auto face = [&](int a, int b, int c) {
+        std::snprintf(line, sizeof line, "f %d %d %d\n", a, b, c);
+        obj += line;
+    };
+    for (int j = 0; j < kSegments; ++j) {
+        face(1, at(1, j), at(1, j + 1));
+        for (int i = 1; i + 1 < kRings; ++i) {
+            face(at(i, j), at(i + 1, j), at(i + 1, j + 1));
+            face(at(i, j), at(i + 1, j + 1), at(i, j + 1));
+        }
+        face(south, at(kRings - 1, j + 1), at(kRings - 1, j));
+    }
+    return obj;
+}
 
 api::ThumbnailResult runPipeline(const engine::FileSet& files, const std::string& entry, const std::string& sha256,
                                  const api::ThumbnailOptions& o, const PipelineSettings& settings,

@@ -24,6 +24,10 @@ struct PipelineSettings {
     bool shadowCatcher = false;
 };
 
+/// A small model for warming a process up, as OBJ text: a sphere of about 1,100 vertices with
+/// one bump (every stage has work: a region of interest, views, shading).
+std::string warmUpModelObj();
+
 /// Called with the stage being entered and the job's overall progress in [0, 1].
 using ProgressFn = std::function<void(std::string_view stage, float progress)>;
 

@@ -3,8 +3,12 @@
 // the time limit, the cache and the metrics.
 #include "config.hpp"
 #include "http_service.hpp"
+#include "pipeline.hpp"
 
 #include "vantage/engine/error.hpp"
+#include "vantage/engine/file_set.hpp"
+#include "vantage/engine/load.hpp"
+#include "vantage/engine/prepare.hpp"
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
@@ -446,4 +450,29 @@ TEST(Http, IdenticalRequestsInFlightShareOneJob) {
     EXPECT_NE(bodies[0], "failed");
     const std::string metrics = s.client().Get("/metrics")->body;
     EXPECT_NE(metrics.find("vantage_stage_duration_seconds_count{stage=\"roi\"} 1\n"), std::string::npos) << metrics;
+}
+
+TEST(Http, WarmUpRunsABuiltInClosedModelAndTheServiceServesAfterIt) {
+    // The warm-up model: one closed, connected sphere of 24 × 48 quads' worth of vertices.
+    engine::MemoryFileSet files;
+    files.add("warm-up.obj", server::warmUpModelObj());
+    engine::Surface s = engine::prepare(engine::loadScene(files, "warm-up.obj"));
+    EXPECT_EQ(s.mesh.positions.size(), size_t(2 + 23 * 48));
+    EXPECT_EQ(s.mesh.triangles.size(), size_t(2 * 23 * 48));  // closed: F = 2V − 4
+    EXPECT_EQ(s.components.count, 1u);
+
+    server::HttpService service(testConfig());
+    EXPECT_GT(service.warmUp(), 0.0);
+    const int port = service.bind();
+    std::thread serving([&] { service.run(); });
+    httplib::Client c("127.0.0.1", port);
+    bool ready = false;
+    for (int i = 0; i < 200 && !ready; ++i) {
+        auto r = c.Get("/readyz");
+        ready = r && r->status == 200;
+        if (!ready) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    EXPECT_TRUE(ready);
+    service.shutdown();
+    serving.join();
 }
