@@ -29,18 +29,23 @@ float medianEdgeLength(const TriangleMesh& mesh) {
 
 SurfaceSamples surfaceSamples(const TriangleMesh& mesh, size_t count) {
     SurfaceSamples out;
+    // Areas in double: a float cross product of far-apart corners can overflow to infinity.
     double total = 0;
-    std::vector<float> areas(mesh.triangles.size());
+    std::vector<double> areas(mesh.triangles.size());
     for (size_t t = 0; t < mesh.triangles.size(); ++t) {
         const auto& tri = mesh.triangles[t];
-        const Vec3f a = mesh.positions[tri[0]];
-        total += double(areas[t] = 0.5f * length(cross(mesh.positions[tri[1]] - a, mesh.positions[tri[2]] - a)));
+        const Vec3f a = mesh.positions[tri[0]], b = mesh.positions[tri[1]], c = mesh.positions[tri[2]];
+        const double ux = double(b.x) - a.x, uy = double(b.y) - a.y, uz = double(b.z) - a.z;
+        const double vx = double(c.x) - a.x, vy = double(c.y) - a.y, vz = double(c.z) - a.z;
+        const double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+        total += areas[t] = 0.5 * std::sqrt(nx * nx + ny * ny + nz * nz);
     }
-    if (!(total > 0) || count == 0) return out;
+    if (!(total > 0) || !std::isfinite(total) || count == 0) return out;
     const double perArea = double(count) / total;
     for (size_t t = 0; t < mesh.triangles.size(); ++t) {
         if (!(areas[t] > 0)) continue;
-        const size_t k = std::max<size_t>(1, size_t(std::llround(double(areas[t]) * perArea)));
+        // At most `count` in one triangle: the share is at most count, up to rounding.
+        const size_t k = std::clamp<size_t>(size_t(std::llround(std::min(areas[t] * perArea, double(count)))), 1, count);
         const auto& tri = mesh.triangles[t];
         const Vec3f a = mesh.positions[tri[0]], b = mesh.positions[tri[1]], c = mesh.positions[tri[2]];
         for (size_t s = 0; s < k; ++s) {
@@ -50,7 +55,7 @@ SurfaceSamples surfaceSamples(const TriangleMesh& mesh, size_t count) {
             const double u2 = std::fmod(0.5 + 0.5698402909980532 * double(s), 1.0);
             const float r = float(std::sqrt(u1)), wa = 1 - r, wb = r * (1 - float(u2)), wc = r * float(u2);
             out.points.push_back(a * wa + b * wb + c * wc);
-            out.weights.push_back(areas[t] / float(k));
+            out.weights.push_back(float(areas[t] * perArea / double(k)));  // about 1 each, at any scale
         }
     }
     return out;
@@ -208,7 +213,8 @@ LargeVector<float> spinImages(const TriangleMesh& mesh, const std::vector<Vec3f>
         }
     };
     SurfaceSamples sampled = options.samplesPerVertex > 0 ? surfaceSamples(mesh, size_t(options.samplesPerVertex * float(n)))
-                                                          : SurfaceSamples{mesh.positions, {}};
+                                                          : SurfaceSamples{};
+    if (sampled.points.empty()) sampled = {mesh.positions, {}};  // no area to sample: the vertices vote
     const std::vector<Vec3f>& voters = sampled.points;
     if (sampled.weights.empty()) sampled.weights.assign(voters.size(), 1.f);  // each vertex one vote
     // Voters grouped by cell, each cell's run in the voters' own order.

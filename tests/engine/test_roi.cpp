@@ -446,11 +446,22 @@ TEST(RoiSpinImage, SurfaceSamplesFollowArea) {
         EXPECT_GE(p.y, -1e-5f);
     }
     EXPECT_EQ(small, 100u);
-    EXPECT_NEAR(smallArea, 1, 1e-5);
-    EXPECT_NEAR(bigArea, 3, 1e-5);
+    EXPECT_NEAR(smallArea, 100, 1e-3);  // the shares: 400 × 1/4 and 400 × 3/4
+    EXPECT_NEAR(bigArea, 300, 1e-3);
     // The same points again (deterministic).
     const auto again = surfaceSamples(m, 400).points;
     for (size_t i = 0; i < samples.size(); ++i) EXPECT_EQ(dot(samples[i] - again[i], samples[i] - again[i]), 0.f);
+
+    // Areas beyond float range (corners 1e25 apart): the same split, finite weights.
+    for (Vec3f& p : m.positions) p = p * 1e25f;
+    const auto [far, farWeights] = surfaceSamples(m, 400);
+    ASSERT_EQ(far.size(), 400u);
+    double farSmall = 0;
+    for (size_t i = 0; i < far.size(); ++i) {
+        ASSERT_TRUE(std::isfinite(farWeights[i]));
+        if (far[i].x < 5e25f) farSmall += farWeights[i];
+    }
+    EXPECT_NEAR(farSmall, 100, 1e-3);
 }
 
 TEST(RoiSpinImage, AreaVotesDoNotDependOnHowDenselyAPlaneIsSampled) {

@@ -29,12 +29,12 @@ struct SpinImageOptions {
 /// Points standing for the surface, each weighted by the area it stands for.
 struct SurfaceSamples {
     std::vector<Vec3f> points;
-    std::vector<float> weights;  // the weights of a triangle's points sum to its area
+    std::vector<float> weights;  // a triangle's points' weights sum to its area × count / total area
 };
 
 /// About `count` points spread over the surface by area, deterministic: each triangle gets
 /// its share rounded, at least one, at the points of a fixed low-discrepancy sequence on it,
-/// and weights that sum to its area. A triangle's points depend on that triangle alone, and the
+/// and weights that sum to its exact share. A triangle's points depend on that triangle alone, and the
 /// weights are continuous in its corners, so a rounding change moves no vote far.
 SurfaceSamples surfaceSamples(const TriangleMesh&, size_t count);
 
