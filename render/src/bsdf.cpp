@@ -31,8 +31,9 @@ Vec3f sampleVisibleNormal(Vec3f wo, float alpha, Vec2f u) {
     float lensq = vh.x * vh.x + vh.y * vh.y;
     Vec3f t1 = lensq > 0 ? Vec3f{-vh.y, vh.x, 0} * (1 / std::sqrt(lensq)) : Vec3f{1, 0, 0};
     Vec3f t2 = cross(vh, t1);
-    float r = std::sqrt(u.x), phi = 2 * kPi * u.y;
-    float p1 = r * std::cos(phi), p2 = r * std::sin(phi);
+    const float r = std::sqrt(u.x);
+    const Vec2f cs = cosSin2Pi(u.y);
+    float p1 = r * cs.x, p2 = r * cs.y;
     float s = 0.5f * (1 + vh.z);
     p2 = (1 - s) * std::sqrt(std::max(0.f, 1 - p1 * p1)) + s * p2;
     Vec3f nh = t1 * p1 + t2 * p2 + vh * std::sqrt(std::max(0.f, 1 - p1 * p1 - p2 * p2));

@@ -22,14 +22,14 @@ Environment Environment::studio(Vec3f f, Vec3f up, Vec3f right, float intensity)
     };
     float total = 0;
     for (const auto& s : specs) {
-        Disc d{normalize(s.dir), std::cos(s.halfAngleDeg * kPi / 180), s.radiance * intensity, 0, Frame(normalize(s.dir))};
+        Disc d{normalize(s.dir), std::cos(s.halfAngleDeg * kPi / 180), s.radiance * intensity, 0, 0, Frame(normalize(s.dir))};
         d.chance = luminance(d.radiance) * 2 * kPi * (1 - d.cosMax);
         total += d.chance;
         e.discs_.push_back(d);
     }
     float ambient = luminance((e.ambientTop_ + e.ambientBottom_) * 0.5f) * 4 * kPi * 0.5f;
     total += ambient;
-    for (auto& d : e.discs_) d.chance /= total;
+    for (auto& d : e.discs_) d.chance /= total, d.density = d.chance / (2 * kPi * (1 - d.cosMax));
     e.ambientChance_ = ambient / total;
     return e;
 }
@@ -106,7 +106,7 @@ float Environment::pdf(Vec3f dir) const {
     }
     float p = ambientChance_ / (4 * kPi);
     for (const auto& d : discs_)
-        if (dot(dir, d.dir) >= d.cosMax) p += d.chance / (2 * kPi * (1 - d.cosMax));
+        if (dot(dir, d.dir) >= d.cosMax) p += d.density;
     return p;
 }
 

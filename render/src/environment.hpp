@@ -29,7 +29,8 @@ class Environment {
         Vec3f dir;
         float cosMax;
         Vec3f radiance;
-        float chance;  // of being picked
+        float chance;   // of being picked
+        float density;  // chance / the disc's solid angle: the sampling density inside it
         Frame frame;
     };
     Vec3f ambientTop_, ambientBottom_;

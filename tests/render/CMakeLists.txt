@@ -2,7 +2,8 @@ add_executable(render_tests
   test_render.cpp
   ${PROJECT_SOURCE_DIR}/tests/engine/mesh_builders.cpp
 )
-target_include_directories(render_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/engine)
+# render/src for render_math.hpp: its sampling helpers have known answers of their own.
+target_include_directories(render_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/engine ${PROJECT_SOURCE_DIR}/render/src)
 target_link_libraries(render_tests PRIVATE vantage_render vantage_engine OpenImageIO::OpenImageIO TBB::tbb GTest::gtest_main)
 target_compile_definitions(render_tests PRIVATE VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 include(GoogleTest)

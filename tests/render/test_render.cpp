@@ -6,6 +6,8 @@
 #include "vantage/engine/load.hpp"
 #include "vantage/render/render.hpp"
 
+#include "render_math.hpp"
+
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
@@ -535,4 +537,20 @@ TEST(RenderShadowCatcher, ASphereShadowsThePlaneByItsViewFactor) {
     float outside = 0;
     for (int y = 0; y < o.height; ++y) outside = std::max(outside, plain.image.rgba[4 * size_t(y * o.width) + 3]);
     EXPECT_EQ(outside, 0.f) << "without the catcher the plane is not there";
+}
+
+TEST(RenderSampling, CosSin2PiIsWithin2e7OfCosAndSin) {
+    double worst = 0;
+    for (int i = 0; i <= 1 << 20; ++i) {
+        const float u = float(i) / float(1 << 20);
+        const engine::Vec2f cs = render::cosSin2Pi(u);
+        const double angle = 2 * 3.14159265358979323846 * double(u);
+        worst = std::max({worst, std::fabs(double(cs.x) - std::cos(angle)), std::fabs(double(cs.y) - std::sin(angle))});
+    }
+    EXPECT_LT(worst, 2e-7);
+    // Directions built on it stay unit length.
+    for (float v : {0.f, 0.13f, 0.5f, 0.87f, 1.f}) {
+        const engine::Vec3f d = render::uniformSphere({0.3f, v});
+        EXPECT_NEAR(engine::length(d), 1.f, 1e-6f);
+    }
 }
