@@ -107,7 +107,7 @@ inline void voteOne(float* img, const SpinFrame& f, float vx, float vy, float vz
     const float r = r2 > 0 ? std::sqrt(r2) : 0.f;
     // Continuous bin coordinates; a vote is shared by the four nearest bins.
     const float fr = r / f.binSize, fh = h / f.binSize + float(f.bins) / 2;
-    if (fr >= float(f.bins) || fh < 0 || fh >= float(f.bins)) return;
+    if (!(fr < float(f.bins) && fh >= 0 && fh < float(f.bins))) return;  // NaN fails too
     const int r0 = int(fr), h0 = int(fh);
     const float ar = fr - float(r0), ah = fh - float(h0);
     const float w[4] = {(1 - ar) * (1 - ah) * weight, ar * (1 - ah) * weight, (1 - ar) * ah * weight, ar * ah * weight};
@@ -125,8 +125,11 @@ void voteRunScalar(float* img, const SpinFrame& f, const VoterRuns& v, size_t be
 
 #if defined(__x86_64__)
 /// voteRunScalar eight voters at a time: the coordinates, tests and weights in vectors with the
-/// scalar path's operations in its order (no fused multiply-adds), the votes added one voter
-/// at a time in voter order. The same bits as the scalar path.
+/// scalar path's operations in its order, the votes added one voter at a time in voter order.
+/// The same bits as the scalar path, as long as neither fuses multiply-adds: this kernel has
+/// none, and the project builds for baseline x86-64, where the compiler cannot contract the
+/// scalar path (a -march build with FMA would; RoiSpinImage.VectorisedVotesEqualScalarVotes
+/// checks).
 __attribute__((target("avx2"))) void voteRunAvx2(float* img, const SpinFrame& f, const VoterRuns& v, size_t begin,
                                                  size_t end) {
     const __m256 px = _mm256_set1_ps(f.p.x), py = _mm256_set1_ps(f.p.y), pz = _mm256_set1_ps(f.p.z);

@@ -53,7 +53,9 @@ float closestOnTriangle(Vec3f p, Vec3f a, Vec3f b, Vec3f c, std::array<float, 3>
 }  // namespace
 
 /// A triangle's plane: corner a and the normal n = (b − a) × (c − a) scaled by 1/|n|, so that
-/// n · (p − a) is p's signed distance from the plane, up to `slack` of rounding.
+/// n · (p − a) is p's signed distance from the plane, up to `slack` of rounding. The normal is
+/// found in double: in float, a sliver's cross product loses most of its digits (its direction
+/// was off by up to 46 × the slack for slivers 1e5 times longer than high).
 struct TrianglePlane {
     Vec3f a, unitNormal;
     float slack;
@@ -63,14 +65,17 @@ struct SurfaceLocator::Bvh : EmbreeScene {
     explicit Bvh(const TriangleMesh& mesh) : EmbreeScene(mesh) {
         planes.reserve(mesh.triangles.size());
         for (const auto& t : mesh.triangles) {
-            const Vec3f a = mesh.positions[t[0]], ab = mesh.positions[t[1]] - a, ac = mesh.positions[t[2]] - a;
-            const Vec3f n = cross(ab, ac);
-            const float len = length(n);
-            // The rounding of the distance grows with the coordinates' size (a point on a
+            const Vec3f a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
+            const double ux = double(b.x) - a.x, uy = double(b.y) - a.y, uz = double(b.z) - a.z;
+            const double vx = double(c.x) - a.x, vy = double(c.y) - a.y, vz = double(c.z) - a.z;
+            const double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+            const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
+            // The rounding of the float distance grows with the coordinates' size (a point on a
             // corner other than a is at a distance of a few ulps, not 0).
-            const float size = std::max({std::fabs(a.x), std::fabs(a.y), std::fabs(a.z)}) + length(ab) + length(ac);
+            const float size = std::max({std::fabs(a.x), std::fabs(a.y), std::fabs(a.z)}) + length(b - a) + length(c - a);
             // A degenerate triangle has no plane: a zero normal bounds nothing and never rejects.
-            planes.push_back({a, len > 0 ? n * (1 / len) : Vec3f{0, 0, 0}, 1e-5f * size});
+            const Vec3f unit = len > 0 && std::isfinite(len) ? Vec3f{float(nx / len), float(ny / len), float(nz / len)} : Vec3f{0, 0, 0};
+            planes.push_back({a, unit, 1e-5f * size});
         }
     }
     std::vector<TrianglePlane> planes;

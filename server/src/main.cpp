@@ -154,7 +154,15 @@ int runServe(const std::vector<std::string>& args) {
     auto say = [&](const std::string& text) { spdlog::info("{}", server::logText(config.logJson, text)); };
     say("effective config " + server::describeConfig(config));
     server::HttpService service(config);
-    if (config.warmUp) say("warm-up: a built-in model through the pipeline in " + std::to_string(std::lround(service.warmUp())) + " ms");
+    if (config.warmUp) {
+        // Only an optimisation: a failure (a config whose limits refuse the warm-up model, say)
+        // is logged, and the service starts anyway.
+        try {
+            say("warm-up: a built-in model through the pipeline in " + std::to_string(std::lround(service.warmUp())) + " ms");
+        } catch (const std::exception& e) {
+            spdlog::warn("{}", server::logText(config.logJson, std::string("warm-up skipped: ") + e.what()));
+        }
+    }
     int port = service.bind();
     say("listening on " + config.host + ":" + std::to_string(port));
     std::fflush(stdout);

@@ -489,6 +489,11 @@ TEST(RoiSpinImage, AreaVotesDoNotDependOnHowDenselyAPlaneIsSampled) {
 }
 
 TEST(RoiSpinImage, VectorisedVotesEqualScalarVotes) {
+#if defined(__x86_64__)
+    if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2 here: both paths would be the scalar one";
+#else
+    GTEST_SKIP() << "not x86-64: both paths would be the scalar one";
+#endif
     TriangleMesh m = displacedSphere(4, [](Vec3f p) { return 1 + bump(p, {0, 0, 1}, 0.3f, 0.25f); });
     const auto normals = areaWeightedNormals(m);
     for (float samples : {0.f, 2.f}) {
@@ -501,4 +506,26 @@ TEST(RoiSpinImage, VectorisedVotesEqualScalarVotes) {
         for (size_t k = 0; k < a.size(); ++k) differing += a[k] != b[k];
         EXPECT_EQ(differing, 0u) << samples;
     }
+}
+
+TEST(RoiSurfaceMap, SliversKeepTheirTiesWhateverTheHint) {
+    // A sliver (triangle 0, 1e5 times longer than high) shares corner b with a plain triangle
+    // (1). At b both are at distance 0: the lowest index must win with and without a hint, and
+    // the plane test must not reject the sliver on its rounding.
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(-1, 1);
+    size_t wrong = 0;
+    for (int trial = 0; trial < 500; ++trial) {
+        const Vec3f a{u(rng), u(rng), u(rng)};
+        const Vec3f along = normalizedOr(Vec3f{u(rng), u(rng), u(rng)}, {1, 0, 0});
+        const Vec3f side = normalizedOr(cross(along, Vec3f{u(rng), u(rng), u(rng)}), {0, 1, 0});
+        const Vec3f b = a + along * 0.05f, c = a + along * 0.025f + side * 5e-7f;
+        TriangleMesh m;
+        m.positions = {a, b, c, b + side * 0.05f, b + along * 0.05f};
+        m.triangles = {{0, 1, 2}, {1, 4, 3}};
+        SurfaceLocator loc(m);
+        wrong += loc.closest(b, 1).triangle != 0;
+        wrong += loc.closest(b).triangle != 0;
+    }
+    EXPECT_EQ(wrong, 0u);
 }

@@ -20,7 +20,8 @@ struct SpinImageOptions {
     // the histogram the density estimate it stands for.
     float smoothing = 1.f;
     // Who votes: 0 counts the mesh's vertices (the paper's definition, right for the evenly
-    // sampled scans it used); k > 0 counts k × #V points spread evenly over the surface by area,
+    // sampled scans it used); k > 0 counts about k × #V points (at least one per triangle)
+    // spread evenly over the surface by area,
     // so that an image measures surface, not how densely each region happens to be sampled.
     float samplesPerVertex = 0;
     bool vectorised = true;  // false: the scalar path (the same bits; for tests)
@@ -29,12 +30,12 @@ struct SpinImageOptions {
 /// Points standing for the surface, each weighted by the area it stands for.
 struct SurfaceSamples {
     std::vector<Vec3f> points;
-    std::vector<float> weights;  // a triangle's points' weights sum to its area × count / total area
+    std::vector<float> weights;  // a triangle's weights sum to about its area × count / total area
 };
 
 /// About `count` points spread over the surface by area, deterministic: each triangle gets
 /// its share rounded, at least one, at the points of a fixed low-discrepancy sequence on it,
-/// and weights that sum to its exact share. A triangle's points depend on that triangle alone, and the
+/// and weights that sum to its share (up to rounding). A triangle's points depend on that triangle alone, and the
 /// weights are continuous in its corners, so a rounding change moves no vote far.
 SurfaceSamples surfaceSamples(const TriangleMesh&, size_t count);
 
