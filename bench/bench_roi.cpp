@@ -2,7 +2,8 @@
 // per-stage time and peak memory, one row per model, each model in a child process so that its
 // peak is its own. bench_roi [--working-vertices N] [--compare M] (M: also run at M working
 // vertices and print the Pearson correlation of the two interest fields on the same vertices).
-// --repeat N: the median of N runs per model (times only; peak memory is of all of them).
+// --repeat N: the median of N runs per model (times only; peak memory is of all of them), and
+// the first run's time apart (first=), which includes the process's one-time set-up.
 #include "vantage/engine/load.hpp"
 #include "vantage/engine/prepare.hpp"
 #include "vantage/engine/roi.hpp"
@@ -61,6 +62,9 @@ void runOne(const std::string& name, const fs::path& path, int subdivisions, siz
     getrusage(RUSAGE_SELF, &usage);
     std::printf("%-28s %8zu %8.0f %6.0f MB  limb=%d", name.c_str(), s.mesh.positions.size(), total,
                 double(usage.ru_maxrss) / 1024.0, int(r.limbLike));
+    // The process's first call pays its one-time set-up (thread pool, Embree, page faults);
+    // a running service pays it once, at its warm-up.
+    if (repeat > 1) std::printf("  first=%.0f", totals.front());
     for (const auto& [stage, ms] : r.timingsMs) std::printf("  %s=%.0f", stage.c_str(), ms);
     if (compare) {
         o.maxWorkingVertices = compare;
