@@ -217,9 +217,8 @@ LargeVector<float> spinImages(const TriangleMesh& mesh, const std::vector<Vec3f>
     };
     SurfaceSamples sampled = options.samplesPerVertex > 0 ? surfaceSamples(mesh, size_t(options.samplesPerVertex * float(n)))
                                                           : SurfaceSamples{};
-    if (sampled.points.empty()) sampled = {mesh.positions, {}};  // no area to sample: the vertices vote
+    if (sampled.points.empty()) sampled = {mesh.positions, std::vector<float>(n, 1.f)};  // the vertices vote, one each
     const std::vector<Vec3f>& voters = sampled.points;
-    if (sampled.weights.empty()) sampled.weights.assign(voters.size(), 1.f);  // each vertex one vote
     // Voters grouped by cell, each cell's run in the voters' own order.
     std::unordered_map<std::array<int64_t, 3>, std::pair<size_t, size_t>, Hash> runs;  // cell → [begin, end)
     VoterRuns soa;
