@@ -10,8 +10,15 @@ if ! command -v redis-server > /dev/null; then echo "redis-server is not install
 work=$(mktemp -d)
 chmod 755 "$work"
 pids=()
+nginx_pid=
 cleanup() {
-  [ -f "$work/nginx/nginx.pid" ] && nginx -p "$work/nginx" -c "$work/nginx/nginx.conf" -s stop 2>/dev/null
+  if [ -n "$nginx_pid" ]; then
+    # Stop nginx before anything is SIGKILLed: a master killed outright leaves its worker
+    # running, and a worker holding this script's output kept ctest waiting (27 minutes, once).
+    nginx -p "$work/nginx" -c "$work/nginx/nginx.conf" -s stop 2>/dev/null
+    for _ in $(seq 50); do kill -0 "$nginx_pid" 2>/dev/null || break; sleep 0.1; done
+    pkill -9 -P "$nginx_pid" 2>/dev/null
+  fi
   for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null; done
   wait 2>/dev/null
   rm -rf "$work"
@@ -104,8 +111,10 @@ http {
   }
 }
 CONF
-  nginx -p "$work/nginx" -c "$work/nginx/nginx.conf" -g 'daemon off;' 2> "$work/nginx/stderr" &
-  pids+=($!)
+  # Its output goes to files, never to the test's own (which ctest waits on).
+  nginx -p "$work/nginx" -c "$work/nginx/nginx.conf" -g 'daemon off;' > "$work/nginx/stdout" 2> "$work/nginx/stderr" < /dev/null &
+  nginx_pid=$!
+  pids+=("$nginx_pid")
   for _ in $(seq 50); do (echo > "/dev/tcp/127.0.0.1/$lb_port") 2>/dev/null && break; sleep 0.1; done
   ok=0
   for k in 1 2 3 4; do
