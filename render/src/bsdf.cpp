@@ -70,6 +70,11 @@ EnergyTables::EnergyTables() {
     }
 }
 
+const EnergyTables& EnergyTables::shared() {
+    static const EnergyTables tables;
+    return tables;
+}
+
 Vec2f EnergyTables::singleScatter(float cosTheta, float roughness) const {
     float x = std::clamp(cosTheta * kSize - 0.5f, 0.f, float(kSize - 1));
     float y = std::clamp(roughness * kSize - 0.5f, 0.f, float(kSize - 1));

@@ -17,6 +17,9 @@ class EnergyTables {
   public:
     static constexpr int kSize = 32;
     EnergyTables();
+    /// The process's one copy, computed on first use (thread-safe): the tables are constants,
+    /// and computing them took about 33 ms, which every model's renderer paid.
+    static const EnergyTables& shared();
     /// a and b at (cosTheta, roughness), bilinear.
     Vec2f singleScatter(float cosTheta, float roughness) const;
     /// Average over the hemisphere of a + b (the F0 = 1 albedo), cosine-weighted.

@@ -114,7 +114,9 @@ class Sampler {
 /// polynomials on ±π/4 (their remainders below 2e-9), a dozen multiply-adds and no branch
 /// on the argument's size.
 inline Vec2f cosSin2Pi(float u) {
-    const float x = 4 * u, q = std::nearbyint(x), t = (x - q) * (kPi / 2), t2 = t * t;
+    // q = nearbyint(x) without the libm call (SSE2 has no rounding instruction): adding and
+    // removing 1.5 · 2^23 rounds to the nearest integer, ties to even, for |x| < 2^22.
+    const float x = 4 * u, q = (x + 12582912.f) - 12582912.f, t = (x - q) * (kPi / 2), t2 = t * t;
     const float s = t * (1 + t2 * (-1.f / 6 + t2 * (1.f / 120 + t2 * (-1.f / 5040 + t2 * (1.f / 362880)))));
     const float c = 1 + t2 * (-0.5f + t2 * (1.f / 24 + t2 * (-1.f / 720 + t2 * (1.f / 40320 + t2 * (-1.f / 3628800)))));
     switch (int(q) & 3) {

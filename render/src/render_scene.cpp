@@ -146,9 +146,11 @@ RenderScene::RenderScene(const engine::Scene& scene) : scene_(scene) {
         if (use[i]) mips_[i] = mipLevels(scene.images[i], use[i] == 1, srgbToLinear_);
     device_ = rtcNewDevice(nullptr);
     if (!device_) throw Error(ErrorCode::Internal, "Embree: cannot create a device");
-    const size_t triangles = scene.worldTriangleCount();
-    // The higher-quality build pays for itself in traversal below a few million triangles.
-    const RTCBuildQuality quality = triangles < 2'000'000 ? RTC_BUILD_QUALITY_HIGH : RTC_BUILD_QUALITY_MEDIUM;
+    // Embree's default (medium) build: a thumbnail renders a few small views of each model, and
+    // the high-quality build (spatial splits) cost more than it saved. Stanford bunny, 2-core
+    // Xeon: the renderer's set-up took 270-306 ms with it and 83 ms without, while 256² frames
+    // (16 spp, path length 8) took the same time either way within this machine's noise.
+    const RTCBuildQuality quality = RTC_BUILD_QUALITY_MEDIUM;
     std::vector<int> uses(scene.meshes.size(), 0);
     for (const auto& inst : scene.instances)
         if (inst.mesh >= 0 && size_t(inst.mesh) < scene.meshes.size()) ++uses[size_t(inst.mesh)];
@@ -289,6 +291,48 @@ bool RenderScene::occluded(Vec3f org, Vec3f dir, float tmax) const {
     ray.tnear = 0, ray.tfar = tmax, ray.mask = ~0u;
     rtcOccluded1(top_, &context, &ray);
     return ray.tfar < 0;
+}
+
+bool PixelProjection::project(Vec3f p, Vec2f& pixel) const {
+    const Vec3f q = p - eye;
+    const float z = dot(q, forward);
+    if (!(z > 0)) return false;
+    // The inverse of the camera ray's pixel → direction map (Renderer::render).
+    pixel = {(dot(q, right) / (z * tx) + 1) * 0.5f * float(width), (1 - dot(q, up) / (z * ty)) * 0.5f * float(height)};
+    return std::isfinite(pixel.x) && std::isfinite(pixel.y);
+}
+
+std::vector<uint8_t> RenderScene::coveredCells(const PixelProjection& camera, int cell) const {
+    const int cellsX = (camera.width + cell - 1) / cell, cellsY = (camera.height + cell - 1) / cell;
+    const size_t cells = size_t(cellsX) * size_t(cellsY);
+    std::vector<uint8_t> covered(cells, 0);
+    // Bounded work: beyond a few passes over the grid (many large triangles), mark everything.
+    size_t budget = 16 * cells + 4 * scene_.worldTriangleCount();
+    std::vector<Vec2f> pixels;
+    std::vector<uint8_t> inFront;
+    for (const InstanceData& inst : instances_)
+        for (const GeometryData& g : geometries_[size_t(inst.mesh)]) {
+            const auto& prim = *g.primitive;
+            pixels.resize(prim.positions.size()), inFront.resize(prim.positions.size());
+            for (size_t v = 0; v < prim.positions.size(); ++v)
+                inFront[v] = camera.project(transformPoint(inst.toWorld, prim.positions[v]), pixels[v]);
+            for (const auto& t : prim.triangles) {
+                if (!inFront[t[0]] || !inFront[t[1]] || !inFront[t[2]]) return std::vector<uint8_t>(cells, 1);
+                const Vec2f a = pixels[t[0]], b = pixels[t[1]], c = pixels[t[2]];
+                // The corners' rectangle holds the triangle's image; a pixel wider for rounding.
+                const float x0 = std::min({a.x, b.x, c.x}) - 1, x1 = std::max({a.x, b.x, c.x}) + 1;
+                const float y0 = std::min({a.y, b.y, c.y}) - 1, y1 = std::max({a.y, b.y, c.y}) + 1;
+                if (x1 < 0 || y1 < 0 || x0 > float(camera.width) || y0 > float(camera.height)) continue;
+                const int cx0 = std::max(0, int(x0) / cell), cx1 = std::min(cellsX - 1, int(std::min(x1, float(camera.width))) / cell);
+                const int cy0 = std::max(0, int(y0) / cell), cy1 = std::min(cellsY - 1, int(std::min(y1, float(camera.height))) / cell);
+                const size_t work = size_t(cx1 - cx0 + 1) * size_t(cy1 - cy0 + 1);
+                if (work > budget) return std::vector<uint8_t>(cells, 1);
+                budget -= work;
+                for (int cy = cy0; cy <= cy1; ++cy)
+                    std::fill_n(&covered[size_t(cy) * size_t(cellsX) + size_t(cx0)], size_t(cx1 - cx0 + 1), uint8_t(1));
+            }
+        }
+    return covered;
 }
 
 Vec2f RenderScene::texcoord(const engine::Primitive& p, int set, const std::array<uint32_t, 3>& t,

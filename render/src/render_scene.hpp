@@ -27,6 +27,16 @@ struct ShadingPoint {
     float occlusion = 1;
 };
 
+/// A pinhole camera's map from world points to continuous pixel coordinates ((0, 0) is the
+/// image's top-left corner), the inverse of the renderer's camera rays.
+struct PixelProjection {
+    Vec3f eye, forward, right, up;  // an orthonormal basis
+    float tx = 1, ty = 1;           // tangents of the half fields of view
+    int width = 1, height = 1;
+    /// False for a point on or behind the eye's plane.
+    bool project(Vec3f p, Vec2f& pixel) const;
+};
+
 class RenderScene {
   public:
     explicit RenderScene(const engine::Scene&);
@@ -46,6 +56,11 @@ class RenderScene {
     /// World-space vertices (every instance), for framing; at most about 250k, evenly strided.
     const std::vector<Vec3f>& framingPoints() const { return framingPoints_; }
     bool empty() const { return top_ == nullptr; }
+    /// Which cells (cell × cell pixels, row by row) of the image some triangle may cover: each
+    /// triangle marks the cells of its corners' bounding rectangle, widened by a pixel. A camera
+    /// ray through an unmarked cell meets nothing. Every cell, when a corner lies behind the eye
+    /// or when large triangles would make the marking cost more than a few passes over the grid.
+    std::vector<uint8_t> coveredCells(const PixelProjection&, int cell) const;
 
     struct InstanceData {
         engine::Mat4f toWorld;

@@ -267,6 +267,9 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
     const int tilesX = (w + tile - 1) / tile, tilesY = (h + tile - 1) / tile;
     engine::LargeVector<PixelSums> sums(size_t(w) * size_t(h));  // huge pages: see GuideBuffers
     std::atomic<uint64_t> rays{0};
+    // 4 × 4 blocks that no triangle's image reaches: every camera ray misses (background).
+    const std::vector<uint8_t> covered = impl_->scene.coveredCells({cam.eye, b.forward, b.right, b.up, tx, ty, w, h}, 4);
+    const int blocksX = (w + 3) / 4;
     const int pass = std::min(o.samplesPerPixel, 8);
     int done = 0;
     for (int first = 0; first < o.samplesPerPixel; first += pass) {
@@ -278,7 +281,8 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
             // 4 × 4 pixel blocks: each sample's camera rays go as one packet, then each path
             // goes on alone. Per pixel the samples are still summed in order.
             for (int by = y0; by < std::min(h, y0 + tile); by += 4)
-                for (int bx = x0; bx < std::min(w, x0 + tile); bx += 4)
+                for (int bx = x0; bx < std::min(w, x0 + tile); bx += 4) {
+                    if (!covered[size_t(by / 4) * size_t(blocksX) + size_t(bx / 4)]) continue;
                     for (int s = first; s < last; ++s) {
                         Vec3f dirs[16];
                         int valid[16];
@@ -310,6 +314,7 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
                             px.lum += lum, px.lum2 += lum * lum;
                         }
                     }
+                }
             rays += local;
         });
         if (o.cancel && o.cancel->load()) throw Error(ErrorCode::Cancelled, "render cancelled");

@@ -7,6 +7,7 @@
 #include "vantage/render/render.hpp"
 
 #include "render_math.hpp"
+#include "render_scene.hpp"
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
@@ -553,4 +554,86 @@ TEST(RenderSampling, CosSin2PiIsWithin2e7OfCosAndSin) {
         const engine::Vec3f d = render::uniformSphere({0.3f, v});
         EXPECT_NEAR(engine::length(d), 1.f, 1e-6f);
     }
+}
+
+namespace {
+
+/// The renderer's camera for a view, as a projection (its basis as Renderer::render builds it).
+render::PixelProjection projectionOf(const render::CameraView& cam, int width, int height) {
+    render::PixelProjection p;
+    p.eye = cam.eye;
+    p.forward = engine::normalizedOr(cam.target - cam.eye, {0, 0, -1});
+    p.right = engine::normalizedOr(engine::cross(p.forward, cam.up), {1, 0, 0});
+    p.up = engine::cross(p.right, p.forward);
+    p.ty = std::tan(cam.verticalFovDeg * 3.14159265f / 360), p.tx = p.ty * float(width) / float(height);
+    p.width = width, p.height = height;
+    return p;
+}
+
+}  // namespace
+
+TEST(RenderCulling, TheCoveredCellsOfAQuadAreTheCellsOfItsImage) {
+    engine::Material m;
+    const engine::Scene scene = quadScene(m);
+    render::RenderScene rs(scene);
+    // From (0, 0, 4) down −z with tan(half fov) = 0.5, the quad's ±1 lands at ±0.5 of the half
+    // frame: pixels 16 to 48 of 64. Cells of 4 pixels: 3 to 12 (one pixel of slack each side).
+    render::PixelProjection p{{0, 0, 4}, {0, 0, -1}, {1, 0, 0}, {0, 1, 0}, 0.5f, 0.5f, 64, 64};
+    const std::vector<uint8_t> cells = rs.coveredCells(p, 4);
+    ASSERT_EQ(cells.size(), 256u);
+    for (int cy = 0; cy < 16; ++cy)
+        for (int cx = 0; cx < 16; ++cx) {
+            const bool inside = cx >= 3 && cx <= 12 && cy >= 3 && cy <= 12;
+            EXPECT_EQ(cells[size_t(cy * 16 + cx)], inside ? 1 : 0) << cx << "," << cy;
+        }
+    // A corner on the eye's plane cannot be projected: every cell counts as covered.
+    p.eye = {0, 0, 0};
+    for (uint8_t c : rs.coveredCells(p, 4)) EXPECT_EQ(c, 1);
+}
+
+TEST(RenderCulling, NoCameraRayOfASharedModelHitsOutsideItsCoveredCells) {
+    auto models = sharedModelFiles();
+    if (models.empty()) GTEST_SKIP() << "../shared/models is absent: culling property skipped";
+    render::RenderOptions o;
+    o.width = 96, o.height = 64;
+    for (const auto& path : models) {
+        SCOPED_TRACE(path.string());
+        engine::Scene scene = loadShared(path);
+        if (scene.worldTriangleCount() == 0) continue;
+        render::Renderer renderer(scene);
+        render::RenderScene rs(scene);
+        const render::PixelProjection p = projectionOf(renderer.frame({0.3f, 0.35f, 1}, o), o.width, o.height);
+        const std::vector<uint8_t> cells = rs.coveredCells(p, 4);
+        size_t hits = 0;
+        // Rays through each pixel's opposite corners: a hit must lie in a covered cell.
+        for (int y = 0; y < o.height; ++y)
+            for (int x = 0; x < o.width; ++x)
+                for (Vec3f j : {Vec3f{0, 0, 0}, Vec3f{0.999f, 0.999f, 0}}) {
+                    const float sx = (2 * (float(x) + j.x) / float(o.width) - 1) * p.tx, sy = (1 - 2 * (float(y) + j.y) / float(o.height)) * p.ty;
+                    const Vec3f dir = engine::normalizedOr(p.forward + p.right * sx + p.up * sy, p.forward);
+                    RTCRayHit hit;
+                    if (!rs.intersect(p.eye, dir, INFINITY, hit)) continue;
+                    ++hits;
+                    ASSERT_EQ(cells[size_t(y / 4) * size_t((o.width + 3) / 4) + size_t(x / 4)], 1) << x << "," << y;
+                }
+        EXPECT_GT(hits, 0u);
+    }
+}
+
+TEST(RenderCulling, ASmallObjectInAWideFrameLeavesMostCellsEmpty) {
+    engine::Material m;
+    const engine::Scene scene = sceneOf(test::icosphere(2), m);
+    render::Renderer r(scene);
+    render::RenderOptions o;
+    o.width = 48, o.height = 32, o.samplesPerPixel = 2;
+    const render::CameraView cam{{0, 2, 5.66f}, {0, 0, 0}, {0, 1, 0}, 60};  // 6 units away: 4.6 pixels wide
+    const render::RenderResult image = r.render(cam, o);
+    render::RenderScene rs(scene);
+    const std::vector<uint8_t> cells = rs.coveredCells(projectionOf(cam, o.width, o.height), 4);
+    size_t marked = 0, covered = 0;
+    for (uint8_t c : cells) marked += c;
+    EXPECT_LT(marked, cells.size() / 2) << "the sphere's image is small";
+    // ... and the sphere is still there (which rays may be skipped: the test above).
+    for (size_t i = 0; i < size_t(o.width) * size_t(o.height); ++i) covered += image.image.rgba[4 * i + 3] > 0;
+    EXPECT_GT(covered, 40u);
 }
