@@ -99,6 +99,37 @@ float wrapCoord(float t, engine::Wrap mode) {
     return t - std::floor(t);
 }
 
+/// An Embree device whose triangles sit in 8-wide BVHs where the CPU has AVX2. On AVX-512 CPUs
+/// Embree's default is a 4-wide BVH, chosen for 16-ray packets; the path tracer's secondary
+/// rays go one at a time, and single rays traversed the 8-wide one faster (2-core Xeon,
+/// Stanford bunny: 500-560 against 660-690 ns per diffuse bounce ray, frames 4-9 % faster,
+/// the same images). A configuration Embree refuses falls back to its defaults.
+RTCDevice newDevice() {
+#if defined(__x86_64__)
+    if (__builtin_cpu_supports("avx2")) {
+        if (RTCDevice device = rtcNewDevice("tri_accel=bvh8.triangle4")) {
+            RTCScene probe = rtcNewScene(device);
+            RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+            auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3));
+            auto* i = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), 1));
+            if (v && i) {
+                const float corners[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+                std::memcpy(v, corners, sizeof corners);
+                i[0] = 0, i[1] = 1, i[2] = 2;
+            }
+            rtcCommitGeometry(g);
+            rtcAttachGeometry(probe, g);
+            rtcReleaseGeometry(g);
+            rtcCommitScene(probe);
+            rtcReleaseScene(probe);
+            if (v && i && rtcGetDeviceError(device) == RTC_ERROR_NONE) return device;
+            rtcReleaseDevice(device);
+        }
+    }
+#endif
+    return rtcNewDevice(nullptr);
+}
+
 }  // namespace
 
 RTCGeometry RenderScene::triangleGeometry(const engine::Primitive& prim, const engine::Mat4f* toWorld, GeometryData& data) {
@@ -144,7 +175,7 @@ RenderScene::RenderScene(const engine::Scene& scene) : scene_(scene) {
     mips_.resize(scene.images.size());
     for (size_t i = 0; i < scene.images.size(); ++i)
         if (use[i]) mips_[i] = mipLevels(scene.images[i], use[i] == 1, srgbToLinear_);
-    device_ = rtcNewDevice(nullptr);
+    device_ = newDevice();
     if (!device_) throw Error(ErrorCode::Internal, "Embree: cannot create a device");
     // Embree's default (medium) build: a thumbnail renders a few small views of each model, and
     // the high-quality build (spatial splits) cost more than it saved. Stanford bunny, 2-core
@@ -198,6 +229,7 @@ RenderScene::RenderScene(const engine::Scene& scene) : scene_(scene) {
         Vec3f r0 = cross(c1, c2), r1 = cross(c2, c0), r2 = cross(c0, c1);
         d.normalRows = {Vec3f{r0.x, r1.x, r2.x}, Vec3f{r0.y, r1.y, r2.y}, Vec3f{r0.z, r1.z, r2.z}};
         d.handedness = dot(c0, r0) < 0 ? -1.f : 1.f;
+        d.identity = inst.transform.m == engine::Mat4f::identity().m;
         const auto instance = uint32_t(instances_.size());
         bool attached = false;
         if (meshScenes_[m]) {  // shared mesh: an Embree instance of its scene
@@ -428,13 +460,13 @@ ShadingPoint RenderScene::shade(const RTCRayHit& rh, Vec3f org, Vec3f dir, float
     const std::array<float, 3> w{1 - rh.hit.u - rh.hit.v, rh.hit.u, rh.hit.v};
     ShadingPoint sp;
     sp.position = org + dir * rh.ray.tfar;
-    Vec3f a = transformPoint(inst.toWorld, p.positions[t[0]]), b = transformPoint(inst.toWorld, p.positions[t[1]]),
-          c = transformPoint(inst.toWorld, p.positions[t[2]]);
+    auto toWorld = [&](Vec3f v) { return inst.identity ? v : transformPoint(inst.toWorld, v); };
+    const Vec3f a = toWorld(p.positions[t[0]]), b = toWorld(p.positions[t[1]]), c = toWorld(p.positions[t[2]]);
     const Vec3f crossed = cross(b - a, c - a);
     const float worldArea = 0.5f * length(crossed);
     Vec3f ng = normalize(crossed);
     auto toWorldNormal = [&](Vec3f n) {
-        return normalize({dot(inst.normalRows[0], n), dot(inst.normalRows[1], n), dot(inst.normalRows[2], n)});
+        return normalize(inst.identity ? n : Vec3f{dot(inst.normalRows[0], n), dot(inst.normalRows[1], n), dot(inst.normalRows[2], n)});
     };
     Vec3f n = ng;
     const auto& normals = g.normals();

@@ -66,6 +66,7 @@ class RenderScene {
         engine::Mat4f toWorld;
         std::array<Vec3f, 3> normalRows;  // cofactor rows of the upper 3×3: normal transform
         float handedness = 1;             // −1 for a mirroring transform
+        bool identity = false;            // toWorld is the identity: shading skips it
         int mesh = -1;
     };
     struct GeometryData {

@@ -152,9 +152,11 @@ struct Tracer {
             r.radiance += mul(throughput, sp.emission);
 
             // Next-event estimation of the environment.
-            Vec2f ul = sampler.next2();
-            float pick = sampler.next1(), lightPdf = 0;
-            Vec3f wl = env.sample(pick, ul, lightPdf);
+            // Three pairs per vertex: the light's direction, the two discrete choices (which
+            // light, which BSDF lobe) as one pair, and the bounce's direction.
+            const Vec2f ul = sampler.next2(), choice = sampler.next2();
+            float lightPdf = 0;
+            Vec3f wl = env.sample(choice.x, ul, lightPdf);
             float bsdfPdfL = 0;
             Vec3f f = bsdf.evalWithPdf(wl, bsdfPdfL);
             if (lightPdf > 0 && maxComponent(f) > 0) {
@@ -169,8 +171,8 @@ struct Tracer {
 
             // Path length as Embree's pathtracer counts it: 1 = the camera ray and its shadow ray.
             if (depth + 1 >= maxPathLength) break;
-            Vec2f ub = sampler.next2();
-            Bsdf::Sample s = bsdf.sample(ub, sampler.next1());
+            const Vec2f ub = sampler.next2();
+            Bsdf::Sample s = bsdf.sample(ub, choice.y);
             if (!s.valid) break;
             throughput = mul(throughput, s.weight);
             bsdfPdf = s.pdf;
