@@ -145,6 +145,7 @@ int main(int argc, char** argv) {
             std::fflush(stdout);
         }
     }
-    std::printf("ratio = ours / embree pathtracer (lower is better; raw: without our denoiser); medians of 5 rounds, ratios within a round; 2-core AMD EPYC\n");
+    std::printf("ratio = ours / embree pathtracer (lower is better; raw: without our denoiser); medians of 5 rounds, ratios within a round; %s\n",
+                vantage::bench::machine().c_str());
     return 0;
 }

@@ -102,6 +102,7 @@ int main(int argc, char** argv) {
                                {"spot", "common-3d-test-models/spot/spot_triangulated.obj", 0},
                                {"2CylinderEngine", "assimp-test-models/2CylinderEngine/2CylinderEngine.glb", 0},
                                {"bunny-subdivided-x2", "common-3d-test-models/stanford-bunny.obj", 2}};
+    std::printf("machine: %s\n", vantage::bench::machine().c_str());
     std::printf("%-28s %8s %8s %9s\n", "model", "vertices", "roi ms", "peak");
     for (const auto& c : cases) {
         if (!only.empty() && std::find(only.begin(), only.end(), c.name) == only.end()) continue;

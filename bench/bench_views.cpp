@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
         if (it->is_regular_file() && (ext == ".glb" || ext == ".gltf" || ext == ".obj")) models.push_back(it->path());
     }
     std::sort(models.begin(), models.end());
+    std::printf("machine: %s\n", vantage::bench::machine().c_str());
     std::printf("%-44s %7s %8s %8s  %s\n", "model", "working", "roi ms", "views ms", "split (ms) and views");
     std::vector<double> times;
     for (const auto& path : models) {

@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <thread>
 #include <vector>
 
 namespace vantage::bench {
@@ -15,6 +17,18 @@ namespace vantage::bench {
 inline std::filesystem::path sharedModels() {
     if (const char* env = std::getenv("VANTAGE_SHARED_MODELS")) return env;
     return std::filesystem::path(VANTAGE_SOURCE_DIR) / ".." / "shared" / "models";
+}
+
+/// What the figures were measured on: the CPU's model name and the threads available.
+inline std::string machine() {
+    std::ifstream in("/proc/cpuinfo");
+    std::string line, model = "unknown CPU";
+    while (std::getline(in, line))
+        if (line.rfind("model name", 0) == 0 && line.find(':') != std::string::npos) {
+            model = line.substr(line.find(':') + 2);
+            break;
+        }
+    return model + ", " + std::to_string(std::thread::hardware_concurrency()) + " threads";
 }
 
 inline engine::Scene loadScene(const std::filesystem::path& path) {

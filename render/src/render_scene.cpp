@@ -355,8 +355,10 @@ std::vector<uint8_t> RenderScene::coveredCells(const PixelProjection& camera, in
                 const float x0 = std::min({a.x, b.x, c.x}) - 1, x1 = std::max({a.x, b.x, c.x}) + 1;
                 const float y0 = std::min({a.y, b.y, c.y}) - 1, y1 = std::max({a.y, b.y, c.y}) + 1;
                 if (x1 < 0 || y1 < 0 || x0 > float(camera.width) || y0 > float(camera.height)) continue;
-                const int cx0 = std::max(0, int(x0) / cell), cx1 = std::min(cellsX - 1, int(std::min(x1, float(camera.width))) / cell);
-                const int cy0 = std::max(0, int(y0) / cell), cy1 = std::min(cellsY - 1, int(std::min(y1, float(camera.height))) / cell);
+                // Clamped to the image before the conversions (a corner near the eye's plane
+                // projects far outside it).
+                const int cx0 = int(std::max(x0, 0.f)) / cell, cx1 = std::min(cellsX - 1, int(std::min(x1, float(camera.width))) / cell);
+                const int cy0 = int(std::max(y0, 0.f)) / cell, cy1 = std::min(cellsY - 1, int(std::min(y1, float(camera.height))) / cell);
                 const size_t work = size_t(cx1 - cx0 + 1) * size_t(cy1 - cy0 + 1);
                 if (work > budget) return std::vector<uint8_t>(cells, 1);
                 budget -= work;
