@@ -330,7 +330,8 @@ bool PixelProjection::project(Vec3f p, Vec2f& pixel) const {
     const float z = dot(q, forward);
     if (!(z > 0)) return false;
     // The inverse of the camera ray's pixel → direction map (Renderer::render).
-    pixel = {(dot(q, right) / (z * tx) + 1) * 0.5f * float(width), (1 - dot(q, up) / (z * ty)) * 0.5f * float(height)};
+    const float inv = 1 / z;
+    pixel = {(dot(q, right) * inv / tx + 1) * 0.5f * float(width), (1 - dot(q, up) * inv / ty) * 0.5f * float(height)};
     return std::isfinite(pixel.x) && std::isfinite(pixel.y);
 }
 
@@ -340,6 +341,7 @@ std::vector<uint8_t> RenderScene::coveredCells(const PixelProjection& camera, in
     std::vector<uint8_t> covered(cells, 0);
     // Bounded work: beyond a few passes over the grid (many large triangles), mark everything.
     size_t budget = 16 * cells + 4 * scene_.worldTriangleCount();
+    const float perCell = 1 / float(cell);
     std::vector<Vec2f> pixels;
     std::vector<uint8_t> inFront;
     for (const InstanceData& inst : instances_)
@@ -347,7 +349,7 @@ std::vector<uint8_t> RenderScene::coveredCells(const PixelProjection& camera, in
             const auto& prim = *g.primitive;
             pixels.resize(prim.positions.size()), inFront.resize(prim.positions.size());
             for (size_t v = 0; v < prim.positions.size(); ++v)
-                inFront[v] = camera.project(transformPoint(inst.toWorld, prim.positions[v]), pixels[v]);
+                inFront[v] = camera.project(inst.identity ? prim.positions[v] : transformPoint(inst.toWorld, prim.positions[v]), pixels[v]);
             for (const auto& t : prim.triangles) {
                 if (!inFront[t[0]] || !inFront[t[1]] || !inFront[t[2]]) return std::vector<uint8_t>(cells, 1);
                 const Vec2f a = pixels[t[0]], b = pixels[t[1]], c = pixels[t[2]];
@@ -356,9 +358,10 @@ std::vector<uint8_t> RenderScene::coveredCells(const PixelProjection& camera, in
                 const float y0 = std::min({a.y, b.y, c.y}) - 1, y1 = std::max({a.y, b.y, c.y}) + 1;
                 if (x1 < 0 || y1 < 0 || x0 > float(camera.width) || y0 > float(camera.height)) continue;
                 // Clamped to the image before the conversions (a corner near the eye's plane
-                // projects far outside it).
-                const int cx0 = int(std::max(x0, 0.f)) / cell, cx1 = std::min(cellsX - 1, int(std::min(x1, float(camera.width))) / cell);
-                const int cy0 = int(std::max(y0, 0.f)) / cell, cy1 = std::min(cellsY - 1, int(std::min(y1, float(camera.height))) / cell);
+                // projects far outside it); scaled, not divided (integer division was most of
+                // the time), which the pixel of slack absorbs.
+                const int cx0 = int(std::max(x0, 0.f) * perCell), cx1 = std::min(cellsX - 1, int(std::min(x1, float(camera.width)) * perCell));
+                const int cy0 = int(std::max(y0, 0.f) * perCell), cy1 = std::min(cellsY - 1, int(std::min(y1, float(camera.height)) * perCell));
                 const size_t work = size_t(cx1 - cx0 + 1) * size_t(cy1 - cy0 + 1);
                 if (work > budget) return std::vector<uint8_t>(cells, 1);
                 budget -= work;
