@@ -325,6 +325,10 @@ bool RenderScene::occluded(Vec3f org, Vec3f dir, float tmax) const {
     return ray.tfar < 0;
 }
 
+namespace {
+constexpr float kMaxCullingTangent = 5.6712818f;  // tan 80°
+}  // namespace
+
 bool PixelProjection::project(Vec3f p, Vec2f& pixel) const {
     const Vec3f q = p - eye;
     const float z = dot(q, forward);
@@ -338,25 +342,36 @@ bool PixelProjection::project(Vec3f p, Vec2f& pixel) const {
 std::vector<uint8_t> RenderScene::coveredCells(const PixelProjection& camera, int cell) const {
     const int cellsX = (camera.width + cell - 1) / cell, cellsY = (camera.height + cell - 1) / cell;
     const size_t cells = size_t(cellsX) * size_t(cellsY);
+    // Beyond 160° across, a pixel's angle near the frame's edges is finer than the rounding of
+    // the camera's rays and of this projection: no culling.
+    if (!(std::max(camera.tx, camera.ty) < kMaxCullingTangent)) return std::vector<uint8_t>(cells, 1);
     std::vector<uint8_t> covered(cells, 0);
     // Bounded work: beyond a few passes over the grid (many large triangles), mark everything.
     size_t budget = 16 * cells + 4 * scene_.worldTriangleCount();
     const float perCell = 1 / float(cell);
+    const float slack = 1;  // pixels, for rounding (see the wide-camera test)
     std::vector<Vec2f> pixels;
-    std::vector<uint8_t> inFront;
+    enum : uint8_t { kBehind, kProjected, kUnprojectable };  // kUnprojectable: ahead, not finite
+    std::vector<uint8_t> state;
     for (const InstanceData& inst : instances_)
         for (const GeometryData& g : geometries_[size_t(inst.mesh)]) {
             const auto& prim = *g.primitive;
-            pixels.resize(prim.positions.size()), inFront.resize(prim.positions.size());
-            for (size_t v = 0; v < prim.positions.size(); ++v)
-                inFront[v] = camera.project(inst.identity ? prim.positions[v] : transformPoint(inst.toWorld, prim.positions[v]), pixels[v]);
+            pixels.resize(prim.positions.size()), state.resize(prim.positions.size());
+            for (size_t v = 0; v < prim.positions.size(); ++v) {
+                const Vec3f world = inst.identity ? prim.positions[v] : transformPoint(inst.toWorld, prim.positions[v]);
+                state[v] = !(dot(world - camera.eye, camera.forward) > 0) ? kBehind : camera.project(world, pixels[v]) ? kProjected : kUnprojectable;
+            }
             for (const auto& t : prim.triangles) {
-                if (!inFront[t[0]] || !inFront[t[1]] || !inFront[t[2]]) return std::vector<uint8_t>(cells, 1);
+                // Wholly behind the eye's plane: no camera ray reaches it (their directions
+                // all point forward). Partly behind: its image is unbounded.
+                const uint8_t s0 = state[t[0]], s1 = state[t[1]], s2 = state[t[2]];
+                if (s0 == kBehind && s1 == kBehind && s2 == kBehind) continue;
+                if (s0 != kProjected || s1 != kProjected || s2 != kProjected) return std::vector<uint8_t>(cells, 1);
                 const Vec2f a = pixels[t[0]], b = pixels[t[1]], c = pixels[t[2]];
                 // The corners' rectangle holds the triangle's image; a pixel wider for rounding.
-                const float x0 = std::min({a.x, b.x, c.x}) - 1, x1 = std::max({a.x, b.x, c.x}) + 1;
-                const float y0 = std::min({a.y, b.y, c.y}) - 1, y1 = std::max({a.y, b.y, c.y}) + 1;
-                if (x1 < 0 || y1 < 0 || x0 > float(camera.width) || y0 > float(camera.height)) continue;
+                const float x0 = std::min({a.x, b.x, c.x}) - slack, x1 = std::max({a.x, b.x, c.x}) + slack;
+                const float y0 = std::min({a.y, b.y, c.y}) - slack, y1 = std::max({a.y, b.y, c.y}) + slack;
+                if (x1 < 0 || y1 < 0 || x0 >= float(camera.width) || y0 >= float(camera.height)) continue;
                 // Clamped to the image before the conversions (a corner near the eye's plane
                 // projects far outside it); scaled, not divided (integer division was most of
                 // the time), which the pixel of slack absorbs.

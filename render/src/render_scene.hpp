@@ -58,8 +58,10 @@ class RenderScene {
     bool empty() const { return top_ == nullptr; }
     /// Which cells (cell × cell pixels, row by row) of the image some triangle may cover: each
     /// triangle marks the cells of its corners' bounding rectangle, widened by a pixel. A camera
-    /// ray through an unmarked cell meets nothing. Every cell, when a corner lies behind the eye
-    /// or when large triangles would make the marking cost more than a few passes over the grid.
+    /// ray through an unmarked cell meets nothing. Triangles wholly behind the eye mark nothing;
+    /// every cell is marked when a triangle crosses the eye's plane, when the frame is wider
+    /// than 160°, or when large triangles would make the marking cost more than a few passes
+    /// over the grid.
     std::vector<uint8_t> coveredCells(const PixelProjection&, int cell) const;
 
     struct InstanceData {

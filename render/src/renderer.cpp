@@ -25,7 +25,7 @@ using engine::isFinite;
 struct Renderer::Impl {
     explicit Impl(const engine::Scene& s) : scene(s), bound(engine::minimalBoundingSphere(scene.framingPoints())) {}
     RenderScene scene;
-    EnergyTables tables;
+    const EnergyTables& tables = EnergyTables::shared();
     engine::Sphere bound;
 };
 

@@ -586,8 +586,48 @@ TEST(RenderCulling, TheCoveredCellsOfAQuadAreTheCellsOfItsImage) {
             const bool inside = cx >= 3 && cx <= 12 && cy >= 3 && cy <= 12;
             EXPECT_EQ(cells[size_t(cy * 16 + cx)], inside ? 1 : 0) << cx << "," << cy;
         }
-    // A corner on the eye's plane cannot be projected: every cell counts as covered.
-    p.eye = {0, 0, 0};
+    // Looking along +x from the quad's centre, it crosses the eye's plane: its image is
+    // unbounded and every cell counts as covered.
+    p.eye = {0, 0, 0}, p.forward = {1, 0, 0}, p.right = {0, 0, -1};
+    for (uint8_t c : rs.coveredCells(p, 4)) EXPECT_EQ(c, 1);
+    // Looking away from it, it is wholly behind the eye: nothing is covered.
+    p = {{0, 0, 4}, {0, 0, 1}, {-1, 0, 0}, {0, 1, 0}, 0.5f, 0.5f, 64, 64};
+    for (uint8_t c : rs.coveredCells(p, 4)) EXPECT_EQ(c, 0);
+}
+
+TEST(RenderCulling, AWideCameraLosesNoHitToRounding) {
+    // 8192 × 1 pixels, 157° across (tx = 5), the eye away from the origin: a fence of 4,000
+    // small triangles on a circle round the eye, from −78.6° to 78.6°, each a few pixels wide,
+    // where a pixel's angle is finest.
+    engine::Material m;
+    engine::TriangleMesh fence;
+    const Vec3f eye{10, 5, 7};
+    for (int k = 0; k < 4000; ++k) {
+        const float a = (-78.6f + 157.2f * float(k) / 3999) * 3.14159265f / 180;
+        const Vec3f c = eye + Vec3f{5 * std::sin(a), 0, -5 * std::cos(a)}, side{0.002f * std::cos(a), 0, 0.002f * std::sin(a)};
+        const auto base = uint32_t(fence.positions.size());
+        fence.positions.insert(fence.positions.end(), {c - side + Vec3f{0, -0.01f, 0}, c + side + Vec3f{0, -0.01f, 0}, c + Vec3f{0, 0.01f, 0}});
+        fence.triangles.push_back({base, base + 1, base + 2});
+    }
+    const engine::Scene scene = sceneOf(fence, m, false);
+    render::RenderScene rs(scene);
+    render::PixelProjection p{eye, {0, 0, -1}, {1, 0, 0}, {0, 1, 0}, 5, 5.f / 8192, 8192, 1};
+    const std::vector<uint8_t> cells = rs.coveredCells(p, 4);
+    size_t hits = 0, lost = 0, marked = 0;
+    for (uint8_t c : cells) marked += c;
+    for (int x = 0; x < p.width; ++x)
+        for (float j : {0.f, 0.25f, 0.5f, 0.75f, 0.999f}) {
+            const float sx = (2 * (float(x) + j) / float(p.width) - 1) * p.tx;
+            RTCRayHit hit;
+            if (!rs.intersect(p.eye, engine::normalizedOr(p.forward + p.right * sx, p.forward), INFINITY, hit)) continue;
+            ++hits;
+            lost += cells[size_t(x / 4)] == 0;
+        }
+    EXPECT_GT(hits, 1000u);
+    EXPECT_EQ(lost, 0u);
+    EXPECT_LT(marked, cells.size()) << "culling is on at 157°";
+    // Wider than 160°: no culling.
+    p.tx = 6;
     for (uint8_t c : rs.coveredCells(p, 4)) EXPECT_EQ(c, 1);
 }
 
@@ -626,7 +666,7 @@ TEST(RenderCulling, ASmallObjectInAWideFrameLeavesMostCellsEmpty) {
     render::Renderer r(scene);
     render::RenderOptions o;
     o.width = 48, o.height = 32, o.samplesPerPixel = 2;
-    const render::CameraView cam{{0, 2, 5.66f}, {0, 0, 0}, {0, 1, 0}, 60};  // 6 units away: 4.6 pixels wide
+    const render::CameraView cam{{0, 2, 5.66f}, {0, 0, 0}, {0, 1, 0}, 60};  // 6 units away: 4.6 pixels in radius
     const render::RenderResult image = r.render(cam, o);
     render::RenderScene rs(scene);
     const std::vector<uint8_t> cells = rs.coveredCells(projectionOf(cam, o.width, o.height), 4);
