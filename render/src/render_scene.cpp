@@ -5,6 +5,10 @@
 #include "vantage/engine/prepare.hpp"
 #include "vantage/render/render.hpp"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <atomic>
 #include <cstring>
 
 namespace vantage::render {
@@ -347,42 +351,55 @@ std::vector<uint8_t> RenderScene::coveredCells(const PixelProjection& camera, in
     if (!(std::max(camera.tx, camera.ty) < kMaxCullingTangent)) return std::vector<uint8_t>(cells, 1);
     std::vector<uint8_t> covered(cells, 0);
     // Bounded work: beyond a few passes over the grid (many large triangles), mark everything.
-    size_t budget = 16 * cells + 4 * scene_.worldTriangleCount();
-    const float perCell = 1 / float(cell);
-    const float slack = 1;  // pixels, for rounding (see the wide-camera test)
-    std::vector<Vec2f> pixels;
+    // The total is the same whatever the order, so the outcome does not depend on threads.
+    const size_t budget = 16 * cells + 4 * scene_.worldTriangleCount();
+    std::atomic<size_t> work{0};
+    std::atomic<bool> unbounded{false};  // a triangle crosses the eye's plane or cannot be projected
+    const float perCell = 1 / float(cell), slack = 1;  // pixels, for rounding (see the wide-camera test)
     enum : uint8_t { kBehind, kProjected, kUnprojectable };  // kUnprojectable: ahead, not finite
+    std::vector<Vec2f> pixels;
     std::vector<uint8_t> state;
     for (const InstanceData& inst : instances_)
         for (const GeometryData& g : geometries_[size_t(inst.mesh)]) {
             const auto& prim = *g.primitive;
             pixels.resize(prim.positions.size()), state.resize(prim.positions.size());
-            for (size_t v = 0; v < prim.positions.size(); ++v) {
-                const Vec3f world = inst.identity ? prim.positions[v] : transformPoint(inst.toWorld, prim.positions[v]);
-                state[v] = !(dot(world - camera.eye, camera.forward) > 0) ? kBehind : camera.project(world, pixels[v]) ? kProjected : kUnprojectable;
-            }
-            for (const auto& t : prim.triangles) {
-                // Wholly behind the eye's plane: no camera ray reaches it (their directions
-                // all point forward). Partly behind: its image is unbounded.
-                const uint8_t s0 = state[t[0]], s1 = state[t[1]], s2 = state[t[2]];
-                if (s0 == kBehind && s1 == kBehind && s2 == kBehind) continue;
-                if (s0 != kProjected || s1 != kProjected || s2 != kProjected) return std::vector<uint8_t>(cells, 1);
-                const Vec2f a = pixels[t[0]], b = pixels[t[1]], c = pixels[t[2]];
-                // The corners' rectangle holds the triangle's image; a pixel wider for rounding.
-                const float x0 = std::min({a.x, b.x, c.x}) - slack, x1 = std::max({a.x, b.x, c.x}) + slack;
-                const float y0 = std::min({a.y, b.y, c.y}) - slack, y1 = std::max({a.y, b.y, c.y}) + slack;
-                if (x1 < 0 || y1 < 0 || x0 >= float(camera.width) || y0 >= float(camera.height)) continue;
-                // Clamped to the image before the conversions (a corner near the eye's plane
-                // projects far outside it); scaled, not divided (integer division was most of
-                // the time), which the pixel of slack absorbs.
-                const int cx0 = int(std::max(x0, 0.f) * perCell), cx1 = std::min(cellsX - 1, int(std::min(x1, float(camera.width)) * perCell));
-                const int cy0 = int(std::max(y0, 0.f) * perCell), cy1 = std::min(cellsY - 1, int(std::min(y1, float(camera.height)) * perCell));
-                const size_t work = size_t(cx1 - cx0 + 1) * size_t(cy1 - cy0 + 1);
-                if (work > budget) return std::vector<uint8_t>(cells, 1);
-                budget -= work;
-                for (int cy = cy0; cy <= cy1; ++cy)
-                    std::fill_n(&covered[size_t(cy) * size_t(cellsX) + size_t(cx0)], size_t(cx1 - cx0 + 1), uint8_t(1));
-            }
+            tbb::parallel_for(tbb::blocked_range<size_t>(0, prim.positions.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+                for (size_t v = r.begin(); v < r.end(); ++v) {
+                    const Vec3f world = inst.identity ? prim.positions[v] : transformPoint(inst.toWorld, prim.positions[v]);
+                    state[v] = !(dot(world - camera.eye, camera.forward) > 0) ? kBehind : camera.project(world, pixels[v]) ? kProjected : kUnprojectable;
+                }
+            });
+            tbb::parallel_for(tbb::blocked_range<size_t>(0, prim.triangles.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+                for (size_t i = r.begin(); i < r.end(); ++i) {
+                    if (unbounded.load(std::memory_order_relaxed) || work.load(std::memory_order_relaxed) > budget) return;
+                    const auto& t = prim.triangles[i];
+                    // Wholly behind the eye's plane: no camera ray reaches it (their directions
+                    // all point forward). Partly behind: its image is unbounded.
+                    const uint8_t s0 = state[t[0]], s1 = state[t[1]], s2 = state[t[2]];
+                    if (s0 == kBehind && s1 == kBehind && s2 == kBehind) continue;
+                    if (s0 != kProjected || s1 != kProjected || s2 != kProjected) {
+                        unbounded = true;
+                        return;
+                    }
+                    const Vec2f a = pixels[t[0]], b = pixels[t[1]], c = pixels[t[2]];
+                    // The corners' rectangle holds the triangle's image, widened for rounding.
+                    const float x0 = std::min({a.x, b.x, c.x}) - slack, x1 = std::max({a.x, b.x, c.x}) + slack;
+                    const float y0 = std::min({a.y, b.y, c.y}) - slack, y1 = std::max({a.y, b.y, c.y}) + slack;
+                    if (x1 < 0 || y1 < 0 || x0 >= float(camera.width) || y0 >= float(camera.height)) continue;
+                    // Clamped to the image before the conversions (a corner near the eye's plane
+                    // projects far outside it); scaled, not divided (integer division was most
+                    // of the time), which the pixel of slack absorbs.
+                    const int cx0 = int(std::max(x0, 0.f) * perCell), cx1 = std::min(cellsX - 1, int(std::min(x1, float(camera.width)) * perCell));
+                    const int cy0 = int(std::max(y0, 0.f) * perCell), cy1 = std::min(cellsY - 1, int(std::min(y1, float(camera.height)) * perCell));
+                    const size_t n = size_t(cx1 - cx0 + 1) * size_t(cy1 - cy0 + 1);
+                    if (work.fetch_add(n, std::memory_order_relaxed) + n > budget) return;
+                    // Several threads may mark one cell; they all write 1.
+                    for (int cy = cy0; cy <= cy1; ++cy)
+                        for (int cx = cx0; cx <= cx1; ++cx)
+                            std::atomic_ref<uint8_t>(covered[size_t(cy) * size_t(cellsX) + size_t(cx)]).store(1, std::memory_order_relaxed);
+                }
+            });
+            if (unbounded || work > budget) return std::vector<uint8_t>(cells, 1);
         }
     return covered;
 }
