@@ -80,37 +80,31 @@ void Environment::mapCoordinates(Vec3f d, int& x, int& y, float& sinTheta) const
     sinTheta = std::sin(theta);
 }
 
-Vec3f Environment::radiance(Vec3f dir) const {
-    if (map_) {
-        int x, y;
-        float s;
-        mapCoordinates(dir, x, y, s);
-        return mapTexel(x, y);
-    }
-    float t = 0.5f * (1 + std::clamp(dot(dir, up_), -1.f, 1.f));
-    Vec3f l = lerp(ambientBottom_, ambientTop_, t);
-    for (const auto& d : discs_)
-        if (dot(dir, d.dir) >= d.cosMax) l += d.radiance;
-    return l;
+float Environment::mapDensity(int x, int y, float sinTheta) const {
+    const float* cdf = &colCdf_[size_t(y) * size_t(map_->width + 1)];
+    float p = (rowCdf_[size_t(y) + 1] - rowCdf_[size_t(y)]) * (cdf[x + 1] - cdf[x]);  // of the texel
+    float solidAngle = (2 * kPi / float(map_->width)) * (kPi / float(map_->height)) * std::max(sinTheta, 1e-6f);
+    return p / solidAngle;
 }
 
-float Environment::pdf(Vec3f dir) const {
+Vec3f Environment::radiance(Vec3f dir, float& density) const {
     if (map_) {
         int x, y;
         float sinTheta;
         mapCoordinates(dir, x, y, sinTheta);
-        const float* cdf = &colCdf_[size_t(y) * size_t(map_->width + 1)];
-        float p = (rowCdf_[size_t(y) + 1] - rowCdf_[size_t(y)]) * (cdf[x + 1] - cdf[x]);  // of the texel
-        float solidAngle = (2 * kPi / float(map_->width)) * (kPi / float(map_->height)) * std::max(sinTheta, 1e-6f);
-        return p / solidAngle;
+        density = mapDensity(x, y, sinTheta);
+        return mapTexel(x, y);
     }
+    float t = 0.5f * (1 + std::clamp(dot(dir, up_), -1.f, 1.f));
+    Vec3f l = lerp(ambientBottom_, ambientTop_, t);
     float p = ambientChance_ / (4 * kPi);
     for (const auto& d : discs_)
-        if (dot(dir, d.dir) >= d.cosMax) p += d.density;
-    return p;
+        if (dot(dir, d.dir) >= d.cosMax) l += d.radiance, p += d.density;
+    density = p;
+    return l;
 }
 
-Vec3f Environment::sample(float uPick, Vec2f uv, float& density) const {
+Vec3f Environment::sample(float uPick, Vec2f uv, float& density, Vec3f& light) const {
     if (map_) {
         (void)uPick;
         const int w = map_->width, h = map_->height;
@@ -125,7 +119,7 @@ Vec3f Environment::sample(float uPick, Vec2f uv, float& density) const {
         float phi = 2 * kPi * (float(x) + std::clamp(fx, 0.f, 0.999f)) / float(w);
         float theta = kPi * (float(y) + std::clamp(fy, 0.f, 0.999f)) / float(h);
         Vec3f dir{std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi)};
-        density = pdf(dir);
+        light = radiance(dir, density);
         return dir;
     }
     Vec3f dir;
@@ -139,7 +133,7 @@ Vec3f Environment::sample(float uPick, Vec2f uv, float& density) const {
         }
     }
     dir = chosen ? chosen->frame.toWorld(uniformCone(uv, chosen->cosMax)) : uniformSphere(uv);
-    density = pdf(dir);
+    light = radiance(dir, density);
     return dir;
 }
 

@@ -19,10 +19,11 @@ class Environment {
     /// An equirectangular map (must outlive the environment), importance-sampled by luminance.
     static Environment map(const EnvironmentMap&, float intensity);
 
-    Vec3f radiance(Vec3f dir) const;
-    float pdf(Vec3f dir) const;
-    /// A direction with its density; u picks the light, uv the direction in it.
-    Vec3f sample(float uPick, Vec2f uv, float& pdf) const;
+    /// The radiance from `dir`, and the density with which sample() picks it: a path that
+    /// leaves the scene needs both (one pass over the lights, one map lookup).
+    Vec3f radiance(Vec3f dir, float& pdf) const;
+    /// A direction with its density and radiance; u picks the light, uv the direction in it.
+    Vec3f sample(float uPick, Vec2f uv, float& pdf, Vec3f& radiance) const;
 
   private:
     struct Disc {
@@ -44,6 +45,7 @@ class Environment {
     float mapTotal_ = 0;
     Vec3f mapTexel(int x, int y) const;
     void mapCoordinates(Vec3f dir, int& x, int& y, float& sinTheta) const;
+    float mapDensity(int x, int y, float sinTheta) const;
 };
 
 }  // namespace vantage::render

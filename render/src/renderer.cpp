@@ -133,8 +133,9 @@ struct Tracer {
             const bool hit = depth == 0 && first ? (rh = *first).hit.geomID != RTC_INVALID_GEOMETRY_ID : scene.intersect(org, dir, INFINITY, rh);
             if (!hit) {
                 if (depth > 0) {
-                    float w = powerHeuristic(bsdfPdf, env.pdf(dir));
-                    r.radiance += mul(throughput, env.radiance(dir)) * (w * (depth == 1 ? occlusion : 1.f));
+                    float lightPdf = 0;
+                    const Vec3f light = env.radiance(dir, lightPdf);
+                    r.radiance += mul(throughput, light) * (powerHeuristic(bsdfPdf, lightPdf) * (depth == 1 ? occlusion : 1.f));
                 }
                 break;
             }
@@ -156,7 +157,8 @@ struct Tracer {
             // light, which BSDF lobe) as one pair, and the bounce's direction.
             const Vec2f ul = sampler.next2(), choice = sampler.next2();
             float lightPdf = 0;
-            Vec3f wl = env.sample(choice.x, ul, lightPdf);
+            Vec3f light;
+            const Vec3f wl = env.sample(choice.x, ul, lightPdf, light);
             float bsdfPdfL = 0;
             Vec3f f = bsdf.evalWithPdf(wl, bsdfPdfL);
             if (lightPdf > 0 && maxComponent(f) > 0) {
@@ -165,7 +167,7 @@ struct Tracer {
                     // At the last vertex no bounce follows to carry BSDF sampling's share of
                     // the MIS weight, so the light sample takes all of it.
                     float w = depth + 1 >= maxPathLength ? 1.f : powerHeuristic(lightPdf, bsdfPdfL);
-                    r.radiance += mul(throughput, mul(f, env.radiance(wl))) * (w / lightPdf * (depth == 0 ? occlusion : 1.f));
+                    r.radiance += mul(throughput, mul(f, light)) * (w / lightPdf * (depth == 0 ? occlusion : 1.f));
                 }
             }
 
