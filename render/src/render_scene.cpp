@@ -106,7 +106,7 @@ float wrapCoord(float t, engine::Wrap mode) {
 /// An Embree device whose triangles sit in 8-wide BVHs where the CPU has AVX2. On AVX-512 CPUs
 /// Embree's default is a 4-wide BVH, chosen for 16-ray packets; the path tracer's secondary
 /// rays go one at a time, and single rays traversed the 8-wide one faster (2-core Xeon,
-/// Stanford bunny: 500-560 against 660-690 ns per diffuse bounce ray, frames 4-9 % faster,
+/// Stanford bunny: 500-560 against 660-690 ns per diffuse bounce ray, frames 3-9 % faster,
 /// the same images). A configuration Embree refuses falls back to its defaults.
 RTCDevice newDevice() {
 #if defined(__x86_64__)
@@ -183,7 +183,7 @@ RenderScene::RenderScene(const engine::Scene& scene) : scene_(scene) {
     if (!device_) throw Error(ErrorCode::Internal, "Embree: cannot create a device");
     // Embree's default (medium) build: a thumbnail renders a few small views of each model, and
     // the high-quality build (spatial splits) cost more than it saved. Stanford bunny, 2-core
-    // Xeon: the renderer's set-up took 270-306 ms with it and 83 ms without, while 256² frames
+    // Xeon: the renderer's set-up took 270-306 ms with it and 83-102 ms without, while 256² frames
     // (16 spp, path length 8) took the same time either way within this machine's noise.
     const RTCBuildQuality quality = RTC_BUILD_QUALITY_MEDIUM;
     std::vector<int> uses(scene.meshes.size(), 0);
