@@ -180,6 +180,9 @@ RenderScene::RenderScene(const engine::Scene& scene) : scene_(scene) {
     for (size_t i = 0; i < scene.images.size(); ++i)
         if (use[i]) mips_[i] = mipLevels(scene.images[i], use[i] == 1, srgbToLinear_);
     device_ = newDevice();
+#if defined(__x86_64__)
+    packets_ = !__builtin_cpu_supports("avx512f");
+#endif
     if (!device_) throw Error(ErrorCode::Internal, "Embree: cannot create a device");
     // Embree's default (medium) build: a thumbnail renders a few small views of each model, and
     // the high-quality build (spatial splits) cost more than it saved. Stanford bunny, 2-core
@@ -291,6 +294,11 @@ bool RenderScene::intersect(Vec3f org, Vec3f dir, float tmax, RTCRayHit& rh) con
 void RenderScene::intersect16(Vec3f org, const Vec3f* dirs, const int* valid, RTCRayHit* hits) const {
     for (int i = 0; i < 16; ++i) hits[i] = {}, hits[i].hit.geomID = RTC_INVALID_GEOMETRY_ID;
     if (!top_) return;
+    if (!packets_) {
+        for (int i = 0; i < 16; ++i)
+            if (valid[i]) intersect(org, dirs[i], INFINITY, hits[i]);
+        return;
+    }
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;

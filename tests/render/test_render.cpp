@@ -660,6 +660,48 @@ TEST(RenderCulling, NoCameraRayOfASharedModelHitsOutsideItsCoveredCells) {
     }
 }
 
+TEST(RenderCamera, PacketsAndSingleRaysFindTheSameHits) {
+    auto models = sharedModelFiles();
+    if (models.empty()) GTEST_SKIP() << "../shared/models is absent: camera packets compared on no model";
+    render::RenderOptions o;
+    o.width = 64, o.height = 48;
+    for (const auto& path : models) {
+        SCOPED_TRACE(path.string());
+        engine::Scene scene = loadShared(path);
+        if (scene.worldTriangleCount() == 0) continue;
+        render::Renderer renderer(scene);
+        render::RenderScene rs(scene);
+        const render::PixelProjection p = projectionOf(renderer.frame({0.3f, 0.35f, 1}, o), o.width, o.height);
+        size_t hits = 0;
+        for (int by = 0; by < o.height; by += 4)
+            for (int bx = 0; bx < o.width; bx += 4) {
+                Vec3f dirs[16];
+                int valid[16];
+                for (int k = 0; k < 16; ++k) {
+                    const float sx = (2 * (float(bx + (k & 3)) + 0.5f) / float(o.width) - 1) * p.tx;
+                    const float sy = (1 - 2 * (float(by + (k >> 2)) + 0.5f) / float(o.height)) * p.ty;
+                    dirs[k] = engine::normalizedOr(p.forward + p.right * sx + p.up * sy, p.forward);
+                    valid[k] = k != 5;  // one lane off: it must stay a miss
+                }
+                RTCRayHit packed[16], single[16];
+                rs.setCameraPackets(true);
+                rs.intersect16(p.eye, dirs, valid, packed);
+                rs.setCameraPackets(false);
+                rs.intersect16(p.eye, dirs, valid, single);
+                for (int k = 0; k < 16; ++k) {
+                    ASSERT_EQ(packed[k].hit.geomID, single[k].hit.geomID) << bx << "," << by << " lane " << k;
+                    if (single[k].hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+                    ++hits;
+                    EXPECT_EQ(packed[k].hit.primID, single[k].hit.primID);
+                    EXPECT_EQ(packed[k].hit.instID[0], single[k].hit.instID[0]);
+                    EXPECT_NEAR(packed[k].ray.tfar, single[k].ray.tfar, 1e-5f * single[k].ray.tfar);
+                }
+                EXPECT_EQ(single[5].hit.geomID, RTC_INVALID_GEOMETRY_ID);
+            }
+        EXPECT_GT(hits, 0u);
+    }
+}
+
 TEST(RenderCulling, ASmallObjectInAWideFrameLeavesMostCellsEmpty) {
     engine::Material m;
     const engine::Scene scene = sceneOf(test::icosphere(2), m);
