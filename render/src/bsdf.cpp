@@ -64,6 +64,7 @@ EnergyTables::EnergyTables() {
                 a += w * (1 - fw), b += w * fw;
             }
             ab_[size_t(ri * kSize + mi)] = {float(a / kSamples), float(b / kSamples)};
+            albedo_[size_t(ri * kSize + mi)] = ab_[size_t(ri * kSize + mi)].x + ab_[size_t(ri * kSize + mi)].y;
             avg += 2 * double(mu) * (a + b) / kSamples / kSize;
         }
         average_[size_t(ri)] = float(avg);
@@ -75,42 +76,60 @@ const EnergyTables& EnergyTables::shared() {
     return tables;
 }
 
-Vec2f EnergyTables::singleScatter(float cosTheta, float roughness) const {
-    float x = std::clamp(cosTheta * kSize - 0.5f, 0.f, float(kSize - 1));
-    float y = std::clamp(roughness * kSize - 0.5f, 0.f, float(kSize - 1));
-    int x0 = int(x), y0 = int(y), x1 = std::min(x0 + 1, kSize - 1), y1 = std::min(y0 + 1, kSize - 1);
-    float fx = x - float(x0), fy = y - float(y0);
-    auto at = [&](int xi, int yi) { return ab_[size_t(yi * kSize + xi)]; };
-    Vec2f a = at(x0, y0), b = at(x1, y0), c = at(x0, y1), d = at(x1, y1);
-    auto mix = [](Vec2f p, Vec2f q, float t) { return Vec2f{p.x + (q.x - p.x) * t, p.y + (q.y - p.y) * t}; };
-    return mix(mix(a, b, fx), mix(c, d, fx), fy);
+EnergyTables::Row EnergyTables::row(float roughness) const {
+    const float y = std::clamp(roughness * kSize - 0.5f, 0.f, float(kSize - 1));
+    Row r;
+    r.lo = int(y), r.hi = std::min(r.lo + 1, kSize - 1), r.t = y - float(r.lo);
+    return r;
 }
 
-float EnergyTables::average(float roughness) const {
-    float y = std::clamp(roughness * kSize - 0.5f, 0.f, float(kSize - 1));
-    int y0 = int(y), y1 = std::min(y0 + 1, kSize - 1);
-    float f = y - float(y0);
-    return average_[size_t(y0)] * (1 - f) + average_[size_t(y1)] * f;
+int EnergyTables::column(float cosTheta, float& t) {
+    const float x = std::clamp(cosTheta * kSize - 0.5f, 0.f, float(kSize - 1));
+    const int x0 = std::min(int(x), kSize - 2);  // x0 + 1 is a column; at the last, t = 1
+    t = x - float(x0);
+    return x0;
 }
+
+Vec2f EnergyTables::singleScatter(float cosTheta, Row r) const {
+    float fx;
+    const int x0 = column(cosTheta, fx);
+    auto mix = [](Vec2f p, Vec2f q, float t) { return Vec2f{p.x + (q.x - p.x) * t, p.y + (q.y - p.y) * t}; };
+    const Vec2f* lo = &ab_[size_t(r.lo * kSize + x0)];
+    const Vec2f* hi = &ab_[size_t(r.hi * kSize + x0)];
+    return mix(mix(lo[0], lo[1], fx), mix(hi[0], hi[1], fx), r.t);
+}
+
+float EnergyTables::albedo(float cosTheta, Row r) const {
+    float fx;
+    const int x0 = column(cosTheta, fx);
+    const float* lo = &albedo_[size_t(r.lo * kSize + x0)];
+    const float* hi = &albedo_[size_t(r.hi * kSize + x0)];
+    const float a = lo[0] + (lo[1] - lo[0]) * fx, b = hi[0] + (hi[1] - hi[0]) * fx;
+    return a + (b - a) * r.t;
+}
+
+float EnergyTables::average(Row r) const { return average_[size_t(r.lo)] * (1 - r.t) + average_[size_t(r.hi)] * r.t; }
 
 Bsdf::Bsdf(const Material& m, const Frame& shading, Vec3f wo, const EnergyTables& tables)
     : frame_(shading), tables_(tables) {
     wo_ = frame_.toLocal(wo);
     wo_.z = std::max(wo_.z, 1e-4f);
     wo_ = normalize(wo_);
-    roughness_ = std::clamp(m.roughness, 0.02f, 1.f);
-    alpha_ = alphaOf(roughness_);
+    const float roughness = std::clamp(m.roughness, 0.02f, 1.f);
+    alpha_ = alphaOf(roughness);
+    row_ = tables.row(roughness);
     lambdaO_ = ggxLambda(wo_.z, alpha_);
     const float metal = std::clamp(m.metallic, 0.f, 1.f);
     f0_ = lerp({0.04f, 0.04f, 0.04f}, m.baseColor, metal);
-    Vec2f ab = tables_.singleScatter(wo_.z, roughness_);
-    e1o_ = ab.x + ab.y;
-    eAvg_ = tables_.average(roughness_);
+    Vec2f ab = tables_.singleScatter(wo_.z, row_);
+    const float e1o = ab.x + ab.y;
+    const float eAvg = tables_.average(row_);
+    msNorm_ = (1 - e1o) / (kPi * std::max(1e-4f, 1 - eAvg));
     // Kulla-Conty: the energy single scattering loses, coloured by the average Fresnel.
     Vec3f fAvg = f0_ * (20.f / 21) + Vec3f{1, 1, 1} * (1.f / 21);
-    auto msFactor = [&](float f) { return f * f * eAvg_ / std::max(1e-4f, 1 - f * (1 - eAvg_)); };
+    auto msFactor = [&](float f) { return f * f * eAvg / std::max(1e-4f, 1 - f * (1 - eAvg)); };
     msScale_ = {msFactor(fAvg.x), msFactor(fAvg.y), msFactor(fAvg.z)};
-    specularAlbedo_ = f0_ * ab.x + Vec3f{ab.y, ab.y, ab.y} + msScale_ * (1 - e1o_);
+    specularAlbedo_ = f0_ * ab.x + Vec3f{ab.y, ab.y, ab.y} + msScale_ * (1 - e1o);
     Vec3f left = Vec3f{1, 1, 1} - specularAlbedo_;
     left = {std::max(0.f, left.x), std::max(0.f, left.y), std::max(0.f, left.z)};
     diffuseAlbedo_ = mul(m.baseColor * (1 - metal), left);
@@ -131,8 +150,7 @@ Vec3f Bsdf::specular(Vec3f wi, const Half& hd) const {
     float fw = schlickWeight(dot(wo_, hd.h));
     Vec3f f = f0_ * (1 - fw) + Vec3f{fw, fw, fw};
     Vec3f single = f * (hd.d * g2 / (4 * wo_.z * wi.z));
-    Vec2f ab = tables_.singleScatter(wi.z, roughness_);
-    float ms = (1 - e1o_) * (1 - (ab.x + ab.y)) / (kPi * std::max(1e-4f, 1 - eAvg_));
+    float ms = msNorm_ * (1 - tables_.albedo(wi.z, row_));
     return single + msScale_ * ms;
 }
 

@@ -11,7 +11,7 @@
 namespace vantage::render {
 
 /// Directional albedo tables of the GGX lobe over (cos θ, perceptual roughness), computed once
-/// per renderer by deterministic quadrature: with Schlick's Fresnel the single-scattering
+/// per process (shared()) by deterministic quadrature: with Schlick's Fresnel the single-scattering
 /// albedo is F0·a + b.
 class EnergyTables {
   public:
@@ -20,13 +20,25 @@ class EnergyTables {
     /// The process's one copy, computed on first use (thread-safe): the tables are constants,
     /// and computing them took about 33 ms, which every model's renderer paid.
     static const EnergyTables& shared();
-    /// a and b at (cosTheta, roughness), bilinear.
-    Vec2f singleScatter(float cosTheta, float roughness) const;
-    /// Average over the hemisphere of a + b (the F0 = 1 albedo), cosine-weighted.
-    float average(float roughness) const;
+    /// Where a roughness falls between the tables' rows: a BSDF looks its roughness up several
+    /// times, so it finds the rows once.
+    struct Row {
+        int lo = 0, hi = 0;
+        float t = 0;
+    };
+    Row row(float roughness) const;
+    /// a and b at (cosTheta, the row's roughness), bilinear.
+    Vec2f singleScatter(float cosTheta, Row) const;
+    /// a + b there: the F0 = 1 albedo.
+    float albedo(float cosTheta, Row) const;
+    /// Average over the hemisphere of a + b, cosine-weighted.
+    float average(Row) const;
 
   private:
+    /// Column position of cosTheta: the lower column and the fraction towards the next.
+    static int column(float cosTheta, float& t);
     std::array<Vec2f, kSize * kSize> ab_{};
+    std::array<float, kSize * kSize> albedo_{};  // a + b
     std::array<float, kSize> average_{};
 };
 
@@ -72,10 +84,10 @@ class Bsdf {
     float alpha_;
     Vec3f f0_, diffuse_;         // diffuse_ = diffuse colour × (1 − specular albedo(wo)) / π
     Vec3f msScale_;              // Kulla-Conty lobe scale, per channel
-    float eAvg_, e1o_;           // F0 = 1 albedo: hemispherical average, towards wo
+    float msNorm_;               // (1 − E(wo)) / (π (1 − E averaged)), E the F0 = 1 albedo
     float lambdaO_;              // Smith Λ(wo)
     const EnergyTables& tables_;
-    float roughness_;
+    EnergyTables::Row row_;  // the roughness's rows in the tables
     Vec3f diffuseAlbedo_, specularAlbedo_;
     float specularChance_;
 };

@@ -559,24 +559,28 @@ ShadingPoint RenderScene::shade(const RTCRayHit& rh, Vec3f org, Vec3f dir, float
     sp.geometricNormal = ng;
     sp.shading = Frame(n);
 
+    // Most materials have few textures: an absent one costs no call.
+    auto texture = [&](const engine::TextureRef& ref, bool srgb) {
+        return ref.present() ? sampleTexture(ref, p, t, w, srgb, footprint, worldArea) : Vec4f{1, 1, 1, 1};
+    };
     Vec4f base = m.baseColorFactor;
-    Vec4f bt = sampleTexture(m.baseColorTexture, p, t, w, true, footprint, worldArea);
+    Vec4f bt = texture(m.baseColorTexture, true);
     Vec3f color{base.x * bt.x, base.y * bt.y, base.z * bt.z};
     if (!p.colors.empty()) {
         Vec4f c0 = p.colors[t[0]], c1 = p.colors[t[1]], c2 = p.colors[t[2]];
         color = mul(color, Vec3f{c0.x, c0.y, c0.z} * w[0] + Vec3f{c1.x, c1.y, c1.z} * w[1] + Vec3f{c2.x, c2.y, c2.z} * w[2]);
     }
     sp.material.baseColor = {std::clamp(color.x, 0.f, 1.f), std::clamp(color.y, 0.f, 1.f), std::clamp(color.z, 0.f, 1.f)};
-    Vec4f mr = sampleTexture(m.metallicRoughnessTexture, p, t, w, false, footprint, worldArea);
+    Vec4f mr = texture(m.metallicRoughnessTexture, false);
     float metallic = m.metallicFactor * mr.z, roughness = m.roughnessFactor * mr.y;
-    if (m.metallicTexture.present()) metallic *= sampleTexture(m.metallicTexture, p, t, w, false, footprint, worldArea).x;
-    if (m.roughnessTexture.present()) roughness *= sampleTexture(m.roughnessTexture, p, t, w, false, footprint, worldArea).x;
+    metallic *= texture(m.metallicTexture, false).x;
+    roughness *= texture(m.roughnessTexture, false).x;
     sp.material.metallic = std::clamp(metallic, 0.f, 1.f);
     sp.material.roughness = std::clamp(roughness, 0.f, 1.f);
-    Vec4f e = sampleTexture(m.emissiveTexture, p, t, w, true, footprint, worldArea);
+    Vec4f e = texture(m.emissiveTexture, true);
     sp.emission = mul(m.emissiveFactor, Vec3f{e.x, e.y, e.z}) * m.emissiveStrength;
     if (m.occlusionTexture.present()) {
-        const float r = sampleTexture(m.occlusionTexture, p, t, w, false, footprint, worldArea).x;
+        const float r = texture(m.occlusionTexture, false).x;
         sp.occlusion = std::clamp(1 + m.occlusionStrength * (r - 1), 0.f, 1.f);
     }
     return sp;
