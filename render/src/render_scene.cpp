@@ -202,6 +202,9 @@ RenderScene::RenderScene(const engine::Scene& scene) : scene_(scene) {
                                               ? &scene.materials[size_t(prim.material)]
                                               : &defaultMaterial_;
             geoms.push_back({this, &prim, mat, {}});
+            geoms.back().textured = mat->baseColorTexture.present() || mat->metallicRoughnessTexture.present() || mat->normalTexture.present() ||
+                                    mat->occlusionTexture.present() || mat->emissiveTexture.present() || mat->roughnessTexture.present() ||
+                                    mat->metallicTexture.present();
             if (prim.normals.empty() && scene.format == engine::ModelFormat::Obj) geoms.back().smoothNormals = smoothNormals(prim);
         }
         if (uses[m] < 2) continue;  // placed once: flattened into the top scene below
@@ -505,14 +508,25 @@ ShadingPoint RenderScene::shade(const RTCRayHit& rh, Vec3f org, Vec3f dir, float
     const std::array<float, 3> w{1 - rh.hit.u - rh.hit.v, rh.hit.u, rh.hit.v};
     ShadingPoint sp;
     sp.position = org + dir * rh.ray.tfar;
-    auto toWorld = [&](Vec3f v) { return inst.identity ? v : transformPoint(inst.toWorld, v); };
-    const Vec3f a = toWorld(p.positions[t[0]]), b = toWorld(p.positions[t[1]]), c = toWorld(p.positions[t[2]]);
-    const Vec3f crossed = cross(b - a, c - a);
-    const float worldArea = 0.5f * length(crossed);
-    Vec3f ng = normalize(crossed);
     auto toWorldNormal = [&](Vec3f n) {
         return normalize(inst.identity ? n : Vec3f{dot(inst.normalRows[0], n), dot(inst.normalRows[1], n), dot(inst.normalRows[2], n)});
     };
+    // Only textures need the triangle's corners (their level of detail, a normal map's tangent).
+    // Without them the geometric normal is the hit's: Embree's (v1 − v0) × (v2 − v0), in the
+    // mesh's space for an instance and in world space for flattened geometry. Fetching the
+    // corners was a cache miss per vertex, a tenth of the shading's time.
+    Vec3f a, b, c, ng;
+    float worldArea = 0;
+    if (g.textured) {
+        auto toWorld = [&](Vec3f v) { return inst.identity ? v : transformPoint(inst.toWorld, v); };
+        a = toWorld(p.positions[t[0]]), b = toWorld(p.positions[t[1]]), c = toWorld(p.positions[t[2]]);
+        const Vec3f crossed = cross(b - a, c - a);
+        worldArea = 0.5f * length(crossed);
+        ng = normalize(crossed);
+    } else {
+        const Vec3f hitNormal{rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
+        ng = instanced ? toWorldNormal(hitNormal) : normalize(hitNormal);
+    }
     Vec3f n = ng;
     const auto& normals = g.normals();
     if (!normals.empty()) {

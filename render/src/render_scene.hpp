@@ -80,6 +80,7 @@ class RenderScene {
         const engine::Primitive* primitive;
         const engine::Material* material;
         std::vector<Vec3f> smoothNormals;  // OBJ without normals: computed, as OBJ viewers do
+        bool textured = false;             // shading samples a texture: it needs the triangle's corners
         const std::vector<Vec3f>& normals() const { return primitive->normals.empty() ? smoothNormals : primitive->normals; }
     };
 

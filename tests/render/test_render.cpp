@@ -702,6 +702,52 @@ TEST(RenderCamera, PacketsAndSingleRaysFindTheSameHits) {
     }
 }
 
+TEST(RenderShading, TheGeometricNormalIsTheHitTrianglesWorldNormalFacingTheRay) {
+    // A faceted sphere placed three ways: once as it is, once flattened with a mirroring,
+    // scaling and rotating transform, and twice as Embree instances with that transform. Plain
+    // shading takes the hit's normal from Embree, textured shading from the triangle's corners:
+    // both must be the world normal of the triangle, turned towards the ray.
+    for (bool textured : {false, true}) {
+        SCOPED_TRACE(textured ? "textured" : "plain");
+        engine::Material m;
+        const engine::TriangleMesh sphere = test::icosphere(1);
+        engine::Scene s = sceneOf(sphere, m, false);
+        if (textured) {
+            addHalvesTexture(s, {200, 100, 50, 255}, {50, 100, 200, 255});
+            s.materials[0].baseColorTexture.texture = 0;
+            s.meshes[0].primitives[0].texcoords0.assign(sphere.positions.size(), {0.25f, 0.5f});
+        }
+        const engine::Mat4f twisted = engine::composeTrs({0, 0, 0}, {0.2f, 0.3f, 0.1f, 0.927f}, {-1.5f, 0.7f, 1.2f});
+        engine::Scene flattened = s, instanced = s;
+        flattened.instances[0].transform = twisted;
+        instanced.instances[0].transform = twisted;
+        instanced.instances.push_back(instanced.instances[0]);
+        instanced.instances[1].transform = engine::composeTrs({40, 0, 0}, {0, 0, 0, 1}, {1, 1, 1}) * twisted;
+        for (const engine::Scene* scene : {&s, &flattened, &instanced}) {
+            const engine::Mat4f& toWorld = scene->instances[0].transform;
+            render::RenderScene rs(*scene);
+            int hits = 0;
+            for (int k = 0; k < 200; ++k) {
+                const float a = 0.7f * float(k), z = 1 - 2 * (float(k) + 0.5f) / 200;
+                const Vec3f from = Vec3f{std::cos(a) * std::sqrt(1 - z * z), z, std::sin(a) * std::sqrt(1 - z * z)} * 6.f;
+                const Vec3f dir = engine::normalizedOr(Vec3f{0.1f, -0.2f, 0.05f} - from, {0, 0, 1});
+                RTCRayHit hit;
+                if (!rs.intersect(from, dir, INFINITY, hit)) continue;
+                ASSERT_EQ(hit.hit.instID[0] != RTC_INVALID_GEOMETRY_ID, scene == &instanced);
+                ++hits;
+                const auto& t = sphere.triangles[hit.hit.primID];
+                const Vec3f p0 = transformPoint(toWorld, sphere.positions[t[0]]), p1 = transformPoint(toWorld, sphere.positions[t[1]]),
+                            p2 = transformPoint(toWorld, sphere.positions[t[2]]);
+                Vec3f expected = engine::normalizedOr(engine::cross(p1 - p0, p2 - p0), {0, 0, 1});
+                if (engine::dot(expected, dir) > 0) expected = expected * -1.f;
+                const render::ShadingPoint sp = rs.shade(hit, from, dir);
+                EXPECT_GT(engine::dot(sp.geometricNormal, expected), 0.99999f) << k;
+            }
+            EXPECT_GT(hits, 100);
+        }
+    }
+}
+
 TEST(RenderCulling, ASmallObjectInAWideFrameLeavesMostCellsEmpty) {
     engine::Material m;
     const engine::Scene scene = sceneOf(test::icosphere(2), m);
