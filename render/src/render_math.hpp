@@ -39,6 +39,8 @@ struct Frame {
     Vec3f toWorld(Vec3f v) const { return t * v.x + b * v.y + n * v.z; }
 };
 
+class PixelSeeds;
+
 /// Random numbers that depend only on (pixel, sample index, dimension): the image is the same
 /// for any number of threads and any tile order. Each pair of dimensions is the 2-D Sobol
 /// (0,2)-sequence with hash-based Owen scrambling, its index shuffled per pixel and pair
@@ -46,18 +48,10 @@ struct Frame {
 /// uncorrelated between dimension pairs and pixels.
 class Sampler {
   public:
-    Sampler(uint32_t pixel, uint32_t sample)
-        : seed_(hash(pixel ^ 0x9E3779B9u)), reversedSample_(reverseBits(sample)) {}
-    Vec2f next2() {
-        const uint32_t pairSeed = hash(seed_ ^ hash(pair_++ + 0x632BE5ABu));
-        // Owen scrambling works on bit-reversed values: scramble(v, s) = reverse(LK(reverse(v), s)).
-        // Written out, the reversals of the index, of x and of the second dimension cancel in
-        // pairs, leaving three instead of seven (the same numbers).
-        const uint32_t index = reverseBits(laineKarras(reversedSample_, pairSeed));
-        const uint32_t x = reverseBits(laineKarras(index, hash(pairSeed ^ 0xA511E9B3u)));
-        const uint32_t y = reverseBits(laineKarras(sobolSecondReversed(index), hash(pairSeed ^ 0x63D83595u)));
-        return {unit(x), unit(y)};
-    }
+    Sampler(uint32_t pixel, uint32_t sample) : seed_(pixelSeed(pixel)), reversedSample_(reverseBits(sample)) {}
+    /// The same numbers, with the pixel's pair seeds from `seeds` (shared by its samples).
+    inline Sampler(PixelSeeds& seeds, uint32_t sample);
+    inline Vec2f next2();
     float next1() { return next2().x; }
 
     static uint32_t hash(uint32_t x) {  // lowbias32 (Wellons)
@@ -65,6 +59,17 @@ class Sampler {
         return x;
     }
     static float unit(uint32_t x) { return float(x >> 8) * (1.f / 16777216.f); }
+
+    /// What a dimension pair's numbers depend on besides the sample index: the seeds of the
+    /// index shuffle and of the two dimensions' scrambles.
+    struct PairSeeds {
+        uint32_t shuffle, x, y;
+    };
+    static uint32_t pixelSeed(uint32_t pixel) { return hash(pixel ^ 0x9E3779B9u); }
+    static PairSeeds pairSeeds(uint32_t pixelSeed, uint32_t pair) {
+        const uint32_t s = hash(pixelSeed ^ hash(pair + 0x632BE5ABu));
+        return {s, hash(s ^ 0xA511E9B3u), hash(s ^ 0x63D83595u)};
+    }
 
   private:
     static uint32_t reverseBits(uint32_t x) {
@@ -107,7 +112,40 @@ class Sampler {
         return x;
     }
     uint32_t seed_, reversedSample_, pair_ = 0;
+    PixelSeeds* seeds_ = nullptr;
 };
+
+/// One pixel's pair seeds, computed as its first sample asks for them and kept for the
+/// pixel's other samples: three of a pair's four hashes do not depend on the sample index.
+class PixelSeeds {
+  public:
+    static constexpr uint32_t kPairs = 16;  // the camera's pair and five vertices' three
+    explicit PixelSeeds(uint32_t pixel) : seed_(Sampler::pixelSeed(pixel)) {}
+    uint32_t seed() const { return seed_; }
+    /// The seeds of `pair` (< kPairs).
+    const Sampler::PairSeeds& at(uint32_t pair) {
+        for (; count_ <= pair; ++count_) pairs_[count_] = Sampler::pairSeeds(seed_, count_);
+        return pairs_[pair];
+    }
+
+  private:
+    uint32_t seed_, count_ = 0;
+    Sampler::PairSeeds pairs_[kPairs];
+};
+
+Sampler::Sampler(PixelSeeds& seeds, uint32_t sample) : seed_(seeds.seed()), reversedSample_(reverseBits(sample)), seeds_(&seeds) {}
+
+Vec2f Sampler::next2() {
+    const PairSeeds s = seeds_ && pair_ < PixelSeeds::kPairs ? seeds_->at(pair_) : pairSeeds(seed_, pair_);
+    ++pair_;
+    // Owen scrambling works on bit-reversed values: scramble(v, s) = reverse(LK(reverse(v), s)).
+    // Written out, the reversals of the index, of x and of the second dimension cancel in
+    // pairs, leaving three instead of seven (the same numbers).
+    const uint32_t index = reverseBits(laineKarras(reversedSample_, s.shuffle));
+    const uint32_t x = reverseBits(laineKarras(index, s.x));
+    const uint32_t y = reverseBits(laineKarras(sobolSecondReversed(index), s.y));
+    return {unit(x), unit(y)};
+}
 
 /// (cos 2πu, sin 2πu), within 2e-7 of the exact values. Every sampled direction needs one,
 /// and sincosf was 2.6 % of a render: this is the quarter turn nearest 4u, then Taylor

@@ -287,6 +287,11 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
             for (int by = y0; by < std::min(h, y0 + tile); by += 4)
                 for (int bx = x0; bx < std::min(w, x0 + tile); bx += 4) {
                     if (!covered[size_t(by / 4) * size_t(blocksX) + size_t(bx / 4)]) continue;
+                    std::optional<PixelSeeds> seeds[16];  // shared by the pass's samples of each pixel
+                    for (int k = 0; k < 16; ++k) {
+                        const int x = bx + (k & 3), y = by + (k >> 2);
+                        if (x < w && y < h) seeds[k].emplace(uint32_t(y) * uint32_t(w) + uint32_t(x));
+                    }
                     for (int s = first; s < last; ++s) {
                         Vec3f dirs[16];
                         int valid[16];
@@ -296,7 +301,7 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
                             valid[k] = x < w && y < h;
                             dirs[k] = b.forward;
                             if (!valid[k]) continue;
-                            Sampler& sampler = samplers[k].emplace(uint32_t(y) * uint32_t(w) + uint32_t(x), uint32_t(s));
+                            Sampler& sampler = samplers[k].emplace(*seeds[k], uint32_t(s));
                             Vec2f j = sampler.next2();
                             float sx = (2 * (float(x) + j.x) / float(w) - 1) * tx, sy = (1 - 2 * (float(y) + j.y) / float(h)) * ty;
                             dirs[k] = normalize(b.forward + b.right * sx + b.up * sy);

@@ -540,6 +540,36 @@ TEST(RenderShadowCatcher, ASphereShadowsThePlaneByItsViewFactor) {
     EXPECT_EQ(outside, 0.f) << "without the catcher the plane is not there";
 }
 
+TEST(RenderSampling, EachPairIsStratifiedAndSharedSeedsGiveTheSameNumbers) {
+    // A scrambled (0,2)-sequence: the first 16 samples of any pixel's pair put one point in
+    // each cell of every 16-cell grid of elementary intervals (16 × 1, 8 × 2, 4 × 4, 2 × 8, 1 × 16).
+    for (uint32_t pixel : {0u, 1u, 777u, 65535u}) {
+        render::PixelSeeds seeds(pixel);
+        std::vector<engine::Vec2f> points[24];
+        for (uint32_t sample = 0; sample < 16; ++sample) {
+            render::Sampler plain(pixel, sample), shared(seeds, sample);
+            for (int pair = 0; pair < 24; ++pair) {  // past PixelSeeds::kPairs as well
+                const engine::Vec2f a = plain.next2(), b = shared.next2();
+                ASSERT_EQ(a.x, b.x) << pixel << " " << sample << " " << pair;
+                ASSERT_EQ(a.y, b.y) << pixel << " " << sample << " " << pair;
+                points[pair].push_back(a);
+            }
+        }
+        for (int pair = 0; pair < 24; ++pair)
+            for (int bits = 0; bits <= 4; ++bits) {
+                const int nx = 1 << bits, ny = 16 >> bits;
+                std::vector<int> count(16, 0);
+                for (engine::Vec2f p : points[pair]) ++count[size_t(int(p.y * float(ny)) * nx + int(p.x * float(nx)))];
+                for (int c : count) EXPECT_EQ(c, 1) << "pixel " << pixel << " pair " << pair << " grid " << nx << "x" << ny;
+            }
+    }
+    // Different pixels and pairs are scrambled differently.
+    render::Sampler a(5, 0), b(6, 0);
+    const engine::Vec2f a0 = a.next2(), a1 = a.next2(), b0 = b.next2();
+    EXPECT_NE(a0.x, b0.x);
+    EXPECT_NE(a0.x, a1.x);
+}
+
 TEST(RenderSampling, CosSin2PiIsWithin2e7OfCosAndSin) {
     double worst = 0;
     for (int i = 0; i <= 1 << 20; ++i) {
