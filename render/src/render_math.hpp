@@ -51,7 +51,7 @@ class Sampler {
     Sampler(uint32_t pixel, uint32_t sample) : seed_(pixelSeed(pixel)), reversedSample_(reverseBits(sample)) {}
     /// The same numbers, with the pixel's pair seeds from `seeds` (shared by its samples).
     inline Sampler(PixelSeeds& seeds, uint32_t sample);
-    inline Vec2f next2();
+    [[gnu::always_inline]] inline Vec2f next2();
     float next1() { return next2().x; }
 
     static uint32_t hash(uint32_t x) {  // lowbias32 (Wellons)
