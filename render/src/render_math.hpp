@@ -4,6 +4,7 @@
 #include "vantage/engine/math.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 
@@ -149,20 +150,21 @@ Vec2f Sampler::next2() {
 
 /// (cos 2πu, sin 2πu), within 2e-7 of the exact values. Every sampled direction needs one,
 /// and sincosf was 2.6 % of a render: this is the quarter turn nearest 4u, then Taylor
-/// polynomials on ±π/4 (their remainders below 2e-9), a dozen multiply-adds and no branch
-/// on the argument's size.
+/// polynomials on ±π/4 (their remainders below 2e-9), a dozen multiply-adds and no branch.
 inline Vec2f cosSin2Pi(float u) {
     // q = nearbyint(x) without the libm call (SSE2 has no rounding instruction): adding and
     // removing 1.5 · 2^23 rounds to the nearest integer, ties to even, for |x| < 2^22.
     const float x = 4 * u, q = (x + 12582912.f) - 12582912.f, t = (x - q) * (kPi / 2), t2 = t * t;
     const float s = t * (1 + t2 * (-1.f / 6 + t2 * (1.f / 120 + t2 * (-1.f / 5040 + t2 * (1.f / 362880)))));
     const float c = 1 + t2 * (-0.5f + t2 * (1.f / 24 + t2 * (-1.f / 720 + t2 * (1.f / 40320 + t2 * (-1.f / 3628800)))));
-    switch (int(q) & 3) {
-        case 0: return {c, s};
-        case 1: return {-s, c};
-        case 2: return {-c, -s};
-        default: return {s, -c};
-    }
+    // The quadrant turns (c, s) into (c, s), (−s, c), (−c, −s) or (s, −c). It is random for
+    // sampled directions, so a branch on it was mispredicted most of the time: instead, a swap
+    // and two sign flips on the bits (exact, the same numbers).
+    const uint32_t k = uint32_t(int(q)) & 3, swap = 0u - (k & 1);
+    const uint32_t cb = std::bit_cast<uint32_t>(c), sb = std::bit_cast<uint32_t>(s);
+    const uint32_t cosBits = ((sb & swap) | (cb & ~swap)) ^ (((k + 1) & 2) << 30);
+    const uint32_t sinBits = ((cb & swap) | (sb & ~swap)) ^ ((k & 2) << 30);
+    return {std::bit_cast<float>(cosBits), std::bit_cast<float>(sinBits)};
 }
 
 inline Vec3f cosineHemisphere(Vec2f u) {
