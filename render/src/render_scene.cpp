@@ -180,9 +180,7 @@ RenderScene::RenderScene(const engine::Scene& scene) : scene_(scene) {
     for (size_t i = 0; i < scene.images.size(); ++i)
         if (use[i]) mips_[i] = mipLevels(scene.images[i], use[i] == 1, srgbToLinear_);
     device_ = newDevice();
-#if defined(__x86_64__)
-    packets_ = !__builtin_cpu_supports("avx512f");
-#endif
+    packets_ = rtcGetDeviceProperty(device_, RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED) == 0;
     if (!device_) throw Error(ErrorCode::Internal, "Embree: cannot create a device");
     // Embree's default (medium) build: a thumbnail renders a few small views of each model, and
     // the high-quality build (spatial splits) cost more than it saved. Stanford bunny, 2-core

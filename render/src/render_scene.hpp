@@ -47,8 +47,8 @@ class RenderScene {
     /// Closest hit along org + t·dir, t in (0, tmax).
     bool intersect(Vec3f org, Vec3f dir, float tmax, RTCRayHit& hit) const;
     /// Closest hits of 16 rays from one origin (a camera's), t in (0, ∞): as one packet, where
-    /// coherent rays share the traversal, or one by one on CPUs where Embree's packet kernels
-    /// are its AVX-512 ones (see packets_). The same hits either way. Lanes with valid[i] == 0
+    /// coherent rays share the traversal, or one by one where Embree traces 16-ray packets
+    /// natively (AVX-512; see packets_). The same hits either way. Lanes with valid[i] == 0
     /// are ignored.
     void intersect16(Vec3f org, const Vec3f* dirs, const int* valid, RTCRayHit* hits) const;
     /// Overrides the CPU's choice of intersect16's path (tests compare the two).
@@ -99,11 +99,11 @@ class RenderScene {
     const engine::Scene& scene_;
     RTCDevice device_ = nullptr;
     RTCScene top_ = nullptr;
-    // Camera rays as 16-ray packets. Not where the CPU has AVX-512: there Embree traces the
-    // packets with its 16-wide kernels, and on a 2-core Xeon (Skylake-SP) bunny frames (256²,
-    // 16 spp, path length 8) took 553-695 ms with them against 521-544 ms with single rays
-    // (4 alternating rounds). With Embree restricted to AVX2 the packets were 0-8 % faster
-    // than single rays, as they were on the AMD EPYC they were first measured on.
+    // Camera rays as 16-ray packets, unless Embree traces those natively (its AVX-512 kernels):
+    // on a 2-core Xeon (Skylake-SP) bunny frames (256², 16 spp, path length 8) took 553-695 ms
+    // with native packets against 521-544 ms with single rays (4 alternating rounds). With
+    // Embree restricted to AVX2, where a 16-ray packet is not native, the packets were 0-8 %
+    // faster than single rays, as they were on the AMD EPYC they were first measured on.
     bool packets_ = true;
     std::vector<RTCScene> meshScenes_;
     std::vector<InstanceData> instances_;

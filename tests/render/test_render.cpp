@@ -702,7 +702,7 @@ TEST(RenderCamera, PacketsAndSingleRaysFindTheSameHits) {
         render::Renderer renderer(scene);
         render::RenderScene rs(scene);
         const render::PixelProjection p = projectionOf(renderer.frame({0.3f, 0.35f, 1}, o), o.width, o.height);
-        size_t hits = 0;
+        size_t hits = 0, same = 0;
         for (int by = 0; by < o.height; by += 4)
             for (int bx = 0; bx < o.width; bx += 4) {
                 Vec3f dirs[16];
@@ -722,13 +722,22 @@ TEST(RenderCamera, PacketsAndSingleRaysFindTheSameHits) {
                     ASSERT_EQ(packed[k].hit.geomID, single[k].hit.geomID) << bx << "," << by << " lane " << k;
                     if (single[k].hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
                     ++hits;
-                    EXPECT_EQ(packed[k].hit.primID, single[k].hit.primID);
                     EXPECT_EQ(packed[k].hit.instID[0], single[k].hit.instID[0]);
                     EXPECT_NEAR(packed[k].ray.tfar, single[k].ray.tfar, 1e-5f * single[k].ray.tfar);
+                    // Shading reads the triangle, its barycentrics and Embree's normal. Two
+                    // kernels may split a ray through a shared edge differently: then only the
+                    // distance has to agree.
+                    if (packed[k].hit.primID != single[k].hit.primID) continue;
+                    EXPECT_NEAR(packed[k].hit.u, single[k].hit.u, 1e-4f);
+                    EXPECT_NEAR(packed[k].hit.v, single[k].hit.v, 1e-4f);
+                    const Vec3f a{packed[k].hit.Ng_x, packed[k].hit.Ng_y, packed[k].hit.Ng_z}, b{single[k].hit.Ng_x, single[k].hit.Ng_y, single[k].hit.Ng_z};
+                    EXPECT_GT(engine::dot(engine::normalizedOr(a, {}), engine::normalizedOr(b, {})), 0.9999f);
+                    ++same;
                 }
                 EXPECT_EQ(single[5].hit.geomID, RTC_INVALID_GEOMETRY_ID);
             }
         EXPECT_GT(hits, 0u);
+        EXPECT_GT(same, hits * 9 / 10) << "nearly every ray finds the same triangle";
     }
 }
 
