@@ -110,29 +110,33 @@ float EnergyTables::albedo(float cosTheta, Row r) const {
 
 float EnergyTables::average(Row r) const { return average_[size_t(r.lo)] * (1 - r.t) + average_[size_t(r.hi)] * r.t; }
 
-Bsdf::Bsdf(const Material& m, const Frame& shading, Vec3f wo, const EnergyTables& tables)
-    : frame_(shading), tables_(tables) {
+MaterialTerms::MaterialTerms(const Material& m, const EnergyTables& tables) : material(m) {
+    const float roughness = std::clamp(m.roughness, 0.02f, 1.f);
+    alpha = alphaOf(roughness);
+    row = tables.row(roughness);
+    const float metal = std::clamp(m.metallic, 0.f, 1.f);
+    f0 = lerp({0.04f, 0.04f, 0.04f}, m.baseColor, metal);
+    eAvg = tables.average(row);
+    // Kulla-Conty: the energy single scattering loses, coloured by the average Fresnel.
+    Vec3f fAvg = f0 * (20.f / 21) + Vec3f{1, 1, 1} * (1.f / 21);
+    auto msFactor = [&](float f) { return f * f * eAvg / std::max(1e-4f, 1 - f * (1 - eAvg)); };
+    msScale = {msFactor(fAvg.x), msFactor(fAvg.y), msFactor(fAvg.z)};
+    diffuseColor = m.baseColor * (1 - metal);
+}
+
+Bsdf::Bsdf(const MaterialTerms& m, const Frame& shading, Vec3f wo, const EnergyTables& tables)
+    : frame_(shading), alpha_(m.alpha), f0_(m.f0), msScale_(m.msScale), tables_(tables), row_(m.row) {
     wo_ = frame_.toLocal(wo);
     wo_.z = std::max(wo_.z, 1e-4f);
     wo_ = normalize(wo_);
-    const float roughness = std::clamp(m.roughness, 0.02f, 1.f);
-    alpha_ = alphaOf(roughness);
-    row_ = tables.row(roughness);
     lambdaO_ = ggxLambda(wo_.z, alpha_);
-    const float metal = std::clamp(m.metallic, 0.f, 1.f);
-    f0_ = lerp({0.04f, 0.04f, 0.04f}, m.baseColor, metal);
     Vec2f ab = tables_.singleScatter(wo_.z, row_);
     const float e1o = ab.x + ab.y;
-    const float eAvg = tables_.average(row_);
-    msNorm_ = (1 - e1o) / (kPi * std::max(1e-4f, 1 - eAvg));
-    // Kulla-Conty: the energy single scattering loses, coloured by the average Fresnel.
-    Vec3f fAvg = f0_ * (20.f / 21) + Vec3f{1, 1, 1} * (1.f / 21);
-    auto msFactor = [&](float f) { return f * f * eAvg / std::max(1e-4f, 1 - f * (1 - eAvg)); };
-    msScale_ = {msFactor(fAvg.x), msFactor(fAvg.y), msFactor(fAvg.z)};
+    msNorm_ = (1 - e1o) / (kPi * std::max(1e-4f, 1 - m.eAvg));
     specularAlbedo_ = f0_ * ab.x + Vec3f{ab.y, ab.y, ab.y} + msScale_ * (1 - e1o);
     Vec3f left = Vec3f{1, 1, 1} - specularAlbedo_;
     left = {std::max(0.f, left.x), std::max(0.f, left.y), std::max(0.f, left.z)};
-    diffuseAlbedo_ = mul(m.baseColor * (1 - metal), left);
+    diffuseAlbedo_ = mul(m.diffuseColor, left);
     diffuse_ = diffuseAlbedo_ * (1 / kPi);
     float s = luminance(specularAlbedo_), d = luminance(diffuseAlbedo_);
     specularChance_ = s + d > 0 ? std::clamp(s / (s + d), 0.05f, 0.95f) : 0.5f;

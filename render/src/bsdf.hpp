@@ -7,6 +7,7 @@
 #include "render_math.hpp"
 
 #include <array>
+#include <optional>
 
 namespace vantage::render {
 
@@ -45,12 +46,38 @@ class EnergyTables {
 struct Material {
     Vec3f baseColor{1, 1, 1};
     float metallic = 0, roughness = 1;
+    bool operator==(const Material&) const = default;
+};
+
+/// What a BSDF takes from its material alone, whatever the directions.
+struct MaterialTerms {
+    MaterialTerms(const Material&, const EnergyTables&);
+    Material material;  // the material they are of
+    float alpha;        // GGX width
+    EnergyTables::Row row;
+    Vec3f f0;
+    Vec3f msScale;       // Kulla-Conty lobe scale, per channel
+    Vec3f diffuseColor;  // base colour × (1 − metallic)
+    float eAvg;          // the F0 = 1 albedo averaged over the hemisphere
+};
+
+/// The last material's terms: a path meets the same material at vertex after vertex (one
+/// per thread: it is not shared). Computing them was a third of a BSDF's construction.
+class MaterialCache {
+  public:
+    const MaterialTerms& terms(const Material& m, const EnergyTables& tables) {
+        if (!last_ || !(last_->material == m)) last_.emplace(m, tables);
+        return *last_;
+    }
+
+  private:
+    std::optional<MaterialTerms> last_;
 };
 
 /// The BSDF at one shading point for one outgoing direction `wo` (towards the viewer).
 class Bsdf {
   public:
-    Bsdf(const Material&, const Frame& shading, Vec3f wo, const EnergyTables&);
+    Bsdf(const MaterialTerms&, const Frame& shading, Vec3f wo, const EnergyTables&);
 
     /// f · |cos θi| for the incoming direction wi (world).
     Vec3f eval(Vec3f wi) const;

@@ -117,8 +117,9 @@ struct Tracer {
     float epsilon;
     float spread;  // a camera ray cone's widening per unit of distance (one pixel's angle)
 
-    /// `first`: the camera ray's hit when it was traced already (in a packet).
-    PathResult trace(Vec3f org, Vec3f dir, Sampler& sampler, const RTCRayHit* first = nullptr) const {
+    /// `first`: the camera ray's hit when it was traced already (in a packet); `materials`:
+    /// the calling thread's.
+    PathResult trace(Vec3f org, Vec3f dir, Sampler& sampler, MaterialCache& materials, const RTCRayHit* first = nullptr) const {
         PathResult r;
         Vec3f throughput{1, 1, 1};
         float bsdfPdf = 0;  // density of the last bounce's direction (0: camera ray)
@@ -142,7 +143,7 @@ struct Tracer {
             travelled += rh.ray.tfar * length(dir);
             ShadingPoint sp = scene.shade(rh, org, dir, spread * travelled);
             Vec3f wo = dir * -1.f;
-            Bsdf bsdf(sp.material, sp.shading, wo, tables);
+            Bsdf bsdf(materials.terms(sp.material, tables), sp.shading, wo, tables);
             if (depth == 0) {
                 r.hit = true;
                 r.albedo = bsdf.albedo();
@@ -281,6 +282,7 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
         tbb::parallel_for(0, tilesX * tilesY, [&](int t) {
             if (o.cancel && o.cancel->load(std::memory_order_relaxed)) return;
             uint64_t local = 0;
+            MaterialCache materials;
             const int x0 = (t % tilesX) * tile, y0 = (t / tilesX) * tile;
             // 4 × 4 pixel blocks: each sample's camera rays go as one packet, then each path
             // goes on alone. Per pixel the samples are still summed in order.
@@ -312,7 +314,7 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
                             if (!valid[k]) continue;
                             const int x = bx + (k & 3), y = by + (k >> 2);
                             PixelSums& px = sums[size_t(y) * size_t(w) + size_t(x)];
-                            PathResult r = tracer.trace(cam.eye, dirs[k], *samplers[k], &hits[k]);
+                            PathResult r = tracer.trace(cam.eye, dirs[k], *samplers[k], materials, &hits[k]);
                             local += r.rays;
                             if (!r.hit) continue;
                             Vec3f l = r.radiance;
