@@ -600,6 +600,22 @@ render::PixelProjection projectionOf(const render::CameraView& cam, int width, i
     return p;
 }
 
+/// Calls visit(renderScene, projection) for each shared model with triangles, seen as the
+/// renderer frames it from (0.3, 0.35, 1) at o's size. False when ../shared/models is absent.
+template <class Visit>
+bool forEachFramedSharedModel(const render::RenderOptions& o, Visit&& visit) {
+    const auto models = sharedModelFiles();
+    for (const auto& path : models) {
+        SCOPED_TRACE(path.string());
+        engine::Scene scene = loadShared(path);
+        if (scene.worldTriangleCount() == 0) continue;
+        render::Renderer renderer(scene);
+        render::RenderScene rs(scene);
+        visit(rs, projectionOf(renderer.frame({0.3f, 0.35f, 1}, o), o.width, o.height));
+    }
+    return !models.empty();
+}
+
 }  // namespace
 
 TEST(RenderCulling, TheCoveredCellsOfAQuadAreTheCellsOfItsImage) {
@@ -662,17 +678,9 @@ TEST(RenderCulling, AWideCameraLosesNoHitToRounding) {
 }
 
 TEST(RenderCulling, NoCameraRayOfASharedModelHitsOutsideItsCoveredCells) {
-    auto models = sharedModelFiles();
-    if (models.empty()) GTEST_SKIP() << "../shared/models is absent: culling property skipped";
     render::RenderOptions o;
     o.width = 96, o.height = 64;
-    for (const auto& path : models) {
-        SCOPED_TRACE(path.string());
-        engine::Scene scene = loadShared(path);
-        if (scene.worldTriangleCount() == 0) continue;
-        render::Renderer renderer(scene);
-        render::RenderScene rs(scene);
-        const render::PixelProjection p = projectionOf(renderer.frame({0.3f, 0.35f, 1}, o), o.width, o.height);
+    const bool any = forEachFramedSharedModel(o, [&](const render::RenderScene& rs, const render::PixelProjection& p) {
         const std::vector<uint8_t> cells = rs.coveredCells(p, 4);
         size_t hits = 0;
         // Rays through each pixel's opposite corners: a hit must lie in a covered cell.
@@ -687,21 +695,14 @@ TEST(RenderCulling, NoCameraRayOfASharedModelHitsOutsideItsCoveredCells) {
                     ASSERT_EQ(cells[size_t(y / 4) * size_t((o.width + 3) / 4) + size_t(x / 4)], 1) << x << "," << y;
                 }
         EXPECT_GT(hits, 0u);
-    }
+    });
+    if (!any) GTEST_SKIP() << "../shared/models is absent: culling property skipped";
 }
 
 TEST(RenderCamera, PacketsAndSingleRaysFindTheSameHits) {
-    auto models = sharedModelFiles();
-    if (models.empty()) GTEST_SKIP() << "../shared/models is absent: camera packets compared on no model";
     render::RenderOptions o;
     o.width = 64, o.height = 48;
-    for (const auto& path : models) {
-        SCOPED_TRACE(path.string());
-        engine::Scene scene = loadShared(path);
-        if (scene.worldTriangleCount() == 0) continue;
-        render::Renderer renderer(scene);
-        render::RenderScene rs(scene);
-        const render::PixelProjection p = projectionOf(renderer.frame({0.3f, 0.35f, 1}, o), o.width, o.height);
+    const bool any = forEachFramedSharedModel(o, [&](render::RenderScene& rs, const render::PixelProjection& p) {
         size_t hits = 0, same = 0;
         for (int by = 0; by < o.height; by += 4)
             for (int bx = 0; bx < o.width; bx += 4) {
@@ -738,7 +739,8 @@ TEST(RenderCamera, PacketsAndSingleRaysFindTheSameHits) {
             }
         EXPECT_GT(hits, 0u);
         EXPECT_GT(same, hits * 9 / 10) << "nearly every ray finds the same triangle";
-    }
+    });
+    if (!any) GTEST_SKIP() << "../shared/models is absent: camera packets compared on no model";
 }
 
 TEST(RenderShading, TheGeometricNormalIsTheHitTrianglesWorldNormalFacingTheRay) {
