@@ -180,8 +180,8 @@ RenderScene::RenderScene(const engine::Scene& scene) : scene_(scene) {
     for (size_t i = 0; i < scene.images.size(); ++i)
         if (use[i]) mips_[i] = mipLevels(scene.images[i], use[i] == 1, srgbToLinear_);
     device_ = newDevice();
-    packets_ = rtcGetDeviceProperty(device_, RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED) == 0;
     if (!device_) throw Error(ErrorCode::Internal, "Embree: cannot create a device");
+    packets_ = rtcGetDeviceProperty(device_, RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED) == 0;
     // Embree's default (medium) build: a thumbnail renders a few small views of each model, and
     // the high-quality build (spatial splits) cost more than it saved. Stanford bunny, 2-core
     // Xeon: the renderer's set-up took 270-306 ms with it and 83-102 ms without, while 256² frames

@@ -117,7 +117,7 @@ struct Tracer {
     float epsilon;
     float spread;  // a camera ray cone's widening per unit of distance (one pixel's angle)
 
-    /// `first`: the camera ray's hit when it was traced already (in a packet); `materials`:
+    /// `first`: the camera ray's hit when it was traced already (with its block's); `materials`:
     /// the calling thread's.
     PathResult trace(Vec3f org, Vec3f dir, Sampler& sampler, MaterialCache& materials, const RTCRayHit* first = nullptr) const {
         PathResult r;
@@ -284,8 +284,8 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
             uint64_t local = 0;
             MaterialCache materials;
             const int x0 = (t % tilesX) * tile, y0 = (t / tilesX) * tile;
-            // 4 × 4 pixel blocks: each sample's camera rays go as one packet, then each path
-            // goes on alone. Per pixel the samples are still summed in order.
+            // 4 × 4 pixel blocks: each sample's camera rays go together (intersect16), then
+            // each path goes on alone. Per pixel the samples are still summed in order.
             for (int by = y0; by < std::min(h, y0 + tile); by += 4)
                 for (int bx = x0; bx < std::min(w, x0 + tile); bx += 4) {
                     if (!covered[size_t(by / 4) * size_t(blocksX) + size_t(bx / 4)]) continue;
