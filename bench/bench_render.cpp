@@ -2,8 +2,10 @@
 // options (rays/s, samples/s), and the peer, Embree's own `pathtracer` (embree-tools), on the
 // same OBJ with the same camera, resolution, samples per pixel and path length, in the same run.
 // bench_render [--spp N] [--path-length N] [--quality] [MODEL_NAME...]
-// --quality: error of 8-64 spp, with and without the denoiser, against a 1024-spp reference of
-// the bunny at 256², in display values (tone-mapped sRGB, alpha-weighted).
+// --quality: error of 4-64 spp, with and without the denoiser, against a 1024-spp reference at
+// 256², in display values (tone-mapped sRGB, alpha-weighted), for a scan (stanford-bunny,
+// armadillo), a textured metal-and-glass glTF with normal maps (DamagedHelmet) and a glTF of
+// many coloured parts (2CylinderEngine); MODEL_NAME picks among them.
 #include "shared_models.hpp"
 
 #include "vantage/render/render.hpp"
@@ -56,27 +58,48 @@ double displayRmse(const render::FloatImage& a, const render::FloatImage& b) {
     return std::sqrt(sum / double(n));
 }
 
-void qualityTable(const fs::path& root) {
-    engine::Scene scene = vantage::bench::loadScene(root / "common-3d-test-models/stanford-bunny.obj");
-    render::Renderer renderer(scene);
-    render::RenderOptions o;
-    o.width = o.height = 256;
-    render::CameraView cam = renderer.frame(engine::Vec3f{0.3f, 0.35f, 1}, o);
-    o.samplesPerPixel = 1024;
-    o.denoise = false;
-    render::RenderResult reference = renderer.render(cam, o);
-    std::printf("bunny 256², reference 1024 spp in %.0f ms; RMSE of the displayed 8-bit-range values (0..1)\n",
-                reference.stats.milliseconds);
-    std::printf("%5s %12s %12s %9s\n", "spp", "raw", "denoised", "ms");
-    for (int spp : {4, 8, 16, 32, 64}) {
-        o.samplesPerPixel = spp;
+struct NamedModel {
+    std::string name, path;  // path under ../shared/models
+};
+
+bool wanted(const std::vector<std::string>& only, const std::string& name) {
+    return only.empty() || std::find(only.begin(), only.end(), name) != only.end();
+}
+
+void qualityTable(const fs::path& root, const std::vector<std::string>& only) {
+    const std::vector<NamedModel> models = {{"stanford-bunny", "common-3d-test-models/stanford-bunny.obj"},
+                                            {"armadillo", "odedstein-meshes/armadillo.obj"},
+                                            {"DamagedHelmet", "gltf-sample-assets/DamagedHelmet/glTF-Binary/DamagedHelmet.glb"},
+                                            {"2CylinderEngine", "assimp-test-models/2CylinderEngine/2CylinderEngine.glb"}};
+    std::printf("256², RMSE of the displayed 8-bit-range values (0..1) against 1024 spp without the denoiser\n");
+    std::printf("%-16s %5s %12s %12s %9s\n", "model", "spp", "raw", "denoised", "ms");
+    for (const auto& [name, rel] : models) {
+        if (!wanted(only, name)) continue;
+        if (!fs::exists(root / rel)) {
+            std::printf("%-16s missing (%s)\n", name.c_str(), (root / rel).c_str());
+            continue;
+        }
+        engine::Scene scene = vantage::bench::loadScene(root / rel);
+        render::Renderer renderer(scene);
+        render::RenderOptions o;
+        o.width = o.height = 256;
+        render::CameraView cam = renderer.frame(engine::Vec3f{0.3f, 0.35f, 1}, o);
+        o.samplesPerPixel = 1024;
         o.denoise = false;
-        render::RenderResult raw = renderer.render(cam, o);
-        o.denoise = true;
-        render::RenderResult den = renderer.render(cam, o);
-        std::printf("%5d %12.4f %12.4f %9.0f\n", spp, displayRmse(raw.image, reference.image),
-                    displayRmse(den.image, reference.image), den.stats.milliseconds);
+        render::RenderResult reference = renderer.render(cam, o);
+        std::printf("%-16s %5s %25s %9.0f\n", name.c_str(), "1024", "(reference)", reference.stats.milliseconds);
+        for (int spp : {4, 8, 16, 32, 64}) {
+            o.samplesPerPixel = spp;
+            o.denoise = false;
+            render::RenderResult raw = renderer.render(cam, o);
+            o.denoise = true;
+            render::RenderResult den = renderer.render(cam, o);
+            std::printf("%-16s %5d %12.4f %12.4f %9.0f\n", name.c_str(), spp, displayRmse(raw.image, reference.image),
+                        displayRmse(den.image, reference.image), den.stats.milliseconds);
+        }
+        std::fflush(stdout);
     }
+    std::printf("%s\n", vantage::bench::machine().c_str());
 }
 
 }  // namespace
@@ -85,25 +108,27 @@ int main(int argc, char** argv) {
     render::RenderOptions defaults;
     int spp = defaults.samplesPerPixel, pathLength = defaults.maxPathLength;
     std::vector<std::string> only;
+    bool quality = false;
     for (int i = 1; i < argc; ++i) {
-        if (!std::strcmp(argv[i], "--quality")) {
-            qualityTable(vantage::bench::sharedModels());
-            return 0;
-        }
-        if (!std::strcmp(argv[i], "--spp") && i + 1 < argc) spp = std::atoi(argv[++i]);
+        if (!std::strcmp(argv[i], "--quality")) quality = true;
+        else if (!std::strcmp(argv[i], "--spp") && i + 1 < argc) spp = std::atoi(argv[++i]);
         else if (!std::strcmp(argv[i], "--path-length") && i + 1 < argc) pathLength = std::atoi(argv[++i]);
         else only.push_back(argv[i]);
     }
+    if (quality) {
+        qualityTable(vantage::bench::sharedModels(), only);
+        return 0;
+    }
     const bool peer = std::system("command -v pathtracer > /dev/null 2>&1") == 0;
     const fs::path root = vantage::bench::sharedModels();
-    const std::vector<std::pair<std::string, std::string>> models = {
+    const std::vector<NamedModel> models = {
         {"stanford-bunny", "common-3d-test-models/stanford-bunny.obj"},
         {"armadillo", "odedstein-meshes/armadillo.obj"},
         {"truck", "libigl-tutorial-data/truck.obj"}};
     std::printf("%-16s %5s %4s %9s %9s %10s %9s %11s %9s %9s\n", "model", "size", "spp", "ours ms", "Mrays/s", "Msamples/s",
                 "raw ms", "embree ms", "ratio", "raw ratio");
     for (const auto& [name, rel] : models) {
-        if (!only.empty() && std::find(only.begin(), only.end(), name) == only.end()) continue;
+        if (!wanted(only, name)) continue;
         const fs::path path = root / rel;
         if (!fs::exists(path)) {
             std::printf("%-16s missing (%s)\n", name.c_str(), path.c_str());

@@ -165,9 +165,14 @@ void denoise(GuideBuffers& g, int iterations) {
     auto demodulate = [](Vec3f a) { return Vec3f{std::max(a.x, 0.02f), std::max(a.y, 0.02f), std::max(a.z, 0.02f)}; };
     engine::LargeVector<Vec3f> irr(n), next(n);
     engine::LargeVector<float> var = g.variance, nextVar(n);
+    // What the first hits emit is left out of the filter and added back: it is the emissive
+    // texture as seen, with no light transport noise, and filtering it blurred emissive detail
+    // (DamagedHelmet's lit rings and visor markings).
+    const bool emissive = g.emission.size() == n;
     for (size_t i = 0; i < n; ++i) {
         Vec3f a = demodulate(g.albedo[i]);
-        irr[i] = {g.color[i].x / a.x, g.color[i].y / a.y, g.color[i].z / a.z};
+        const Vec3f c = emissive ? g.color[i] - g.emission[i] : g.color[i];
+        irr[i] = {c.x / a.x, c.y / a.y, c.z / a.z};
         float l = luminance(a);
         var[i] /= std::max(l * l, 1e-4f);
     }
@@ -196,7 +201,10 @@ void denoise(GuideBuffers& g, int iterations) {
         std::swap(irr, next);
         std::swap(var, nextVar);
     }
-    for (size_t i = 0; i < n; ++i) g.color[i] = mul(irr[i], demodulate(g.albedo[i]));
+    for (size_t i = 0; i < n; ++i) {
+        g.color[i] = mul(irr[i], demodulate(g.albedo[i]));
+        if (emissive) g.color[i] += g.emission[i];
+    }
 }
 
 }  // namespace vantage::render

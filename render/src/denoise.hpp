@@ -19,6 +19,7 @@ struct GuideBuffers {
     // Frame-sized buffers come from 2 MB pages: a 512² frame's buffers are tens of MB, and
     // faulting them in 4 KB at a time on a virtual machine cost more than the filter.
     engine::LargeVector<Vec3f> color;  // radiance per pixel (straight, over the pixel's hits)
+    engine::LargeVector<Vec3f> emission;  // the part of color the first hits emit (not filtered)
     engine::LargeVector<Vec3f> albedo, normal;
     engine::LargeVector<float> depth, coverage, variance;  // variance of the pixel mean's luminance
 };

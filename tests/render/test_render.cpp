@@ -85,6 +85,30 @@ void addHalvesTexture(engine::Scene& s, std::array<uint8_t, 4> left, std::array<
     s.textures.push_back(t);
 }
 
+/// A quad lit only by its own emission, image `img` as its emissive texture (texture 0),
+/// and options for it under a black sky.
+engine::Scene emissiveTextureQuad(engine::Image img, Vec4f baseColor, engine::Filter magFilter) {
+    engine::Scene s = quadScene({});
+    s.images.push_back(std::move(img));
+    engine::Texture t;
+    t.image = 0;
+    t.sampler.magFilter = magFilter;
+    s.textures.push_back(t);
+    s.materials[0].baseColorFactor = baseColor;
+    s.materials[0].emissiveFactor = {1, 1, 1};
+    s.materials[0].emissiveTexture.texture = 0;
+    return s;
+}
+
+render::RenderOptions underABlackSky(int size, int samplesPerPixel) {
+    render::RenderOptions o;
+    o.width = o.height = size;
+    o.samplesPerPixel = samplesPerPixel;
+    o.lighting = render::Lighting::Uniform;
+    o.uniformRadiance = {0, 0, 0};
+    return o;
+}
+
 struct Stats {
     double mean = 0, maxDeviation = 0;
     size_t pixels = 0;
@@ -170,6 +194,33 @@ TEST(RenderMaterials, ARedEmissiveQuadRendersRed) {
     EXPECT_GT(png.rgba[4 * centre], 0.9f);
     EXPECT_LT(png.rgba[4 * centre + 1], 0.2f);
     EXPECT_LT(png.rgba[4 * centre + 2], 0.2f);
+}
+
+TEST(RenderDenoiser, LeavesWhatTheCameraSeesEmittedAsItIs) {
+    // An emissive 11 × 11 checkerboard of red and green texels, under a black sky, seen at 40²
+    // pixels (3.3 per texel): texel edges cross pixels, so their jittered samples vary. The light is all
+    // emission the camera sees, which has no transport noise: the denoiser must return it as
+    // rendered, not blur it across the checker's edges.
+    engine::Image img;
+    img.width = img.height = 11, img.channels = 3;
+    for (int y = 0; y < 11; ++y)
+        for (int x = 0; x < 11; ++x) img.pixels.insert(img.pixels.end(), {uint8_t((x + y) % 2 ? 255 : 0), uint8_t((x + y) % 2 ? 0 : 255), 0});
+    const engine::Scene s = emissiveTextureQuad(std::move(img), {0.8f, 0.8f, 0.8f, 1}, engine::Filter::Nearest);
+    render::RenderOptions o = underABlackSky(40, 16);
+    o.denoise = false;
+    const render::RenderResult raw = renderFrom(s, {0, 0, 1}, o);
+    o.denoise = true;
+    const render::RenderResult denoised = renderFrom(s, {0, 0, 1}, o);
+    ASSERT_EQ(raw.image.rgba.size(), denoised.image.rgba.size());
+    float worst = 0;
+    int edges = 0;
+    for (size_t i = 0; i < raw.image.rgba.size(); i += 4) {
+        const float r = raw.image.rgba[i], g = raw.image.rgba[i + 1];
+        if (raw.image.rgba[i + 3] == 1 && r > 0.05f && g > 0.05f) ++edges;  // red and green mixed
+        for (size_t c = 0; c < 4; ++c) worst = std::max(worst, std::fabs(raw.image.rgba[i + c] - denoised.image.rgba[i + c]));
+    }
+    EXPECT_GT(edges, 100) << "the checker's edges should cross many pixels";
+    EXPECT_LT(worst, 1e-6f);
 }
 
 TEST(RenderMaterials, AnAlphaMaskedQuadIsTransparentWhereTheMaskSays) {
@@ -420,7 +471,6 @@ TEST(RenderTextures, AFarCheckerboardFiltersToItsAverageInsteadOfAliasing) {
     // A 256 × 256 one-texel checkerboard on a quad seen at 24² pixels: about ten texels per pixel.
     // With mip levels each pixel shows the average grey; point-sampled, pixels would scatter
     // between black and white.
-    engine::Scene s = quadScene({});
     engine::Image img;
     img.width = img.height = 256, img.channels = 3;
     for (int y = 0; y < 256; ++y)
@@ -428,21 +478,11 @@ TEST(RenderTextures, AFarCheckerboardFiltersToItsAverageInsteadOfAliasing) {
             uint8_t v = (x + y) % 2 ? 255 : 0;
             img.pixels.insert(img.pixels.end(), {v, v, v});
         }
-    s.images.push_back(img);
-    engine::Texture t;
-    t.image = 0;
-    s.textures.push_back(t);
     // Emission only, under a black sky: each pixel is exactly what the texture lookup gives.
-    s.materials[0].baseColorFactor = {0, 0, 0, 1};
-    s.materials[0].emissiveFactor = {1, 1, 1};
-    s.materials[0].emissiveTexture.texture = 0;
-    render::RenderOptions o;
-    o.width = o.height = 24;
-    o.samplesPerPixel = 1;
+    engine::Scene s = emissiveTextureQuad(std::move(img), {0, 0, 0, 1}, engine::Filter::Linear);
+    render::RenderOptions o = underABlackSky(24, 1);
     o.denoise = false;
     o.margin = 0;
-    o.lighting = render::Lighting::Uniform;
-    o.uniformRadiance = {0, 0, 0};
     render::RenderResult r = renderFrom(s, {0, 0, 1}, o);
     double sum = 0, sum2 = 0;
     int n = 0;
