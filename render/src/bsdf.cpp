@@ -133,14 +133,20 @@ Bsdf::Bsdf(const MaterialTerms& m, const Frame& shading, Vec3f wo, const EnergyT
     Vec2f ab = tables_.singleScatter(wo_.z, row_);
     const float e1o = ab.x + ab.y;
     msNorm_ = (1 - e1o) / (kPi * std::max(1e-4f, 1 - m.eAvg));
-    specularAlbedo_ = f0_ * ab.x + Vec3f{ab.y, ab.y, ab.y} + msScale_ * (1 - e1o);
+    const Vec3f single = f0_ * ab.x + Vec3f{ab.y, ab.y, ab.y}, multiple = msScale_ * (1 - e1o);
+    specularAlbedo_ = single + multiple;
     Vec3f left = Vec3f{1, 1, 1} - specularAlbedo_;
     left = {std::max(0.f, left.x), std::max(0.f, left.y), std::max(0.f, left.z)};
     diffuseAlbedo_ = mul(m.diffuseColor, left);
     diffuse_ = diffuseAlbedo_ * (1 / kPi);
-    float s = luminance(specularAlbedo_), d = luminance(diffuseAlbedo_);
-    specularChance_ = s + d > 0 ? std::clamp(s / (s + d), 0.05f, 0.95f) : 0.5f;
-    if (d <= 0) specularChance_ = 1;
+    // Visible-normal sampling follows single scattering; the diffuse base and the multiple-
+    // scattering lobe, both close to Lambertian, are sampled by cosine. Each is chosen by its
+    // albedo, so that a sample's weight stays near the BSDF's albedo. Sampling rough metal's
+    // multiple scattering by visible normals alone gave weights of several per bounce, which
+    // compounded over the bounces of a white metal (glTF's default material) into fireflies.
+    const float s = luminance(single), c = luminance(diffuseAlbedo_) + luminance(multiple);
+    specularChance_ = s + c > 0 ? std::clamp(s / (s + c), 0.05f, 0.95f) : 0.5f;
+    if (c <= 0) specularChance_ = 1;
 }
 
 Bsdf::Half Bsdf::half(Vec3f wi) const {

@@ -6,6 +6,7 @@
 #include "vantage/engine/load.hpp"
 #include "vantage/render/render.hpp"
 
+#include "bsdf.hpp"
 #include "render_math.hpp"
 #include "render_scene.hpp"
 
@@ -169,6 +170,48 @@ TEST(RenderFurnace, WhiteDiffuseAndRoughMetalSpheresAreOneUnderAWhiteSky) {
                 ASSERT_GT(s.pixels, 500u);
                 EXPECT_NEAR(s.mean, 1.0, 0.02);
                 EXPECT_LT(s.maxDeviation, 0.25);  // 256 samples of a near-constant integrand
+            }
+        }
+}
+
+TEST(RenderBsdf, SamplesAgreeWithEvalAndPdfAverageTheAlbedoAndRoughMetalWeighNearIt) {
+    // White dielectrics and metals over roughness, 32 outgoing angles × 2048 samples each. A
+    // sample's weight must be eval / pdf of its direction; the weights average the directional
+    // albedo, 1 for white within the energy compensation's error and never above it; and for rough
+    // metal each weight stays near that albedo (sampling its multiple scattering by visible
+    // normals alone gave weights up to 4.1, fireflies in a cluster of white metal cubes).
+    const render::EnergyTables& tables = render::EnergyTables::shared();
+    for (float metallic : {0.f, 1.f})
+        for (float roughness : {0.05f, 0.3f, 0.6f, 1.f}) {
+            render::Material m;
+            m.metallic = metallic, m.roughness = roughness;
+            const render::MaterialTerms terms(m, tables);
+            double sum = 0;
+            float heaviest = 0;
+            int samples = 0, mismatched = 0;
+            for (int k = 0; k < 32; ++k) {
+                const float c = (float(k) + 0.5f) / 32;
+                const render::Bsdf bsdf(terms, render::Frame({0, 0, 1}), {std::sqrt(1 - c * c), 0, c}, tables);
+                for (int i = 0; i < 2048; ++i, ++samples) {
+                    render::Sampler sampler{uint32_t(k), uint32_t(i)};
+                    const engine::Vec2f u = sampler.next2();
+                    const render::Bsdf::Sample s = bsdf.sample(u, sampler.next1());
+                    if (!s.valid) continue;
+                    sum += render::luminance(s.weight);
+                    heaviest = std::max(heaviest, render::maxComponent(s.weight));
+                    float pdf = 0;
+                    const Vec3f expected = bsdf.evalWithPdf(s.wi, pdf) * (1 / pdf);
+                    if (std::fabs(pdf - s.pdf) > 1e-4f * pdf || render::maxComponent(expected - s.weight) > 1e-4f * render::maxComponent(expected) ||
+                        render::maxComponent(s.weight - expected) > 1e-4f * render::maxComponent(expected))
+                        ++mismatched;
+                }
+            }
+            SCOPED_TRACE(testing::Message() << "metallic " << metallic << ", roughness " << roughness);
+            EXPECT_EQ(mismatched, 0);
+            EXPECT_GT(sum / samples, 0.97);
+            EXPECT_LT(sum / samples, 1.01);
+            if (metallic == 1 && roughness >= 0.6f) {
+                EXPECT_LT(heaviest, 2.f);
             }
         }
 }
