@@ -144,9 +144,11 @@ Bsdf::Bsdf(const MaterialTerms& m, const Frame& shading, Vec3f wo, const EnergyT
     // albedo, so that a sample's weight stays near the BSDF's albedo. Sampling rough metal's
     // multiple scattering by visible normals alone gave weights of several per bounce, which
     // compounded over the bounces of a white metal (glTF's default material) into fireflies.
+    // No floor for the cosine lobe: on a smooth metal its share is 1e-4 or less, and a fixed
+    // 5 % of bounces spent on it came back with almost no weight (speckle on chrome). The 5 %
+    // floor of visible normals keeps a dielectric's highlight sampled however dark its base.
     const float s = luminance(single), c = luminance(diffuseAlbedo_) + luminance(multiple);
-    specularChance_ = s + c > 0 ? std::clamp(s / (s + c), 0.05f, 0.95f) : 0.5f;
-    if (c <= 0) specularChance_ = 1;
+    specularChance_ = s + c > 0 ? std::clamp(s / (s + c), 0.05f, 1.f) : 0.5f;
 }
 
 Bsdf::Half Bsdf::half(Vec3f wi) const {

@@ -174,24 +174,31 @@ TEST(RenderFurnace, WhiteDiffuseAndRoughMetalSpheresAreOneUnderAWhiteSky) {
         }
 }
 
-TEST(RenderBsdf, SamplesAgreeWithEvalAndPdfAverageTheAlbedoAndRoughMetalWeighNearIt) {
-    // White dielectrics and metals over roughness, 32 outgoing angles × 2048 samples each. A
-    // sample's weight must be eval / pdf of its direction; the weights average the directional
-    // albedo, 1 for white within the energy compensation's error and never above it; and for rough
-    // metal each weight stays near that albedo (sampling its multiple scattering by visible
-    // normals alone gave weights up to 4.1, fireflies in a cluster of white metal cubes).
+TEST(RenderBsdf, SamplesAgreeWithEvalAndPdfAverageTheAlbedoAndWeighNearIt) {
+    // White and black dielectrics and white metal over roughness, 32 outgoing angles × 2048
+    // samples each. A sample's weight must be eval / pdf of its direction; the weights average
+    // the directional albedo (for white, 1 within the energy compensation's error, never above);
+    // rough metal's weights stay near that albedo (sampling its multiple scattering by visible
+    // normals alone gave weights up to 4.1: fireflies in a cluster of white metal cubes); and a
+    // smooth material spends next to no samples on a lobe it hardly has (a fixed 5 % share for
+    // the cosine lobe came back with almost no weight: speckle on chrome).
     const render::EnergyTables& tables = render::EnergyTables::shared();
-    for (float metallic : {0.f, 1.f})
-        for (float roughness : {0.05f, 0.3f, 0.6f, 1.f}) {
+    struct Case {
+        float metallic;
+        Vec3f base;
+    };
+    for (const Case& kind : {Case{0, {1, 1, 1}}, Case{0, {0, 0, 0}}, Case{1, {1, 1, 1}}})
+        for (float roughness : {0.05f, 0.1f, 0.3f, 0.6f, 1.f}) {
             render::Material m;
-            m.metallic = metallic, m.roughness = roughness;
+            m.metallic = kind.metallic, m.roughness = roughness, m.baseColor = kind.base;
             const render::MaterialTerms terms(m, tables);
-            double sum = 0;
+            double sum = 0, albedo = 0;
             float heaviest = 0;
-            int samples = 0, mismatched = 0;
+            int samples = 0, mismatched = 0, light = 0;
             for (int k = 0; k < 32; ++k) {
                 const float c = (float(k) + 0.5f) / 32;
                 const render::Bsdf bsdf(terms, render::Frame({0, 0, 1}), {std::sqrt(1 - c * c), 0, c}, tables);
+                albedo += render::luminance(bsdf.albedo()) / 32;
                 for (int i = 0; i < 2048; ++i, ++samples) {
                     render::Sampler sampler{uint32_t(k), uint32_t(i)};
                     const engine::Vec2f u = sampler.next2();
@@ -199,19 +206,28 @@ TEST(RenderBsdf, SamplesAgreeWithEvalAndPdfAverageTheAlbedoAndRoughMetalWeighNea
                     if (!s.valid) continue;
                     sum += render::luminance(s.weight);
                     heaviest = std::max(heaviest, render::maxComponent(s.weight));
+                    if (render::luminance(s.weight) < 0.2f * render::luminance(bsdf.albedo())) ++light;
                     float pdf = 0;
                     const Vec3f expected = bsdf.evalWithPdf(s.wi, pdf) * (1 / pdf);
-                    if (std::fabs(pdf - s.pdf) > 1e-4f * pdf || render::maxComponent(expected - s.weight) > 1e-4f * render::maxComponent(expected) ||
-                        render::maxComponent(s.weight - expected) > 1e-4f * render::maxComponent(expected))
+                    const float scale = render::maxComponent(expected);
+                    if (std::fabs(pdf - s.pdf) > 1e-4f * pdf || std::fabs(bsdf.pdf(s.wi) - pdf) > 1e-4f * pdf ||
+                        render::maxComponent(expected - s.weight) > 1e-4f * scale || render::maxComponent(s.weight - expected) > 1e-4f * scale)
                         ++mismatched;
                 }
             }
-            SCOPED_TRACE(testing::Message() << "metallic " << metallic << ", roughness " << roughness);
+            SCOPED_TRACE(testing::Message() << "metallic " << kind.metallic << ", base " << kind.base.x << ", roughness " << roughness);
             EXPECT_EQ(mismatched, 0);
-            EXPECT_GT(sum / samples, 0.97);
-            EXPECT_LT(sum / samples, 1.01);
-            if (metallic == 1 && roughness >= 0.6f) {
+            const double mean = sum / samples;
+            if (kind.base.x == 1) {
+                EXPECT_GT(mean, 0.97);
+            }
+            EXPECT_LT(mean, 1.01);
+            EXPECT_NEAR(mean, albedo, 0.03);  // the albedo the denoiser is given
+            if (kind.metallic == 1 && roughness >= 0.6f) {
                 EXPECT_LT(heaviest, 2.f);
+            }
+            if (roughness <= 0.1f && (kind.metallic == 1 || kind.base.x == 0)) {
+                EXPECT_LT(double(light) / samples, 0.01);
             }
         }
 }
