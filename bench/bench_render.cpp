@@ -62,15 +62,33 @@ struct NamedModel {
     std::string name, path;  // path under ../shared/models
 };
 
+/// The peer loads OBJ only: the speed table's models.
+const std::vector<NamedModel> kSpeedModels = {{"stanford-bunny", "common-3d-test-models/stanford-bunny.obj"},
+                                              {"armadillo", "odedstein-meshes/armadillo.obj"},
+                                              {"truck", "libigl-tutorial-data/truck.obj"}};
+const std::vector<NamedModel> kQualityModels = {{"stanford-bunny", "common-3d-test-models/stanford-bunny.obj"},
+                                                {"armadillo", "odedstein-meshes/armadillo.obj"},
+                                                {"DamagedHelmet", "gltf-sample-assets/DamagedHelmet/glTF-Binary/DamagedHelmet.glb"},
+                                                {"2CylinderEngine", "assimp-test-models/2CylinderEngine/2CylinderEngine.glb"}};
+
 bool wanted(const std::vector<std::string>& only, const std::string& name) {
     return only.empty() || std::find(only.begin(), only.end(), name) != only.end();
 }
 
-void qualityTable(const fs::path& root, const std::vector<std::string>& only) {
-    const std::vector<NamedModel> models = {{"stanford-bunny", "common-3d-test-models/stanford-bunny.obj"},
-                                            {"armadillo", "odedstein-meshes/armadillo.obj"},
-                                            {"DamagedHelmet", "gltf-sample-assets/DamagedHelmet/glTF-Binary/DamagedHelmet.glb"},
-                                            {"2CylinderEngine", "assimp-test-models/2CylinderEngine/2CylinderEngine.glb"}};
+/// False, with a message, when a name asked for is not one of `models`.
+bool knownNames(const std::vector<std::string>& only, const std::vector<NamedModel>& models) {
+    bool ok = true;
+    for (const auto& name : only)
+        if (std::none_of(models.begin(), models.end(), [&](const NamedModel& m) { return m.name == name; })) {
+            std::fprintf(stderr, "bench_render: unknown model %s; known:", name.c_str());
+            for (const auto& m : models) std::fprintf(stderr, " %s", m.name.c_str());
+            std::fprintf(stderr, "\n");
+            ok = false;
+        }
+    return ok;
+}
+
+void qualityTable(const fs::path& root, const std::vector<std::string>& only, const std::vector<NamedModel>& models) {
     std::printf("256², RMSE of the displayed 8-bit-range values (0..1) against 1024 spp without the denoiser\n");
     std::printf("%-16s %5s %12s %12s %9s\n", "model", "spp", "raw", "denoised", "ms");
     for (const auto& [name, rel] : models) {
@@ -115,19 +133,16 @@ int main(int argc, char** argv) {
         else if (!std::strcmp(argv[i], "--path-length") && i + 1 < argc) pathLength = std::atoi(argv[++i]);
         else only.push_back(argv[i]);
     }
+    if (!knownNames(only, quality ? kQualityModels : kSpeedModels)) return 2;
     if (quality) {
-        qualityTable(vantage::bench::sharedModels(), only);
+        qualityTable(vantage::bench::sharedModels(), only, kQualityModels);
         return 0;
     }
     const bool peer = std::system("command -v pathtracer > /dev/null 2>&1") == 0;
     const fs::path root = vantage::bench::sharedModels();
-    const std::vector<NamedModel> models = {
-        {"stanford-bunny", "common-3d-test-models/stanford-bunny.obj"},
-        {"armadillo", "odedstein-meshes/armadillo.obj"},
-        {"truck", "libigl-tutorial-data/truck.obj"}};
     std::printf("%-16s %5s %4s %9s %9s %10s %9s %11s %9s %9s\n", "model", "size", "spp", "ours ms", "Mrays/s", "Msamples/s",
                 "raw ms", "embree ms", "ratio", "raw ratio");
-    for (const auto& [name, rel] : models) {
+    for (const auto& [name, rel] : kSpeedModels) {
         if (!wanted(only, name)) continue;
         const fs::path path = root / rel;
         if (!fs::exists(path)) {
