@@ -140,13 +140,14 @@ Bsdf::Bsdf(const MaterialTerms& m, const Frame& shading, Vec3f wo, const EnergyT
     diffuseAlbedo_ = mul(m.diffuseColor, left);
     diffuse_ = diffuseAlbedo_ * (1 / kPi);
     // Visible-normal sampling follows single scattering; the diffuse base and the multiple-
-    // scattering lobe, both close to Lambertian, are sampled by cosine. Each is chosen by its
-    // albedo, so that a sample's weight stays near the BSDF's albedo. Sampling rough metal's
-    // multiple scattering by visible normals alone gave weights of several per bounce, which
-    // compounded over the bounces of a white metal (glTF's default material) into fireflies.
-    // No floor for the cosine lobe: on a smooth metal its share is 1e-4 or less, and a fixed
-    // 5 % of bounces spent on it came back with almost no weight (speckle on chrome). The 5 %
-    // floor of visible normals keeps a dielectric's highlight sampled however dark its base.
+    // scattering lobe (near-Lambertian where it matters, on rough materials) are sampled by
+    // cosine. Each is chosen by its albedo, so that a sample's weight stays near the BSDF's
+    // albedo. Sampling rough metal's multiple scattering by visible normals alone gave weights
+    // of several per bounce, which compounded over the bounces of a white metal (glTF's default
+    // material) into fireflies. No floor for the cosine lobe: on a smooth metal its share is a
+    // few thousandths or less, and a fixed 5 % of bounces spent on it came back with almost no
+    // weight (speckle on chrome). The 5 % floor of visible normals keeps a dielectric's
+    // highlight sampled however dark its base.
     const float s = luminance(single), c = luminance(diffuseAlbedo_) + luminance(multiple);
     specularChance_ = s + c > 0 ? std::clamp(s / (s + c), 0.05f, 1.f) : 0.5f;
 }
