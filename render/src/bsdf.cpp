@@ -1,5 +1,7 @@
 #include "bsdf.hpp"
 
+#include <algorithm>
+
 namespace vantage::render {
 namespace {
 
@@ -25,8 +27,9 @@ float alphaOf(float roughness) {
     return r * r;
 }
 
-/// Visible-normal sampling (Heitz 2018), in the local frame with wo.z > 0.
-Vec3f sampleVisibleNormal(Vec3f wo, float alpha, Vec2f u) {
+/// Visible-normal sampling (Heitz 2018), in the local frame with wo.z > 0. Inlined into its two
+/// callers: out of line, the tables took 57 ms to build instead of 45.
+[[gnu::always_inline]] inline Vec3f sampleVisibleNormal(Vec3f wo, float alpha, Vec2f u) {
     Vec3f vh = normalize({alpha * wo.x, alpha * wo.y, wo.z});
     float lensq = vh.x * vh.x + vh.y * vh.y;
     Vec3f t1 = lensq > 0 ? Vec3f{-vh.y, vh.x, 0} * (1 / std::sqrt(lensq)) : Vec3f{1, 0, 0};
@@ -69,6 +72,23 @@ EnergyTables::EnergyTables() {
         }
         average_[size_t(ri)] = float(avg);
     }
+    // The multiple-scattering lobe's shape per bin, (1 − E)·cos θ with E as albedo() gives it,
+    // floored so that no direction has zero density.
+    for (int ri = 0; ri < kSize; ++ri) {
+        double total = 0;
+        float* cdf = &multipleCdf_[size_t(ri * (kMultipleBins + 1))];
+        for (int bin = 0; bin < kMultipleBins; ++bin) {
+            const float mu = (float(bin) + 0.5f) / kMultipleBins;
+            total += double(std::max(1e-4f, 1 - albedo(mu, Row{ri, ri, 0})) * mu);
+            cdf[bin + 1] = float(total);
+        }
+        for (int bin = 0; bin < kMultipleBins; ++bin) {
+            const double share = (double(cdf[bin + 1]) - double(cdf[bin])) / total;
+            multipleDensity_[size_t(ri * kMultipleBins + bin)] = float(share * kMultipleBins / (2 * kPi));  // per unit cos θ, per radian
+        }
+        for (int bin = 1; bin <= kMultipleBins; ++bin) cdf[bin] = float(double(cdf[bin]) / total);
+        cdf[kMultipleBins] = 1;
+    }
 }
 
 const EnergyTables& EnergyTables::shared() {
@@ -110,6 +130,22 @@ float EnergyTables::albedo(float cosTheta, Row r) const {
 
 float EnergyTables::average(Row r) const { return average_[size_t(r.lo)] * (1 - r.t) + average_[size_t(r.hi)] * r.t; }
 
+Vec3f EnergyTables::sampleMultiple(Vec2f u, Row r) const {
+    const float* cdf = &multipleCdf_[size_t(nearest(r) * (kMultipleBins + 1))];
+    const int bin = std::clamp(int(std::upper_bound(cdf, cdf + kMultipleBins + 1, u.x) - cdf) - 1, 0, kMultipleBins - 1);
+    const float width = cdf[bin + 1] - cdf[bin];
+    const float within = width > 0 ? std::clamp((u.x - cdf[bin]) / width, 0.f, 1.f) : 0.5f;
+    const float cosTheta = std::clamp((float(bin) + within) / kMultipleBins, 1e-6f, 1.f);
+    const float sinTheta = std::sqrt(std::max(0.f, 1 - cosTheta * cosTheta));
+    const Vec2f cs = cosSin2Pi(u.y);
+    return {sinTheta * cs.x, sinTheta * cs.y, cosTheta};
+}
+
+float EnergyTables::multiplePdf(float cosTheta, Row r) const {
+    const int bin = std::clamp(int(cosTheta * kMultipleBins), 0, kMultipleBins - 1);
+    return multipleDensity_[size_t(nearest(r) * kMultipleBins + bin)];
+}
+
 MaterialTerms::MaterialTerms(const Material& m, const EnergyTables& tables) : material(m) {
     const float roughness = std::clamp(m.roughness, 0.02f, 1.f);
     alpha = alphaOf(roughness);
@@ -139,17 +175,25 @@ Bsdf::Bsdf(const MaterialTerms& m, const Frame& shading, Vec3f wo, const EnergyT
     left = {std::max(0.f, left.x), std::max(0.f, left.y), std::max(0.f, left.z)};
     diffuseAlbedo_ = mul(m.diffuseColor, left);
     diffuse_ = diffuseAlbedo_ * (1 / kPi);
-    // Visible-normal sampling follows single scattering; the diffuse base and the multiple-
-    // scattering lobe (near-Lambertian where it matters, on rough materials) are sampled by
-    // cosine. Each is chosen by its albedo, so that a sample's weight stays near the BSDF's
-    // albedo. Sampling rough metal's multiple scattering by visible normals alone gave weights
-    // of several per bounce, which compounded over the bounces of a white metal (glTF's default
-    // material) into fireflies. No floor for the cosine lobe: on a smooth metal its share is a
-    // few thousandths or less, and a fixed 5 % of bounces spent on it came back with almost no
-    // weight (speckle on chrome). The 5 % floor of visible normals keeps a dielectric's
-    // highlight sampled however dark its base.
-    const float s = luminance(single), c = luminance(diffuseAlbedo_) + luminance(multiple);
-    specularChance_ = s + c > 0 ? std::clamp(s / (s + c), 0.05f, 1.f) : 0.5f;
+    // Each lobe is sampled by its own shape (single scattering by visible normals, the diffuse
+    // base by cosine, multiple scattering by its table) and chosen by its albedo, so that a
+    // sample's weight stays near the BSDF's albedo. Sampling rough metal's multiple scattering
+    // by visible normals gave weights of several per bounce, which compounded over the bounces
+    // of a white metal (glTF's default material) into fireflies; sampling it by cosine, weights
+    // of hundreds at grazing angles. No floor for the other lobes: on a smooth metal their share
+    // is a few thousandths or less, and a fixed 5 % of bounces spent on them came back with
+    // almost no weight (speckle on chrome). The 5 % floor of visible normals keeps a
+    // dielectric's highlight sampled however dark its base.
+    const float s = luminance(single), d = luminance(diffuseAlbedo_), ms = luminance(multiple);
+    singleChance_ = s + d + ms > 0 ? std::clamp(s / (s + d + ms), 0.05f, 1.f) : 1.f;
+    diffuseChance_ = d + ms > 0 ? (1 - singleChance_) * d / (d + ms) : 0.f;
+    multipleChance_ = std::max(0.f, 1 - singleChance_ - diffuseChance_);
+}
+
+float Bsdf::mixturePdf(const Half& hd, float cosThetaI) const {
+    float p = singleChance_ * specularPdf(hd) + diffuseChance_ * cosThetaI / kPi;
+    if (multipleChance_ > 0) p += multipleChance_ * tables_.multiplePdf(cosThetaI, row_);
+    return p;
 }
 
 Bsdf::Half Bsdf::half(Vec3f wi) const {
@@ -180,7 +224,7 @@ Vec3f Bsdf::eval(Vec3f wiWorld) const {
 float Bsdf::pdf(Vec3f wiWorld) const {
     Vec3f wi = frame_.toLocal(wiWorld);
     if (wi.z <= 0) return 0;
-    return specularChance_ * specularPdf(half(wi)) + (1 - specularChance_) * wi.z / kPi;
+    return mixturePdf(half(wi), wi.z);
 }
 
 Vec3f Bsdf::evalWithPdf(Vec3f wiWorld, float& pdf) const {
@@ -188,22 +232,24 @@ Vec3f Bsdf::evalWithPdf(Vec3f wiWorld, float& pdf) const {
     pdf = 0;
     if (wi.z <= 0) return {};
     const Half hd = half(wi);
-    pdf = specularChance_ * specularPdf(hd) + (1 - specularChance_) * wi.z / kPi;
+    pdf = mixturePdf(hd, wi.z);
     return (specular(wi, hd) + diffuse_) * wi.z;
 }
 
 Bsdf::Sample Bsdf::sample(Vec2f u, float uLobe) const {
     Sample s;
     Vec3f wi;
-    if (uLobe < specularChance_) {
+    if (uLobe < singleChance_) {
         Vec3f h = sampleVisibleNormal(wo_, alpha_, u);
         wi = h * (2 * dot(wo_, h)) - wo_;
-    } else {
+    } else if (uLobe < singleChance_ + diffuseChance_) {
         wi = cosineHemisphere(u);
+    } else {
+        wi = tables_.sampleMultiple(u, row_);
     }
     if (wi.z <= 1e-6f) return s;
     const Half hd = half(wi);
-    s.pdf = specularChance_ * specularPdf(hd) + (1 - specularChance_) * wi.z / kPi;
+    s.pdf = mixturePdf(hd, wi.z);
     if (!(s.pdf > 0)) return s;
     s.wi = frame_.toWorld(wi);
     s.weight = (specular(wi, hd) + diffuse_) * (wi.z / s.pdf);

@@ -34,6 +34,14 @@ class EnergyTables {
     float albedo(float cosTheta, Row) const;
     /// Average over the hemisphere of a + b, cosine-weighted.
     float average(Row) const;
+    /// Directions for the multiple-scattering lobe, whose shape over cos θ is (1 − E(cos θ))·cos θ
+    /// (E the F0 = 1 albedo): on smooth surfaces it lies at grazing angles, where cosine
+    /// sampling rarely goes. cos θ is drawn from that shape of the row nearest the roughness,
+    /// piecewise constant over kMultipleBins bins (the shape changes fast at grazing angles, faster
+    /// than the table's columns); the azimuth is uniform. A local direction.
+    Vec3f sampleMultiple(Vec2f u, Row) const;
+    /// The density per solid angle with which sampleMultiple draws a direction of this cos θ.
+    float multiplePdf(float cosTheta, Row) const;
 
   private:
     /// Column position of cosTheta: the lower column and the fraction towards the next.
@@ -41,6 +49,10 @@ class EnergyTables {
     std::array<Vec2f, kSize * kSize> ab_{};
     std::array<float, kSize * kSize> albedo_{};  // a + b
     std::array<float, kSize> average_{};
+    static constexpr int kMultipleBins = 128;
+    std::array<float, kSize*(kMultipleBins + 1)> multipleCdf_{};  // per row: over the bins, from 0 to 1
+    std::array<float, kSize * kMultipleBins> multipleDensity_{};  // per row and bin, per solid angle
+    static int nearest(Row r) { return r.t < 0.5f ? r.lo : r.hi; }
 };
 
 struct Material {
@@ -116,7 +128,10 @@ class Bsdf {
     const EnergyTables& tables_;
     EnergyTables::Row row_;  // the roughness's rows in the tables
     Vec3f diffuseAlbedo_, specularAlbedo_;
-    float specularChance_;
+    // The lobes' chances of being sampled: single scattering by visible normals, the diffuse
+    // base by cosine, multiple scattering by its table; they add up to 1.
+    float singleChance_, diffuseChance_, multipleChance_;
+    float mixturePdf(const Half&, float cosThetaI) const;
 };
 
 }  // namespace vantage::render

@@ -178,8 +178,9 @@ TEST(RenderBsdf, SamplesAgreeWithEvalAndPdfAverageTheAlbedoAndWeighNearIt) {
     // White and black dielectrics and white metal over roughness, 32 outgoing angles × 2048
     // samples each. A sample's weight must be eval / pdf of its direction; the weights average
     // the directional albedo (for white, 1 within the energy compensation's error, never above);
-    // rough metal's weights stay near that albedo (sampling its multiple scattering by visible
-    // normals alone gave weights up to 4.1: fireflies in a cluster of white metal cubes); and a
+    // white metal's weights stay near that albedo (sampling its multiple scattering by visible
+    // normals gave weights up to 4.1 at roughness 1, fireflies in a cluster of white metal cubes;
+    // sampling it by cosine, 100 at roughness 0.1 and grazing angles); and a
     // smooth material spends next to no samples on a lobe it hardly has (a fixed 5 % share for
     // the cosine lobe came back with almost no weight: speckle on chrome).
     const render::EnergyTables& tables = render::EnergyTables::shared();
@@ -223,8 +224,8 @@ TEST(RenderBsdf, SamplesAgreeWithEvalAndPdfAverageTheAlbedoAndWeighNearIt) {
             }
             EXPECT_LT(mean, 1.01);
             EXPECT_NEAR(mean, albedo, 0.03);  // the albedo the denoiser is given
-            if (kind.metallic == 1 && roughness >= 0.6f) {
-                EXPECT_LT(heaviest, 2.f);
+            if (kind.metallic == 1) {
+                EXPECT_LT(heaviest, 3.f);
             }
             if (roughness <= 0.1f && (kind.metallic == 1 || kind.base.x == 0)) {
                 EXPECT_LT(double(light) / samples, 0.01);
