@@ -225,7 +225,7 @@ TEST(RenderBsdf, SamplesAgreeWithEvalAndPdfAverageTheAlbedoAndWeighNearIt) {
             EXPECT_LT(mean, 1.01);
             EXPECT_NEAR(mean, albedo, 0.03);  // the albedo the denoiser is given
             if (kind.metallic == 1) {
-                EXPECT_LT(heaviest, 3.f);
+                EXPECT_LT(heaviest, 2.5f);
             }
             if (roughness <= 0.1f && (kind.metallic == 1 || kind.base.x == 0)) {
                 EXPECT_LT(double(light) / samples, 0.01);
