@@ -82,10 +82,6 @@ EnergyTables::EnergyTables() {
             total += double(std::max(1e-4f, 1 - albedo(mu, Row{ri, ri, 0})) * mu);
             cdf[bin + 1] = float(total);
         }
-        for (int bin = 0; bin < kMultipleBins; ++bin) {
-            const double share = (double(cdf[bin + 1]) - double(cdf[bin])) / total;
-            multipleDensity_[size_t(ri * kMultipleBins + bin)] = float(share * kMultipleBins / (2 * kPi));  // per unit cos θ, per radian
-        }
         for (int bin = 1; bin <= kMultipleBins; ++bin) cdf[bin] = float(double(cdf[bin]) / total);
         cdf[kMultipleBins] = 1;
     }
@@ -142,8 +138,11 @@ Vec3f EnergyTables::sampleMultiple(Vec2f u, Row r) const {
 }
 
 float EnergyTables::multiplePdf(float cosTheta, Row r) const {
+    // A bin's share of the normalized CDF, per unit cos θ, per radian of azimuth: the density
+    // sampleMultiple draws from, read off the same numbers.
+    const float* cdf = &multipleCdf_[size_t(nearest(r) * (kMultipleBins + 1))];
     const int bin = std::clamp(int(cosTheta * kMultipleBins), 0, kMultipleBins - 1);
-    return multipleDensity_[size_t(nearest(r) * kMultipleBins + bin)];
+    return (cdf[bin + 1] - cdf[bin]) * (kMultipleBins / (2 * kPi));
 }
 
 MaterialTerms::MaterialTerms(const Material& m, const EnergyTables& tables) : material(m) {

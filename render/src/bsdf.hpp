@@ -51,7 +51,6 @@ class EnergyTables {
     std::array<float, kSize> average_{};
     static constexpr int kMultipleBins = 128;
     std::array<float, kSize*(kMultipleBins + 1)> multipleCdf_{};  // per row: over the bins, from 0 to 1
-    std::array<float, kSize * kMultipleBins> multipleDensity_{};  // per row and bin, per solid angle
     static int nearest(Row r) { return r.t < 0.5f ? r.lo : r.hi; }
 };
 
