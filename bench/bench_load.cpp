@@ -1,8 +1,8 @@
 // Load and load + prepare time for every model in ../shared/models (or the folder given by
 // VANTAGE_SHARED_MODELS), one row each: bench_load [--benchmark_* flags].
-#include "vantage/engine/error.hpp"
-#include "vantage/engine/load.hpp"
-#include "vantage/engine/prepare.hpp"
+#include "vantage/engine/core/error.hpp"
+#include "vantage/engine/load/load.hpp"
+#include "vantage/engine/mesh/prepare.hpp"
 
 #include <benchmark/benchmark.h>
 

@@ -4,9 +4,9 @@
 // vertices and print the Pearson correlation of the two interest fields on the same vertices).
 // --repeat N: the median of N runs per model (times only; peak memory is of all of them), and
 // the first run's time apart (first=), which includes the process's one-time set-up.
-#include "vantage/engine/load.hpp"
-#include "vantage/engine/prepare.hpp"
-#include "vantage/engine/roi.hpp"
+#include "vantage/engine/load/load.hpp"
+#include "vantage/engine/mesh/prepare.hpp"
+#include "vantage/engine/roi/roi.hpp"
 
 #include "mesh_builders.hpp"  // the tests' mesh tools: subdivision, Pearson
 #include "shared_models.hpp"

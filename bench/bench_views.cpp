@@ -3,8 +3,8 @@
 // refinement, with the views found. bench_views [MODELS_DIR]
 #include "shared_models.hpp"
 
-#include "vantage/engine/roi.hpp"
-#include "vantage/engine/views.hpp"
+#include "vantage/engine/roi/roi.hpp"
+#include "vantage/engine/views/views.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -2,8 +2,8 @@
 // loaded (its folder as the file set, in memory).
 #pragma once
 
-#include "vantage/engine/load.hpp"
-#include "vantage/engine/prepare.hpp"
+#include "vantage/engine/load/load.hpp"
+#include "vantage/engine/mesh/prepare.hpp"
 
 #include <cstdlib>
 #include <filesystem>

@@ -1,32 +1,55 @@
-add_library(vantage_engine STATIC
-  src/embree_scene.cpp
-  src/error.cpp
-  src/extremity.cpp
-  src/file_set.cpp
-  src/gltf_accessor.cpp
-  src/gltf_draco.cpp
-  src/geodesic.cpp
-  src/gltf_meshopt.cpp
-  src/gltf_loader.cpp
-  src/image_decode.cpp
-  src/load.cpp
-  src/math.cpp
-  src/mesh.cpp
-  src/obj_loader.cpp
-  src/polygon.cpp
-  src/prepare.cpp
-  src/roi.cpp
-  src/scene.cpp
-  src/simplify.cpp
-  src/spin_image.cpp
-  src/surface_map.cpp
-  src/symmetry.cpp
-  src/views.cpp
-)
-add_library(vantage::engine ALIAS vantage_engine)
-target_include_directories(vantage_engine PUBLIC include)
+# The engine: from uploaded files to the chosen viewpoints, one static library per stage so that
+# the dependency direction is checked by the build (a stage sees only the headers of the stages
+# it links):
+#
+#   core  ← mesh ← load          (load knows nothing of roi or views)
+#              ↖ roi ← views
+#
+#   core/   error codes, vector math, the scene model the loaders produce, large buffers
+#   mesh/   the welded mesh, prepare (instances → one world mesh), simplification, polygon
+#           triangulation, the Embree scene of a mesh
+#   load/   file sets, limits, every format's reader, texture decoding
+#   roi/    spin images, diffusion distance, geodesics, extremities, the surface map, computeRoi
+#   views/  symmetry planes, visibility, the greedy selection
+#
+# vantage_engine is all of them, for render/, api/, server/ and the tests.
+
+function(vantage_engine_stage name)
+  cmake_parse_arguments(STAGE "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(vantage_${name} STATIC ${STAGE_SOURCES})
+  target_include_directories(vantage_${name} PUBLIC ${name}/include PRIVATE ${name}/src)
+  target_link_libraries(vantage_${name} PUBLIC vantage_options ${STAGE_PUBLIC_DEPS} PRIVATE ${STAGE_PRIVATE_DEPS})
+endfunction()
+
+vantage_engine_stage(core
+  SOURCES core/src/error.cpp core/src/math.cpp core/src/scene.cpp)
+
+vantage_engine_stage(mesh
+  SOURCES mesh/src/embree_scene.cpp mesh/src/mesh.cpp mesh/src/polygon.cpp mesh/src/prepare.cpp
+          mesh/src/simplify.cpp
+  PUBLIC_DEPS vantage_core embree
+  PRIVATE_DEPS meshoptimizer::meshoptimizer)
+
 # TinyGLTF precedes anything that could pull in Draco's private copy of tinygltf.
-target_link_libraries(vantage_engine
-  PUBLIC vantage_options
-  PRIVATE TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader meshoptimizer::meshoptimizer nlohmann_json::nlohmann_json
-          OpenImageIO::OpenImageIO TBB::tbb draco::draco Eigen3::Eigen Spectra::Spectra Qhull::qhull_r embree)
+vantage_engine_stage(load
+  SOURCES load/src/file_set.cpp load/src/gltf_accessor.cpp load/src/gltf_draco.cpp
+          load/src/gltf_loader.cpp load/src/gltf_meshopt.cpp load/src/image_decode.cpp
+          load/src/load.cpp load/src/obj_loader.cpp
+  PUBLIC_DEPS vantage_core vantage_mesh
+  PRIVATE_DEPS TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader meshoptimizer::meshoptimizer
+               nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO TBB::tbb draco::draco)
+
+vantage_engine_stage(roi
+  SOURCES roi/src/extremity.cpp roi/src/geodesic.cpp roi/src/roi.cpp roi/src/spin_image.cpp
+          roi/src/surface_map.cpp
+  PUBLIC_DEPS vantage_mesh
+  PRIVATE_DEPS TBB::tbb Eigen3::Eigen Spectra::Spectra Qhull::qhull_r)
+
+vantage_engine_stage(views
+  SOURCES views/src/symmetry.cpp views/src/views.cpp
+  PUBLIC_DEPS vantage_roi
+  PRIVATE_DEPS TBB::tbb Eigen3::Eigen)
+
+add_library(vantage_engine INTERFACE)
+target_link_libraries(vantage_engine INTERFACE vantage_load vantage_views)
+add_library(vantage::engine ALIAS vantage_engine)

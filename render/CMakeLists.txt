@@ -4,6 +4,7 @@ add_library(vantage_render STATIC
   src/encode.cpp
   src/environment.cpp
   src/heatmap.cpp
+  src/image_format.cpp
   src/render_scene.cpp
   src/renderer.cpp
 )

@@ -1,6 +1,6 @@
 #include "vantage/api/upload.hpp"
 
-#include "vantage/engine/error.hpp"
+#include "vantage/engine/core/error.hpp"
 
 #include <openssl/evp.h>
 

@@ -8,7 +8,7 @@
 
 #include "render_math.hpp"
 
-#include "vantage/engine/large_buffer.hpp"
+#include "vantage/engine/core/large_buffer.hpp"
 
 #include <vector>
 

@@ -1,7 +1,7 @@
 // Small vector helpers, orthonormal frames and the sampler of the path tracer.
 #pragma once
 
-#include "vantage/engine/math.hpp"
+#include "vantage/engine/core/math.hpp"
 
 #include <algorithm>
 #include <bit>

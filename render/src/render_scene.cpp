@@ -1,8 +1,8 @@
 #include "render_scene.hpp"
 
-#include "vantage/engine/error.hpp"
-#include "vantage/engine/mesh.hpp"
-#include "vantage/engine/prepare.hpp"
+#include "vantage/engine/core/error.hpp"
+#include "vantage/engine/mesh/mesh.hpp"
+#include "vantage/engine/mesh/prepare.hpp"
 #include "vantage/render/render.hpp"
 
 #include <tbb/blocked_range.h>

@@ -6,7 +6,7 @@
 #include "bsdf.hpp"
 #include "render_math.hpp"
 
-#include "vantage/engine/scene.hpp"
+#include "vantage/engine/core/scene.hpp"
 
 #include <embree3/rtcore.h>
 

@@ -6,8 +6,8 @@
 #include "environment.hpp"
 #include "render_scene.hpp"
 
-#include "vantage/engine/error.hpp"
-#include "vantage/engine/mesh.hpp"
+#include "vantage/engine/core/error.hpp"
+#include "vantage/engine/mesh/mesh.hpp"
 #include "vantage/render/render.hpp"
 
 #include <tbb/parallel_for.h>

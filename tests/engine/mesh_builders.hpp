@@ -1,7 +1,7 @@
 // Meshes with known answers, built in code: icospheres with radial displacement, grids, cubes.
 #pragma once
 
-#include "vantage/engine/mesh.hpp"
+#include "vantage/engine/mesh/mesh.hpp"
 
 #include <functional>
 

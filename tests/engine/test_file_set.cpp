@@ -1,5 +1,5 @@
-#include "vantage/engine/error.hpp"
-#include "vantage/engine/file_set.hpp"
+#include "vantage/engine/core/error.hpp"
+#include "vantage/engine/load/file_set.hpp"
 
 #include <gtest/gtest.h>
 

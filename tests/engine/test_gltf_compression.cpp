@@ -2,9 +2,9 @@
 // libraries' own encoders load to the geometry that went in.
 #include "gltf_builder.hpp"
 
-#include "vantage/engine/error.hpp"
-#include "vantage/engine/load.hpp"
-#include "vantage/engine/prepare.hpp"
+#include "vantage/engine/core/error.hpp"
+#include "vantage/engine/load/load.hpp"
+#include "vantage/engine/mesh/prepare.hpp"
 
 #include <draco/compression/decode.h>
 #include <draco/compression/encode.h>

@@ -1,9 +1,9 @@
 // glTF / GLB loading: known answers on files built in code, and hostile inputs.
 #include "gltf_builder.hpp"
 
-#include "vantage/engine/error.hpp"
-#include "vantage/engine/load.hpp"
-#include "vantage/engine/prepare.hpp"
+#include "vantage/engine/core/error.hpp"
+#include "vantage/engine/load/load.hpp"
+#include "vantage/engine/mesh/prepare.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,9 +1,9 @@
 // OBJ (+MTL) loading: known answers on files written in the test, and hostile inputs.
 #include "gltf_builder.hpp"
 
-#include "vantage/engine/error.hpp"
-#include "vantage/engine/load.hpp"
-#include "vantage/engine/prepare.hpp"
+#include "vantage/engine/core/error.hpp"
+#include "vantage/engine/load/load.hpp"
+#include "vantage/engine/mesh/prepare.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // prepare and the mesh tools: known answers.
-#include "vantage/engine/error.hpp"
-#include "vantage/engine/mesh.hpp"
-#include "vantage/engine/prepare.hpp"
+#include "vantage/engine/core/error.hpp"
+#include "vantage/engine/mesh/mesh.hpp"
+#include "vantage/engine/mesh/prepare.hpp"
 
 #include <gtest/gtest.h>
 

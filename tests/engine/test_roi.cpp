@@ -1,12 +1,12 @@
 // Regions of interest: known answers for each building block and for interest itself.
 #include "mesh_builders.hpp"
 
-#include "vantage/engine/extremity.hpp"
-#include "vantage/engine/geodesic.hpp"
-#include "vantage/engine/roi.hpp"
-#include "vantage/engine/simplify.hpp"
-#include "vantage/engine/spin_image.hpp"
-#include "vantage/engine/surface_map.hpp"
+#include "vantage/engine/roi/extremity.hpp"
+#include "vantage/engine/roi/geodesic.hpp"
+#include "vantage/engine/roi/roi.hpp"
+#include "vantage/engine/mesh/simplify.hpp"
+#include "vantage/engine/roi/spin_image.hpp"
+#include "vantage/engine/roi/surface_map.hpp"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>

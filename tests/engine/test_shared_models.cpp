@@ -1,10 +1,10 @@
 // Every model of ../shared/models loads as its MANIFEST.md says (or fails as stated here), and
 // prepare gives a sane surface. Skips with a message when ../shared is absent.
-#include "vantage/engine/error.hpp"
-#include "vantage/engine/load.hpp"
-#include "vantage/engine/prepare.hpp"
-#include "vantage/engine/roi.hpp"
-#include "vantage/engine/views.hpp"
+#include "vantage/engine/core/error.hpp"
+#include "vantage/engine/load/load.hpp"
+#include "vantage/engine/mesh/prepare.hpp"
+#include "vantage/engine/roi/roi.hpp"
+#include "vantage/engine/views/views.hpp"
 
 #include <gtest/gtest.h>
 

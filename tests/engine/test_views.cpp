@@ -1,10 +1,10 @@
 // Viewpoint selection (§4): known answers on meshes built in code.
 #include "mesh_builders.hpp"
 
-#include "vantage/engine/error.hpp"
-#include "vantage/engine/roi.hpp"
-#include "vantage/engine/symmetry.hpp"
-#include "vantage/engine/views.hpp"
+#include "vantage/engine/core/error.hpp"
+#include "vantage/engine/roi/roi.hpp"
+#include "vantage/engine/views/symmetry.hpp"
+#include "vantage/engine/views/views.hpp"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>

@@ -2,9 +2,9 @@
 // faults (crashes, leaks, reads out of bounds) are reported.
 #pragma once
 
-#include "vantage/engine/error.hpp"
-#include "vantage/engine/load.hpp"
-#include "vantage/engine/prepare.hpp"
+#include "vantage/engine/core/error.hpp"
+#include "vantage/engine/load/load.hpp"
+#include "vantage/engine/mesh/prepare.hpp"
 
 #include <cstdint>
 #include <cstring>

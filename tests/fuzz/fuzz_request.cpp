@@ -4,8 +4,8 @@
 // bytes, separated by a line "--part".
 #include "vantage/api/options.hpp"
 #include "vantage/api/upload.hpp"
-#include "vantage/engine/error.hpp"
-#include "vantage/engine/load.hpp"
+#include "vantage/engine/core/error.hpp"
+#include "vantage/engine/load/load.hpp"
 
 #include <string_view>
 

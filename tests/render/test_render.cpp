@@ -2,8 +2,8 @@
 // determinism across thread counts, golden images and framing of every shared model.
 #include "mesh_builders.hpp"
 
-#include "vantage/engine/error.hpp"
-#include "vantage/engine/load.hpp"
+#include "vantage/engine/core/error.hpp"
+#include "vantage/engine/load/load.hpp"
 #include "vantage/render/render.hpp"
 
 #include "bsdf.hpp"

@@ -5,10 +5,10 @@
 #include "http_service.hpp"
 #include "pipeline.hpp"
 
-#include "vantage/engine/error.hpp"
-#include "vantage/engine/file_set.hpp"
-#include "vantage/engine/load.hpp"
-#include "vantage/engine/prepare.hpp"
+#include "vantage/engine/core/error.hpp"
+#include "vantage/engine/load/file_set.hpp"
+#include "vantage/engine/load/load.hpp"
+#include "vantage/engine/mesh/prepare.hpp"
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>

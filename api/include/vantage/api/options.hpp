@@ -2,8 +2,8 @@
 // bad value is a 400 naming the parameter before any work starts.
 #pragma once
 
-#include "vantage/engine/math.hpp"
-#include "vantage/render/render.hpp"
+#include "vantage/engine/core/math.hpp"
+#include "vantage/render/image_format.hpp"
 
 #include <stdexcept>
 #include <string>

@@ -2,7 +2,7 @@
 // rank order with their images as base64, covered interest and timings per stage.
 #pragma once
 
-#include "vantage/engine/math.hpp"
+#include "vantage/engine/core/math.hpp"
 
 #include <cstdint>
 #include <optional>

@@ -3,7 +3,7 @@
 // paths), so nothing outside the upload can be named.
 #pragma once
 
-#include "vantage/engine/file_set.hpp"
+#include "vantage/engine/load/file_set.hpp"
 
 #include <string>
 #include <string_view>

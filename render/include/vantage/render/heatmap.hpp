@@ -2,8 +2,8 @@
 // surface coloured blue (0) to red (1) by interest, as a scene the renderer draws.
 #pragma once
 
-#include "vantage/engine/prepare.hpp"
-#include "vantage/engine/scene.hpp"
+#include "vantage/engine/mesh/prepare.hpp"
+#include "vantage/engine/core/scene.hpp"
 
 #include <array>
 #include <cstdint>

@@ -3,7 +3,8 @@
 // and in-memory image encoding through OpenImageIO.
 #pragma once
 
-#include "vantage/engine/scene.hpp"
+#include "vantage/engine/core/scene.hpp"
+#include "vantage/render/image_format.hpp"
 
 #include <atomic>
 #include <cstdint>
@@ -16,12 +17,7 @@ namespace vantage::render {
 using engine::Vec3f;
 
 enum class ToneMap { PbrNeutral, Aces, Linear };
-enum class ImageFormat { Png, Jpeg, Webp, Exr };
 enum class Lighting { Studio, Uniform, Map };
-
-/// "png", "jpeg"/"jpg", "webp", "exr"; throws InvalidInput otherwise.
-ImageFormat parseImageFormat(const std::string&);
-const char* mimeType(ImageFormat);
 
 /// An equirectangular environment, linear RGB: row 0 looks up (+Y), the last row down; column
 /// u covers the azimuth φ = 2πu measured from +X towards +Z. Importance-sampled by luminance.
@@ -114,7 +110,5 @@ std::vector<uint8_t> encodeImage(const FloatImage&, ImageFormat, const EncodeOpt
 
 /// Khronos PBR Neutral and ACES (Narkowicz's fit), per channel on linear RGB; sRGB transfer.
 Vec3f toneMap(Vec3f linear, ToneMap);
-float linearToSrgb(float);
-float srgbToLinear(float);
 
 }  // namespace vantage::render

@@ -1,0 +1,32 @@
+// `prepare`: the world-space surface the engine's algorithms work on.
+#pragma once
+
+#include "vantage/engine/mesh/mesh.hpp"
+#include "vantage/engine/core/scene.hpp"
+
+namespace vantage::engine {
+
+struct PrepareOptions {
+    float weldTolerance = 1e-6f;  // relative to the bounding box diagonal
+};
+
+/// All instances expanded into one welded mesh, with the facts the later stages need.
+struct Surface {
+    TriangleMesh mesh;               // welded world positions; degenerate triangles dropped
+    std::vector<Vec3f> normals;      // #V, area-weighted
+    Components components;           // over the welded mesh
+    Bounds3f bounds;
+    Sphere boundingSphere;           // the smallest enclosing sphere
+    size_t inputVertices = 0;        // world vertices before welding (instances expanded)
+    std::vector<uint32_t> weldedOf;  // #inputVertices: welded vertex of each input vertex
+};
+
+/// Throws Unprocessable when the scene has no triangles.
+Surface prepare(const Scene&, const PrepareOptions& = {});
+
+/// Merges vertices closer than `tolerance` (absolute); returns, per input vertex, its welded
+/// index. Deterministic: the first vertex of a cluster (in input order) is its representative.
+std::vector<uint32_t> weldPositions(const std::vector<Vec3f>& positions, float tolerance,
+                                    std::vector<Vec3f>& welded);
+
+}  // namespace vantage::engine

@@ -1,0 +1,293 @@
+// §2: distinctness over three scales, patch association, extremities, interest (Eq. 1–7).
+#include "vantage/engine/roi/roi.hpp"
+
+#include "vantage/engine/core/error.hpp"
+#include "vantage/engine/roi/extremity.hpp"
+#include "vantage/engine/roi/geodesic.hpp"
+#include "vantage/engine/mesh/simplify.hpp"
+#include "vantage/engine/roi/spin_image.hpp"
+#include "vantage/engine/roi/surface_map.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+
+namespace vantage::engine {
+namespace {
+
+/// Per-stage times; each lap is also where a cancelled job stops.
+class StageTimer {
+  public:
+    StageTimer(std::map<std::string, double>& out, const std::atomic<bool>* cancel)
+        : out_(out), cancel_(cancel), start_(Clock::now()) {}
+    void lap(const std::string& stage) {
+        auto now = Clock::now();
+        out_[stage] += std::chrono::duration<double, std::milli>(now - start_).count();
+        start_ = now;
+        if (cancel_ && cancel_->load(std::memory_order_relaxed)) throw Error(ErrorCode::Cancelled, "cancelled during " + stage);
+    }
+
+  private:
+    using Clock = std::chrono::steady_clock;
+    std::map<std::string, double>& out_;
+    const std::atomic<bool>* cancel_;
+    Clock::time_point start_;
+};
+
+/// Eq. 5 and 6 share this: for each vertex, the normalised geodesic distance to the nearest of
+/// `sources` and which source that is.
+void nearestSource(const DistanceMatrix& g, const std::vector<uint32_t>& sources, std::vector<float>& distance,
+                   std::vector<uint32_t>& which) {
+    distance.assign(g.n, INFINITY);
+    which.assign(g.n, 0);
+    for (uint32_t s : sources) {
+        const float* row = g.row(s);
+        for (size_t v = 0; v < g.n; ++v)
+            if (row[v] < distance[v]) distance[v] = row[v], which[v] = s;
+    }
+}
+
+/// The mesh in an order and frame that do not depend on how it was given: vertices sorted by a
+/// per-vertex key that is itself invariant (finest-scale distinctness), triangles sorted, and
+/// positions centred and scaled to unit RMS radius. meshoptimizer breaks ties between equally
+/// cheap collapses by input order, so without this the coarse scales (and interest) would
+/// change with a vertex permutation or a rigid motion. Returns the mesh and its vertex order.
+std::pair<TriangleMesh, std::vector<uint32_t>> canonicalMesh(const TriangleMesh& mesh, const std::vector<float>& key) {
+    const size_t n = mesh.positions.size();
+    std::vector<uint32_t> order(n);
+    for (uint32_t v = 0; v < n; ++v) order[v] = v;
+    std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return key[a] > key[b]; });
+    std::vector<uint32_t> rank(n);
+    for (uint32_t i = 0; i < n; ++i) rank[order[i]] = i;
+    Vec3f centre{0, 0, 0};
+    for (const auto& p : mesh.positions) centre += p;
+    centre = centre * (1.f / float(std::max<size_t>(n, 1)));
+    double rms = 0;
+    for (const auto& p : mesh.positions) rms += double(dot(p - centre, p - centre));
+    float scale = rms > 0 ? float(1 / std::sqrt(rms / double(n))) : 1.f;
+    TriangleMesh out;
+    out.positions.resize(n);
+    for (uint32_t i = 0; i < n; ++i) out.positions[i] = (mesh.positions[order[i]] - centre) * scale;
+    for (auto t : mesh.triangles) {
+        std::array<uint32_t, 3> r{rank[t[0]], rank[t[1]], rank[t[2]]};
+        // Rotate so the smallest index leads (keeps the winding).
+        while (r[0] > r[1] || r[0] > r[2]) r = {r[1], r[2], r[0]};
+        out.triangles.push_back(r);
+    }
+    std::sort(out.triangles.begin(), out.triangles.end());
+    return {std::move(out), std::move(order)};
+}
+
+/// Maps values linearly so that `tail` of them lie at or below 0 and as many at or above 1,
+/// clamped (tail 0: min–max); leaves them as they are for a negative tail or a flat field.
+void stretchToUnitRange(std::vector<float>& values, float tail) {
+    if (tail < 0 || values.size() < 2) return;
+    std::vector<float> sorted = values;
+    std::sort(sorted.begin(), sorted.end());
+    const size_t k = std::min(sorted.size() / 2 - 1, size_t(tail * float(sorted.size() - 1)));
+    const float lo = sorted[k], hi = sorted[sorted.size() - 1 - k];
+    if (!(hi > lo)) return;
+    for (float& v : values) v = std::clamp((v - lo) / (hi - lo), 0.f, 1.f);
+}
+
+/// Geodesics between the vertices of a coarser scale, read from the finer mesh's matrix (the
+/// coarse vertices are vertices of it, and its geodesics are the closer to the surface's):
+/// one all-pairs computation serves the three scales. Renormalised by the coarse set's largest.
+DistanceMatrix subMatrix(const DistanceMatrix& fine, const std::vector<uint32_t>& sourceVertex,
+                         const std::vector<uint32_t>& order) {
+    DistanceMatrix m;
+    m.n = sourceVertex.size();
+    m.d.resize(m.n * m.n);
+    for (size_t i = 0; i < m.n; ++i) {
+        const float* row = fine.row(order[sourceVertex[i]]);
+        for (size_t j = 0; j < m.n; ++j) m.d[i * m.n + j] = row[order[sourceVertex[j]]];
+    }
+    float largest = 0;
+    for (float v : m.d) largest = std::max(largest, v);
+    m.largest = largest * fine.largest;
+    if (largest > 0)
+        for (float& v : m.d) v /= largest;
+    return m;
+}
+
+}  // namespace
+
+std::vector<float> singleScaleDistinctness(const TriangleMesh& mesh, const std::vector<Vec3f>& normals,
+                                           const DistanceMatrix& geodesics, const RoiOptions& o, float binScale) {
+    const size_t n = mesh.positions.size();
+    std::vector<float> out(n, 0.f);
+    if (n < 2) return out;
+    SpinImageOptions spin;
+    spin.bins = o.spinBins;
+    spin.binSize = medianEdgeLength(mesh) * binScale;
+    spin.smoothing = o.spinSmoothing;
+    spin.samplesPerVertex = o.spinSamplesPerVertex;
+    const LargeVector<float> images = spinImages(mesh, normals, spin);
+    DiffusionOptions diff{o.diffusionLevels, o.diffusionSigma};
+    const size_t m = diffusionEmbeddingSize(o.spinBins, diff);
+    const size_t bins2 = size_t(o.spinBins) * size_t(o.spinBins);
+    LargeVector<float> embedded(n * m);
+    tbb::parallel_for(size_t(0), n, [&](size_t i) {
+        auto e = diffusionEmbedding(images.data() + i * bins2, o.spinBins, diff);
+        std::copy(e.begin(), e.end(), embedded.begin() + std::ptrdiff_t(i * m));
+    });
+    const size_t k = std::clamp<size_t>(size_t(std::lround(o.neighbourFraction * float(n))), 1, n - 1);
+    // d (Eq. 2) is symmetric: each pair is computed once, by the band of rows holding its lower
+    // index, and stored for both. A band of kBand rows runs over tiles of kTile columns, four
+    // rows at a time (they share each read of a column's embedding); a tile stays in L2 for the
+    // whole band, so the embeddings stream from memory once per band, not once per row.
+    constexpr size_t kBand = 32, kTile = 128;
+    LargeVector<float> d(n * n);
+    const size_t bands = (n + kBand - 1) / kBand;
+    tbb::parallel_for(size_t(0), bands, [&](size_t band) {
+        const size_t first = band * kBand, last = std::min(n, first + kBand);
+        for (size_t tile = first; tile < n; tile += kTile)
+            for (size_t block = first; block < last; block += 4) {
+                const float* rows[4];
+                size_t ids[4];
+                for (size_t r = 0; r < 4; ++r) {
+                    ids[r] = std::min(block + r, last - 1);  // a short block repeats its last row
+                    rows[r] = embedded.data() + ids[r] * m;
+                }
+                for (size_t j = tile; j < std::min(n, tile + kTile); ++j) {
+                    float l1[4];
+                    l1Distance4(rows, embedded.data() + j * m, m, l1);
+                    for (size_t r = 0; r < 4; ++r) {
+                        const size_t i = ids[r];
+                        d[i * n + j] = d[j * n + i] = l1[r] / (1 + o.geodesicWeight * geodesics(i, j));
+                    }
+                }
+            }
+    });
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 16), [&](const tbb::blocked_range<size_t>& range) {
+        std::vector<float> others(n - 1);
+        for (size_t i = range.begin(); i != range.end(); ++i) {
+            const float* row = d.data() + i * n;
+            std::copy(row, row + i, others.begin());  // not its own neighbour
+            std::copy(row + i + 1, row + n, others.begin() + std::ptrdiff_t(i));
+            std::nth_element(others.begin(), others.begin() + std::ptrdiff_t(k - 1), others.end());
+            double sum = 0;
+            for (size_t q = 0; q < k; ++q) sum += others[q];
+            out[i] = float(1 - std::exp(-sum / double(k)));  // Eq. 3
+        }
+    });
+    return out;
+}
+
+RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& o) {
+    RoiResult r;
+    StageTimer timer(r.timingsMs, o.cancel);
+    const size_t n = mesh.positions.size();
+    if (n == 0) return r;
+    const std::vector<Vec3f> normals = areaWeightedNormals(mesh);
+    const DistanceMatrix geo = allPairsGeodesics(mesh, o.cancel);
+    timer.lap("geodesics");
+
+    // Multi-scale distinctness: F, F/2, F/4, the coarser ones carried back by closest point.
+    const float binScale = o.descriptorReferenceVertices && n > o.descriptorReferenceVertices
+                               ? std::sqrt(float(n) / float(o.descriptorReferenceVertices))
+                               : 1.f;
+    std::vector<float> d = singleScaleDistinctness(mesh, normals, geo, o, binScale);
+    timer.lap("distinctness_f");
+    std::vector<float> sum = d;
+    int scales = 1;
+    auto [canonical, canonicalOrder] = canonicalMesh(mesh, d);
+    for (size_t divisor : {size_t(2), size_t(4)}) {
+        Simplified coarse = simplify(canonical, std::max<size_t>(n / divisor, 16));
+        // Back to the mesh's own frame (the coarse vertices are vertices of the mesh).
+        for (size_t v = 0; v < coarse.mesh.positions.size(); ++v)
+            coarse.mesh.positions[v] = mesh.positions[canonicalOrder[coarse.sourceVertex[v]]];
+        if (coarse.mesh.triangles.empty() || coarse.mesh.positions.size() >= n) continue;
+        DistanceMatrix cg = subMatrix(geo, coarse.sourceVertex, canonicalOrder);
+        timer.lap("geodesics_f" + std::to_string(divisor));
+        auto cd = singleScaleDistinctness(coarse.mesh, areaWeightedNormals(coarse.mesh), cg, o, binScale);
+        auto mapped = SurfaceLocator(coarse.mesh).transfer(cd, mesh.positions);
+        for (size_t v = 0; v < n; ++v) sum[v] += mapped[v];
+        ++scales;
+        timer.lap("distinctness_f" + std::to_string(divisor));
+    }
+    r.distinctness.resize(n);
+    for (size_t v = 0; v < n; ++v) r.distinctness[v] = sum[v] / float(scales);
+    stretchToUnitRange(r.distinctness, o.distinctnessRange);
+
+    // Patch association (Eq. 5): the 20 % most distinct vertices are the foci.
+    std::vector<uint32_t> order(n);
+    for (uint32_t v = 0; v < n; ++v) order[v] = v;
+    const size_t nFoci = std::max<size_t>(1, size_t(std::lround(o.focusFraction * float(n))));
+    std::partial_sort(order.begin(), order.begin() + std::ptrdiff_t(nFoci), order.end(), [&](uint32_t a, uint32_t b) {
+        return r.distinctness[a] > r.distinctness[b] || (r.distinctness[a] == r.distinctness[b] && a < b);
+    });
+    std::vector<uint32_t> foci(order.begin(), order.begin() + std::ptrdiff_t(nFoci));
+    std::vector<float> geodFoci;
+    std::vector<uint32_t> nearestFocus;
+    nearestSource(geo, foci, geodFoci, nearestFocus);
+    const float s2 = 2 * o.associationSigma * o.associationSigma;
+    r.association.resize(n);
+    for (size_t v = 0; v < n; ++v)
+        r.association[v] = r.distinctness[nearestFocus[v]] * std::exp(-geodFoci[v] * geodFoci[v] / s2);
+    timer.lap("association");
+
+    // Extremities (§2.2, Eq. 4 and 6).
+    std::vector<Vec3f> mds = classicalMds(geo);
+    timer.lap("mds");
+    Hull hull = convexHull(mds);
+    // "The volume of a round shape is similar to that of its convex hull, whereas the volume of
+    // a (straightened) limb-like object and that of its convex hull differ": both volumes are of
+    // the straightened (MDS) mesh. Its enclosed volume is the voxel one, robust to open meshes
+    // and to the self-intersections MDS can cause.
+    TriangleMesh straightened{mds, mesh.triangles};
+    r.hullVolume = hull.volume;
+    r.objectVolume = enclosedVolume(straightened, o.volumeResolution, o.volumeClosing);
+    r.limbLike = r.objectVolume > 0 && r.hullVolume / r.objectVolume > o.limbRatio;
+    r.extremity.assign(n, 0.f);
+    if (r.limbLike) {
+        r.extremeVertices = extremeVertices(mesh, geo, mds, hull, o.extremeNeighbourhood, o.extremeProminence);
+        if (!r.extremeVertices.empty()) {
+            std::vector<float> geodExt;
+            std::vector<uint32_t> nearestExt;
+            nearestSource(geo, r.extremeVertices, geodExt, nearestExt);
+            for (size_t v = 0; v < n; ++v) r.extremity[v] = std::exp(-geodExt[v] * geodExt[v] / s2);
+        }
+    }
+    timer.lap("extremities");
+
+    r.interest.resize(n);
+    for (size_t v = 0; v < n; ++v)
+        r.interest[v] = std::clamp(std::max((r.distinctness[v] + r.association[v]) / 2, r.extremity[v]), 0.f, 1.f);
+    return r;
+}
+
+RoiResult computeRoi(const Surface& surface, const RoiOptions& o) {
+    auto start = std::chrono::steady_clock::now();
+    Simplified working = simplify(surface.mesh, o.maxWorkingVertices);
+    double simplifyMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    if (o.cancel && o.cancel->load()) throw Error(ErrorCode::Cancelled, "cancelled after simplification");
+    RoiResult w = computeRoiOnMesh(working.mesh, o);
+    start = std::chrono::steady_clock::now();
+    SurfaceLocator locator(working.mesh);
+    const auto at = locator.locate(surface.mesh.positions);  // once, for the four fields
+    RoiResult r;
+    r.interest = locator.interpolate(w.interest, at);
+    r.distinctness = locator.interpolate(w.distinctness, at);
+    r.association = locator.interpolate(w.association, at);
+    r.extremity = locator.interpolate(w.extremity, at);
+    // Barycentric weights sum to 1 only up to rounding: keep every field inside [0, 1].
+    for (auto* field : {&r.interest, &r.distinctness, &r.association, &r.extremity})
+        for (float& v : *field) v = std::clamp(v, 0.f, 1.f);
+    r.limbLike = w.limbLike;
+    r.hullVolume = w.hullVolume;
+    r.objectVolume = w.objectVolume;
+    for (uint32_t v : w.extremeVertices) r.extremeVertices.push_back(working.sourceVertex[v]);
+    r.timingsMs = w.timingsMs;
+    r.timingsMs["simplify"] = simplifyMs;
+    r.timingsMs["map_back"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    r.working.interest = std::move(w.interest);
+    r.working.mesh = working.mesh;  // a copy: the locator above refers to it until the return
+    return r;
+}
+
+}  // namespace vantage::engine

@@ -1,0 +1,88 @@
+// Viewpoint selection (§4 of Leifman, Shtrom and Tal): the few views that together show the
+// regions of interest best.
+#pragma once
+
+#include "vantage/engine/core/math.hpp"
+#include "vantage/engine/mesh/mesh.hpp"
+#include "vantage/engine/views/symmetry.hpp"
+
+#include <cstddef>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace vantage::engine {
+
+struct Surface;
+struct RoiResult;
+
+/// The paper's parameters (ALGORITHM.md) with its values as defaults, plus the product's
+/// defaults where it is silent (up axis, front, elevation range).
+struct ViewOptions {
+    int candidates = 200;               // §4: points uniform on the sphere
+    float distanceFactor = 2.f;         // candidate sphere radius / tight bounding radius
+    float coverageStop = 0.6f;          // stop when the views cover this share of Σ I
+    float gainStop = 0.1f;              // stop when the best new view adds at most this share
+    int maxViews = 4;
+    bool refine = true;                 // §4 stage 4
+    float refineStepDeg = 3.f;          // sampling of the refinement neighbourhood
+    Vec3f up{0, 1, 0};                  // glTF's +Y; OBJ by default too
+    Vec3f front{0, 0, 1};               // glTF's +Z: azimuth 0
+    float minElevationDeg = -10.f;      // no thumbnails from underneath unless opened to −90
+    float maxElevationDeg = 90.f;
+    float visibilityOffset = 1e-3f;     // ray origin offset along the normal, × bounding radius
+    SymmetryOptions symmetry;
+};
+
+struct View {
+    Vec3f direction;       // unit, from the centre to the camera
+    Vec3f position;        // centre + direction × distance
+    float azimuthDeg = 0;  // around `up` from `front`, towards front × up's right-hand side (+X for glTF)
+    float elevationDeg = 0;
+    float score = 0;       // Σ I·w for rank 0 (Eq. 8), δ after (Eq. 9), before normalising
+    float interestGain = 0;  // score / Σ I
+    float candidateGain = 0;  // the same for the unrefined candidate it grew from, / Σ I
+};
+
+struct ViewResult {
+    Vec3f center;
+    float radius = 0;      // tight bounding radius; cameras sit at distanceFactor × radius
+    Vec3f up;
+    std::vector<View> views;  // in rank order
+    float coveredInterest = 0;  // Σ of the views' interest gains
+    std::vector<SymmetryPlane> symmetryPlanes;
+    std::map<std::string, double> timingsMs;
+};
+
+/// Occlusion queries against a triangle mesh (Embree). The mesh is copied into the BVH.
+class Occluder {
+  public:
+    explicit Occluder(const TriangleMesh&);
+    ~Occluder();
+    Occluder(const Occluder&) = delete;
+    Occluder& operator=(const Occluder&) = delete;
+    /// Eq. 8's weight of each sample seen from `eye`: sqrt(|cos β|) when the segment from it
+    /// (offset by `offset` along its normal, towards the eye's side) to the eye is unoccluded,
+    /// else 0. Two-sided: on a closed surface the far side hides what faces away; `twoSided`
+    /// false gives what faces away 0 without a ray (the same answer on a closed, oriented mesh). Samples with `mask[i] == false` (when a mask is given) get 0 without a ray.
+    std::vector<float> weights(Vec3f eye, const std::vector<Vec3f>& points, const std::vector<Vec3f>& normals,
+                               float offset, const std::vector<bool>* mask = nullptr, bool twoSided = true) const;
+
+  private:
+    struct Bvh;
+    std::unique_ptr<Bvh> bvh_;
+};
+
+/// `count` directions uniform on the unit sphere (Fibonacci), y along `up`.
+std::vector<Vec3f> fibonacciDirections(int count, Vec3f up);
+
+/// Viewpoints for `samples` (the mesh whose vertices carry `interest`, e.g. the working mesh),
+/// seen around `bound` with `occluder` (the full surface) hiding what it hides.
+ViewResult selectViews(const TriangleMesh& occluder, const Sphere& bound, const TriangleMesh& samples,
+                       const std::vector<float>& interest, const ViewOptions& = {});
+
+/// The same on a prepared surface and its regions of interest (their working mesh).
+ViewResult selectViews(const Surface&, const RoiResult&, const ViewOptions& = {});
+
+}  // namespace vantage::engine

@@ -1,0 +1,350 @@
+// Viewpoint selection, §4: candidates on a sphere, Eq. 8 visibility weights with Embree
+// occlusion rays, the greedy Eq. 9 selection with its two stopping rules, local refinement
+// every 3°, and symmetry planes that zero the interest on one side first.
+#include "vantage/engine/views/views.hpp"
+
+#include "vantage/engine/mesh/embree_scene.hpp"
+#include "vantage/engine/core/error.hpp"
+#include "vantage/engine/mesh/prepare.hpp"
+#include "vantage/engine/roi/roi.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace vantage::engine {
+
+struct Occluder::Bvh : EmbreeScene {
+    using EmbreeScene::EmbreeScene;
+};
+
+Occluder::Occluder(const TriangleMesh& mesh) : bvh_(std::make_unique<Bvh>(mesh)) {}
+Occluder::~Occluder() = default;
+
+std::vector<float> Occluder::weights(Vec3f eye, const std::vector<Vec3f>& points, const std::vector<Vec3f>& normals,
+                                     float offset, const std::vector<bool>* mask, bool twoSided) const {
+    std::vector<float> w(points.size(), 0.f);
+    std::vector<RTCRay> rays;
+    std::vector<uint32_t> of;  // the sample of each ray
+    for (size_t i = 0; i < points.size(); ++i) {
+        if (mask && !(*mask)[i]) continue;
+        Vec3f toEye = eye - points[i];
+        float cosBeta = dot(normals[i], toEye) / length(toEye);
+        if (!std::isfinite(cosBeta) || cosBeta == 0) continue;
+        // Two-sided: a vertex facing away from the eye on a closed surface is hidden by the
+        // surface itself (the segment leaves through the far side), so this is Eq. 8's
+        // front-facing test there; on open or inconsistently oriented surfaces (sheets, CAD
+        // shells, both of which renderers show from both sides) it keeps what is in view.
+        if (!twoSided && cosBeta < 0) continue;
+        const float side = cosBeta > 0 ? 1.f : -1.f;
+        w[i] = std::sqrt(cosBeta * side);
+        if (!bvh_->scene) continue;
+        // From the eye to the offset point: rays sharing an origin trace as coherent packets.
+        Vec3f target = points[i] + normals[i] * (side * offset);
+        Vec3f dir = target - eye;  // the segment is t in [0, 1]
+        RTCRay& ray = rays.emplace_back();
+        ray.org_x = eye.x, ray.org_y = eye.y, ray.org_z = eye.z;
+        ray.dir_x = dir.x, ray.dir_y = dir.y, ray.dir_z = dir.z;
+        ray.tnear = 0, ray.tfar = 1, ray.mask = ~0u, ray.time = 0, ray.flags = 0, ray.id = 0;
+        of.push_back(uint32_t(i));
+    }
+    if (rays.empty()) return w;
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    for (RTCRay& ray : rays) rtcOccluded1(bvh_->scene, &context, &ray);
+    for (size_t k = 0; k < rays.size(); ++k)
+        if (rays[k].tfar < 0) w[of[k]] = 0;  // Embree marks an occluded ray with tfar = −∞
+    return w;
+}
+
+namespace {
+
+constexpr float kPi = 3.14159265358979323846f;
+constexpr float kDegree = kPi / 180;
+
+double msSince(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// Up, front (orthogonalised against up) and right = up × front: the frame angles are read in.
+struct Frame {
+    Vec3f up, front, right;
+};
+
+Frame makeFrame(Vec3f up, Vec3f front) {
+    Frame f;
+    f.up = normalizedOr(up, {0, 1, 0});
+    Vec3f fr = front - f.up * dot(front, f.up);
+    if (length(fr) < 1e-3f) {  // front along up: any perpendicular
+        Vec3f other = std::fabs(f.up.x) < 0.9f ? Vec3f{1, 0, 0} : Vec3f{0, 0, 1};
+        fr = other - f.up * dot(other, f.up);
+    }
+    f.front = normalizedOr(fr, {0, 0, 1});
+    f.right = cross(f.up, f.front);
+    return f;
+}
+
+float elevationDeg(const Frame& f, Vec3f d) { return std::asin(std::clamp(dot(d, f.up), -1.f, 1.f)) / kDegree; }
+float azimuthDeg(const Frame& f, Vec3f d) { return std::atan2(dot(d, f.right), dot(d, f.front)) / kDegree; }
+
+/// Eq. 9's δ: interest that w sees better than the views so far (wMax).
+double gain(const std::vector<float>& interest, const std::vector<float>& w, const std::vector<float>& wMax) {
+    double s = 0;
+    for (size_t i = 0; i < w.size(); ++i) s += double(interest[i]) * std::max(w[i] - wMax[i], 0.f);
+    return s;
+}
+
+/// The refinement neighbourhood of d: a grid of `step` in d's tangent plane out to `radius`
+/// (angles), mapped onto the sphere; d itself first.
+std::vector<Vec3f> neighbourhood(Vec3f d, const Frame& f, float radius, float step) {
+    Vec3f t1 = cross(f.up, d);
+    t1 = length(t1) < 1e-4f ? f.right : t1 * (1 / length(t1));
+    Vec3f t2 = cross(d, t1);
+    std::vector<Vec3f> out{d};
+    int k = int(std::floor(radius / step + 1e-4f));
+    for (int a = -k; a <= k; ++a)
+        for (int b = -k; b <= k; ++b) {
+            if (a == 0 && b == 0) continue;
+            float rho = step * std::sqrt(float(a * a + b * b));
+            if (rho > radius + 1e-6f) continue;
+            Vec3f tangent = (t1 * float(a) + t2 * float(b)) * (1 / std::sqrt(float(a * a + b * b)));
+            out.push_back(normalizedOr(d * std::cos(rho) + tangent * std::sin(rho), d));
+        }
+    return out;
+}
+
+struct Selector {
+    const Occluder& occluder;
+    const std::vector<Vec3f>& points;
+    const std::vector<Vec3f>& normals;
+    const std::vector<float>& interest;
+    std::vector<bool> mask;  // vertices without interest need no rays
+    Vec3f center;
+    float distance, offset;
+
+    bool twoSided = true;
+
+    std::vector<float> weights(Vec3f dir) const {
+        return occluder.weights(center + dir * distance, points, normals, offset, &mask, twoSided);
+    }
+};
+
+struct Candidate {
+    Vec3f dir;
+    std::vector<float> w;
+    double score = 0;
+};
+
+/// The best of `dirs` by Eq. 8 (wMax all zero) or Eq. 9; ties go to the earliest.
+Candidate bestOf(const Selector& s, const std::vector<Vec3f>& dirs, const std::vector<float>& wMax) {
+    std::vector<double> scores(dirs.size());
+    tbb::parallel_for(size_t(0), dirs.size(), [&](size_t i) { scores[i] = gain(s.interest, s.weights(dirs[i]), wMax); });
+    size_t best = size_t(std::max_element(scores.begin(), scores.end()) - scores.begin());
+    return {dirs[best], s.weights(dirs[best]), scores[best]};
+}
+
+/// A chosen view sees what it sees and, for each symmetry of the shape, the mirror image of it:
+/// wMax(v) also takes w(σ(v)) for every reflection σ and every product of two (a rotation).
+class MirrorCredit {
+  public:
+    MirrorCredit() = default;
+    MirrorCredit(const TriangleMesh& mesh, const std::vector<SymmetryPlane>& planes) {
+        for (const auto& p : planes) maps_.push_back(mirrorVertices(mesh, p));
+        const size_t reflections = maps_.size();
+        for (size_t i = 0; i < reflections; ++i)
+            for (size_t j = 0; j < reflections; ++j) {
+                if (i == j) continue;
+                std::vector<uint32_t> composed(maps_[i].size());
+                for (size_t v = 0; v < composed.size(); ++v) composed[v] = maps_[i][maps_[j][v]];
+                maps_.push_back(std::move(composed));
+            }
+    }
+    void credit(std::vector<float>& wMax, const std::vector<float>& w) const {
+        for (size_t v = 0; v < wMax.size(); ++v) {
+            float best = w[v];
+            for (const auto& map : maps_) best = std::max(best, w[map[v]]);
+            wMax[v] = std::max(wMax[v], best);
+        }
+    }
+
+  private:
+    std::vector<std::vector<uint32_t>> maps_;
+};
+
+/// A view on the far side of a symmetry plane (its normal points to the kept side) swapped
+/// for its mirror image, when that is allowed and scores about as well, so that symmetric
+/// models are shown from the same side every time.
+template <class Allowed>
+Candidate viewersSide(const Selector& s, Candidate chosen, const std::vector<SymmetryPlane>& planes,
+                      const std::vector<float>& wMax, const Allowed& allowed) {
+    for (const auto& p : planes) {
+        if (dot(chosen.dir, p.normal) > -0.035f) continue;  // on the plane (2°) or the kept side
+        Vec3f mirrored = normalizedOr(chosen.dir - p.normal * (2 * dot(chosen.dir, p.normal)), chosen.dir);
+        if (!allowed(mirrored)) continue;
+        std::vector<float> w = s.weights(mirrored);
+        double score = gain(s.interest, w, wMax);
+        if (score >= 0.9 * chosen.score) chosen = {mirrored, std::move(w), score};
+    }
+    return chosen;
+}
+
+/// Every directed edge (a, b) has exactly one twin (b, a), and the enclosed signed volume is
+/// positive: watertight, consistently oriented, normals pointing out.
+bool isClosedAndOutward(const TriangleMesh& m) {
+    double volume = 0;
+    for (const auto& t : m.triangles)
+        volume += double(dot(m.positions[t[0]], cross(m.positions[t[1]], m.positions[t[2]])));
+    if (!(volume > 0)) return false;
+    std::vector<uint64_t> edges;
+    edges.reserve(3 * m.triangles.size());
+    for (const auto& t : m.triangles)
+        for (int k = 0; k < 3; ++k) edges.push_back(uint64_t(t[size_t(k)]) << 32 | t[size_t((k + 1) % 3)]);
+    std::sort(edges.begin(), edges.end());
+    if (std::adjacent_find(edges.begin(), edges.end()) != edges.end()) return false;
+    for (uint64_t e : edges)
+        if (!std::binary_search(edges.begin(), edges.end(), (e << 32) | (e >> 32))) return false;
+    return !edges.empty();
+}
+
+void validate(const ViewOptions& o) {
+    auto bad = [](const std::string& what) { throw Error(ErrorCode::InvalidInput, "views: " + what); };
+    if (o.candidates < 1 || o.candidates > 100000) bad("candidates must be in 1..100000");
+    if (o.maxViews < 1 || o.maxViews > 64) bad("max views must be in 1..64");
+    if (!(o.minElevationDeg >= -90 && o.maxElevationDeg <= 90 && o.minElevationDeg <= o.maxElevationDeg))
+        bad("the elevation range must lie in [-90, 90] with min <= max");
+    if (!(o.distanceFactor >= 1) || !std::isfinite(o.distanceFactor)) bad("the distance factor must be >= 1");
+    if (!(o.refineStepDeg >= 0.1f && o.refineStepDeg <= 45)) bad("the refinement step must be in 0.1..45 degrees");
+    if (!isFinite(o.up) || length(o.up) == 0) bad("up must be a non-zero vector");
+}
+
+}  // namespace
+
+std::vector<Vec3f> fibonacciDirections(int count, Vec3f up) {
+    Frame f = makeFrame(up, {0, 0, 1});
+    std::vector<Vec3f> out;
+    const float golden = kPi * (3 - std::sqrt(5.f));
+    for (int i = 0; i < count; ++i) {
+        float y = 1 - (2 * float(i) + 1) / float(count);
+        float r = std::sqrt(std::max(0.f, 1 - y * y));
+        float phi = golden * float(i);
+        out.push_back(normalizedOr(f.right * (r * std::sin(phi)) + f.up * y + f.front * (r * std::cos(phi)), f.up));
+    }
+    return out;
+}
+
+ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, const TriangleMesh& samples,
+                       const std::vector<float>& interestIn, const ViewOptions& o) {
+    validate(o);
+    if (interestIn.size() != samples.positions.size())
+        throw Error(ErrorCode::Internal, "views: one interest value per sample vertex expected");
+    const Frame frame = makeFrame(o.up, o.front);
+    ViewResult r;
+    r.center = bound.center;
+    r.radius = bound.radius > 0 ? bound.radius : 1;
+    r.up = frame.up;
+
+    auto start = std::chrono::steady_clock::now();
+    r.symmetryPlanes = detectSymmetryPlanes(samples, r.radius, o.symmetry);
+    orientTowardsViewer(r.symmetryPlanes, frame.front, frame.up);
+    const bool zeroFarSide = o.symmetry.handling == SymmetryHandling::ZeroFarSide;
+    std::vector<float> interest =
+        zeroFarSide ? keepOneSide(samples.positions, interestIn, r.symmetryPlanes, o.symmetry.tolerance * r.radius)
+                    : interestIn;
+    const MirrorCredit mirrors = zeroFarSide ? MirrorCredit{} : MirrorCredit(samples, r.symmetryPlanes);
+    double total = 0;
+    for (float v : interest) total += v;
+    if (!(total > 0)) {  // nothing interesting (or all of it zeroed): show the most surface
+        interest.assign(interest.size(), 1.f);
+        total = double(interest.size());
+    }
+    r.timingsMs["symmetry"] = msSince(start);
+
+    start = std::chrono::steady_clock::now();
+    const std::vector<Vec3f> normals = areaWeightedNormals(samples);
+    Occluder occluder(occluderMesh);
+    Selector sel{occluder, samples.positions, normals, interest, {}, r.center, o.distanceFactor * r.radius,
+                 o.visibilityOffset * r.radius};
+    // On a closed surface whose normals point out, what faces away is hidden by the surface
+    // itself: no rays for it. (Wound inwards, or open, everything is tested two-sided.)
+    sel.twoSided = !isClosedAndOutward(samples);
+    sel.mask.resize(interest.size());
+    for (size_t i = 0; i < interest.size(); ++i) sel.mask[i] = interest[i] > 0;
+    auto allowed = [&](Vec3f d) {
+        float e = elevationDeg(frame, d);
+        return e >= o.minElevationDeg - 1e-3f && e <= o.maxElevationDeg + 1e-3f;
+    };
+    std::vector<Vec3f> dirs;
+    for (Vec3f d : fibonacciDirections(o.candidates, frame.up))
+        if (allowed(d)) dirs.push_back(d);
+    if (dirs.empty()) {  // a narrow band between the Fibonacci rows: the band's middle, facing front
+        float e = 0.5f * (o.minElevationDeg + o.maxElevationDeg) * kDegree;
+        dirs.push_back(frame.front * std::cos(e) + frame.up * std::sin(e));
+    }
+    std::vector<std::vector<float>> w(dirs.size());
+    tbb::parallel_for(size_t(0), dirs.size(), [&](size_t c) { w[c] = sel.weights(dirs[c]); });
+    r.timingsMs["visibility"] = msSince(start);
+
+    const float spacing = std::sqrt(4 * kPi / float(o.candidates));  // mean angular spacing
+    double selectMs = 0, refineMs = 0;
+    std::vector<float> wMax(interest.size(), 0.f);
+    double covered = 0;
+    while (int(r.views.size()) < o.maxViews) {
+        start = std::chrono::steady_clock::now();
+        std::vector<double> scores(dirs.size());
+        tbb::parallel_for(size_t(0), dirs.size(), [&](size_t c) { scores[c] = gain(interest, w[c], wMax); });
+        size_t best = size_t(std::max_element(scores.begin(), scores.end()) - scores.begin());
+        selectMs += msSince(start);
+        // Second rule: a view that adds at most gainStop of the interest is not worth showing.
+        if (!r.views.empty() && scores[best] <= o.gainStop * total) break;
+        if (!(scores[best] > 0)) break;
+
+        start = std::chrono::steady_clock::now();
+        Candidate chosen{dirs[best], w[best], scores[best]};
+        if (o.refine) {
+            std::vector<Vec3f> around;
+            for (Vec3f d : neighbourhood(dirs[best], frame, spacing, o.refineStepDeg * kDegree))
+                if (allowed(d)) around.push_back(d);
+            Candidate refined = bestOf(sel, around, wMax);
+            if (refined.score > chosen.score) chosen = std::move(refined);
+        }
+        if (!zeroFarSide) chosen = viewersSide(sel, chosen, r.symmetryPlanes, wMax, allowed);
+        refineMs += msSince(start);
+
+        View v;
+        v.direction = chosen.dir;
+        v.position = r.center + chosen.dir * sel.distance;
+        v.azimuthDeg = azimuthDeg(frame, chosen.dir);
+        v.elevationDeg = elevationDeg(frame, chosen.dir);
+        v.score = float(chosen.score);
+        v.interestGain = float(chosen.score / total);
+        v.candidateGain = float(scores[best] / total);
+        r.views.push_back(v);
+        covered += chosen.score;
+        mirrors.credit(wMax, chosen.w);
+        // First rule: the views so far cover coverageStop of the interest.
+        if (covered >= o.coverageStop * total) break;
+    }
+    if (r.views.empty()) {  // nothing scored (a degenerate surface): still one sensible view
+        float e = std::clamp(20.f, o.minElevationDeg, o.maxElevationDeg) * kDegree;
+        View v;
+        v.direction = normalizedOr(frame.front * std::cos(e) + frame.up * std::sin(e), frame.front);
+        v.position = r.center + v.direction * sel.distance;
+        v.azimuthDeg = azimuthDeg(frame, v.direction);
+        v.elevationDeg = elevationDeg(frame, v.direction);
+        r.views.push_back(v);
+    }
+    r.coveredInterest = float(covered / total);
+    r.timingsMs["selection"] = selectMs;
+    r.timingsMs["refinement"] = refineMs;
+    return r;
+}
+
+ViewResult selectViews(const Surface& surface, const RoiResult& roi, const ViewOptions& o) {
+    if (!roi.working.mesh.positions.empty())
+        return selectViews(surface.mesh, surface.boundingSphere, roi.working.mesh, roi.working.interest, o);
+    return selectViews(surface.mesh, surface.boundingSphere, surface.mesh, roi.interest, o);
+}
+
+}  // namespace vantage::engine

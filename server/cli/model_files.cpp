@@ -1,0 +1,51 @@
+#include "model_files.hpp"
+
+#include "vantage/engine/core/error.hpp"
+#include "vantage/engine/load/load.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+namespace vantage::cli {
+
+DirectoryFileSet modelFileSet(const std::string& model, size_t maxBytes) {
+    std::filesystem::path path(model);
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec))
+        throw engine::Error(engine::ErrorCode::InvalidInput, "'" + model + "' is not a readable file");
+    return DirectoryFileSet(path.parent_path().empty() ? "." : path.parent_path(), maxBytes);
+}
+
+engine::Scene loadModelFile(const std::string& model, const engine::LoadLimits& limits) {
+    DirectoryFileSet files = modelFileSet(model, limits.maxUploadBytes);
+    return engine::loadScene(files, std::filesystem::path(model).filename().string(), limits);
+}
+
+void writeOutput(const std::string& file, const std::string& text) {
+    if (file.empty() || file == "-") {
+        std::cout << text;
+        return;
+    }
+    std::string tmp = file + ".part";
+    {
+        std::ofstream out(tmp, std::ios::binary);
+        out << text;
+        if (!out) throw engine::Error(engine::ErrorCode::InvalidInput, "cannot write '" + file + "'");
+    }
+    std::filesystem::rename(tmp, file);  // no partial output file on failure
+}
+
+render::ImageFormat formatOf(const std::string& file) {
+    std::string ext = std::filesystem::path(file).extension().string();
+    if (ext.empty()) throw engine::Error(engine::ErrorCode::InvalidInput, "'" + file + "' has no image extension (.png, .jpg, .webp, .exr)");
+    return render::parseImageFormat(ext.substr(1));
+}
+
+void writeImage(const std::string& file, const render::FloatImage& image) {
+    render::ImageFormat format = formatOf(file);
+    std::vector<uint8_t> bytes = render::encodeImage(image, format);
+    writeOutput(file, std::string(bytes.begin(), bytes.end()));
+}
+
+}  // namespace vantage::cli

@@ -1,0 +1,30 @@
+// What the file-based subcommands share: a model read with the files beside it, and outputs
+// written whole (no partial file on failure).
+#pragma once
+
+#include "directory_file_set.hpp"
+
+#include "vantage/engine/core/scene.hpp"
+#include "vantage/engine/load/limits.hpp"
+#include "vantage/render/render.hpp"
+
+#include <string>
+
+namespace vantage::cli {
+
+/// The files beside MODEL as its file set; throws InvalidInput when MODEL is not a readable file.
+DirectoryFileSet modelFileSet(const std::string& model, size_t maxBytes);
+
+/// Loads MODEL with the files beside it as its file set.
+engine::Scene loadModelFile(const std::string& model, const engine::LoadLimits& limits);
+
+/// Writes `text` to `file` whole, or to stdout for "-" / empty.
+void writeOutput(const std::string& file, const std::string& text);
+
+/// The image format named by a file's extension; throws InvalidInput when it names none.
+render::ImageFormat formatOf(const std::string& file);
+
+/// Encodes `image` in the format of `file`'s extension and writes it.
+void writeImage(const std::string& file, const render::FloatImage& image);
+
+}  // namespace vantage::cli
