@@ -46,7 +46,7 @@ vantage_engine_stage(roi
   PRIVATE_DEPS TBB::tbb Eigen3::Eigen Spectra::Spectra Qhull::qhull_r)
 
 vantage_engine_stage(views
-  SOURCES views/src/symmetry.cpp views/src/views.cpp
+  SOURCES views/src/symmetry.cpp views/src/upright.cpp views/src/views.cpp
   PUBLIC_DEPS vantage_roi
   PRIVATE_DEPS TBB::tbb Eigen3::Eigen)
 

@@ -57,6 +57,21 @@ void parseBackground(const std::string& value, ThumbnailOptions& o) {
 
 }  // namespace
 
+namespace {
+
+/// "auto" or a signed axis, canonical: "x", "-x", … ("+x" and "X" read as "x").
+std::string parseUp(const std::string& name, const std::string& value) {
+    std::string v;
+    for (char c : value) v += char(std::tolower(static_cast<unsigned char>(c)));
+    if (v == "auto") return v;
+    if (!v.empty() && v[0] == '+') v.erase(0, 1);
+    for (const char* axis : {"x", "-x", "y", "-y", "z", "-z"})
+        if (v == axis) return v;
+    throw BadOption(name, "must be auto, x, -x, y, -y, z or -z (a '+' is %2B in a query)");
+}
+
+}  // namespace
+
 ThumbnailOptions parseOptions(const QueryParams& params, const ThumbnailOptions& defaults, const OptionLimits& limits) {
     ThumbnailOptions o = defaults;
     std::set<std::string> seen;
@@ -86,8 +101,10 @@ ThumbnailOptions parseOptions(const QueryParams& params, const ThumbnailOptions&
             o.heatmap = parseBool(name, value);
         } else if (name == "min_elevation") {
             o.minElevationDeg = parseFloat(name, value, -90, 90);
+        } else if (name == "up") {
+            o.up = parseUp(name, value);
         } else {
-            throw BadOption(name, "unknown (size, width, height, views, spp, format, background, heatmap, min_elevation)");
+            throw BadOption(name, "unknown (size, width, height, views, spp, format, background, heatmap, min_elevation, up)");
         }
     }
     if (sized && (seen.count("width") || seen.count("height"))) throw BadOption("size", "give size or width/height, not both");
@@ -96,9 +113,10 @@ ThumbnailOptions parseOptions(const QueryParams& params, const ThumbnailOptions&
 
 std::string normalizedOptions(const ThumbnailOptions& o) {
     char buf[256];
-    std::snprintf(buf, sizeof buf, "w=%d;h=%d;views=%d;spp=%d;format=%s;bg=%s%.6f,%.6f,%.6f;heatmap=%d;minel=%.4f", o.width,
+    std::snprintf(buf, sizeof buf, "w=%d;h=%d;views=%d;spp=%d;format=%s;bg=%s%.6f,%.6f,%.6f;heatmap=%d;minel=%.4f;up=%s", o.width,
                   o.height, o.maxViews, o.samplesPerPixel, render::mimeType(o.format), o.transparent ? "transparent:" : "",
-                  double(o.background.x), double(o.background.y), double(o.background.z), int(o.heatmap), double(o.minElevationDeg));
+                  double(o.background.x), double(o.background.y), double(o.background.z), int(o.heatmap), double(o.minElevationDeg),
+                  o.up.c_str());
     return buf;
 }
 
@@ -113,8 +131,9 @@ std::string optionsQuery(const ThumbnailOptions& o) {
     }
     const char* format = o.format == render::ImageFormat::Jpeg ? "jpeg" : o.format == render::ImageFormat::Webp ? "webp"
                          : o.format == render::ImageFormat::Exr ? "exr" : "png";
-    std::snprintf(buf, sizeof buf, "width=%d&height=%d&views=%d&spp=%d&format=%s&background=%s&heatmap=%s&min_elevation=%.6f", o.width,
-                  o.height, o.maxViews, o.samplesPerPixel, format, bg.c_str(), o.heatmap ? "true" : "false", double(o.minElevationDeg));
+    std::snprintf(buf, sizeof buf, "width=%d&height=%d&views=%d&spp=%d&format=%s&background=%s&heatmap=%s&min_elevation=%.6f&up=%s", o.width,
+                  o.height, o.maxViews, o.samplesPerPixel, format, bg.c_str(), o.heatmap ? "true" : "false", double(o.minElevationDeg),
+                  o.up.c_str());
     return buf;
 }
 

@@ -33,6 +33,10 @@ std::string resultJson(const ThumbnailResult& r) {
     json j = {{"model", {{"sha256", r.sha256}, {"format", r.format}, {"vertices", r.vertices}, {"triangles", r.triangles}, {"components", r.components}}},
               {"views", views},
               {"covered_interest", r.coveredInterest},
+              {"up", {r.up.x, r.up.y, r.up.z}},
+              {"up_estimate", {{"source", r.upEstimate.source},
+                               {"confidence", r.upEstimate.confidence},
+                               {"runner_up", {r.upEstimate.runnerUp.x, r.upEstimate.runnerUp.y, r.upEstimate.runnerUp.z}}}},
               {"timings_ms", timings}};
     if (r.heatmap) j["heatmap"] = imageJson(*r.heatmap);
     return j.dump(-1, ' ', false, json::error_handler_t::replace);

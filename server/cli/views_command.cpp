@@ -14,6 +14,15 @@ namespace vantage::cli {
 
 namespace {
 nlohmann::json vec(engine::Vec3f v) { return {v.x, v.y, v.z}; }
+
+nlohmann::json upEstimateJson(const engine::UpEstimate& e) {
+    nlohmann::json candidates = nlohmann::json::array();
+    for (const auto& c : e.candidates)
+        candidates.push_back({{"up", vec(c.up)}, {"margin", c.margin}, {"symmetric", c.symmetric}, {"band", c.band},
+                              {"score", c.score}});
+    return {{"source", engine::upSourceName(e.source)}, {"confidence", e.confidence}, {"runner_up", vec(e.runnerUp)},
+            {"candidates", candidates}};
+}
 }  // namespace
 
 std::string viewsJson(const engine::ViewResult& r) {
@@ -34,6 +43,8 @@ std::string viewsJson(const engine::ViewResult& r) {
         planes.push_back({{"normal", vec(p.normal)}, {"offset", p.offset}, {"score", p.score}});
     json j = {{"center", vec(r.center)},  {"radius", r.radius},
               {"up", vec(r.up)},          {"views", views},
+              {"up_estimate", upEstimateJson(r.upEstimate)},
+              {"front", r.hasFront ? vec(r.front) : json(nullptr)},
               {"covered_interest", r.coveredInterest}, {"symmetry_planes", planes},
               {"timings_ms", r.timingsMs}};
     return j.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
@@ -45,12 +56,19 @@ struct ViewsCommand {
     std::string model, json;
     size_t workingVertices = engine::RoiOptions{}.maxWorkingVertices;
     engine::ViewOptions options;
-    bool noSymmetry = false, noRefine = false;
+    bool noSymmetry = false, noRefine = false, noPrior = false;
+    std::string up = "auto";
 
     int run() {
         options.symmetry.enabled = !noSymmetry;
         options.refine = !noRefine;
+        options.cameraPrior = !noPrior;
+        const std::optional<engine::Vec3f> asked = engine::parseUpAxis(up);
         engine::Scene scene = loadModelFile(model, {});
+        const engine::UpConvention convention = engine::formatUpConvention(scene.format);
+        options.up = asked ? *asked : convention.up;
+        options.estimateUp = !asked && convention.mayOverturn;
+        options.upFromRequest = asked.has_value();
         auto start = std::chrono::steady_clock::now();
         engine::Surface surface = engine::prepare(scene);
         engine::RoiOptions roiOptions;
@@ -78,6 +96,8 @@ Command addViewsCommand(CLI::App& app) {
         ->check(CLI::Range(-90.f, 90.f));
     cmd->add_flag("--no-symmetry", s->noSymmetry, "keep the interest on both sides of symmetry planes");
     cmd->add_flag("--no-refine", s->noRefine, "skip the local refinement of each chosen view");
+    cmd->add_flag("--no-prior", s->noPrior, "no camera prior: the first view is the paper's best anywhere above the floor");
+    cmd->add_option("--up", s->up, "auto (the format's convention, overturned by the geometry when confident), x, -x, y, -y, z or -z");
     return {cmd, [s] { return s->run(); }};
 }
 

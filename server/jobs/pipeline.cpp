@@ -111,8 +111,16 @@ api::ThumbnailResult runPipeline(const engine::FileSet& files, const std::string
     engine::ViewOptions viewOptions;
     viewOptions.maxViews = o.maxViews;
     viewOptions.minElevationDeg = o.minElevationDeg;
+    const std::optional<engine::Vec3f> askedUp = engine::parseUpAxis(o.up);
+    const engine::UpConvention convention = engine::formatUpConvention(scene.format);
+    viewOptions.up = askedUp ? *askedUp : convention.up;
+    viewOptions.estimateUp = !askedUp && convention.mayOverturn;
+    viewOptions.upFromRequest = askedUp.has_value();
     engine::ViewResult views = engine::selectViews(surface, roi, viewOptions);
     result.coveredInterest = views.coveredInterest;
+    result.up = views.up;
+    result.upEstimate = {engine::upSourceName(views.upEstimate.source), views.upEstimate.confidence,
+                         views.upEstimate.runnerUp};
     result.timingsMs.emplace_back("views", msSince(t));
     checkCancel(cancel, "render");
 
@@ -120,6 +128,7 @@ api::ThumbnailResult runPipeline(const engine::FileSet& files, const std::string
     ro.width = o.width, ro.height = o.height;
     ro.samplesPerPixel = o.samplesPerPixel;
     ro.maxPathLength = settings.maxPathLength;
+    ro.up = views.up;  // the camera and the studio stand the model the way the views were chosen
     ro.transparentBackground = true;  // composited at encode
     ro.cancel = cancel;
     if (settings.environmentMap) ro.lighting = render::Lighting::Map, ro.environmentMap = settings.environmentMap;

@@ -235,6 +235,7 @@ TEST(Views, AnglesAreReadFromUpAndFront) {
     TriangleMesh m = displacedSphere(4, [&](Vec3f p) { return 1 + bump(p, axis, 0.3f, 0.2f); });
     ViewOptions o;
     o.symmetry.enabled = false;
+    o.cameraPrior = false;  // the paper's selection: the view straight at the bump
     ViewResult r = viewsOf(m, bumpInterest(m, {axis}, 0.2f), o);
     EXPECT_NEAR(r.views[0].azimuthDeg, 90.f, 5.f);
     EXPECT_NEAR(r.views[0].elevationDeg, 0.f, 5.f);
@@ -292,4 +293,112 @@ TEST(Views, ASphereWoundInwardsIsSeenLikeOneWoundOutwards) {
     ASSERT_FALSE(in.views.empty());
     EXPECT_LE(angleTo(axis, in.views[0].direction), 10 * kDeg);
     EXPECT_NEAR(in.views[0].interestGain, out.views[0].interestGain, 0.02f);
+}
+
+namespace {
+
+/// `part` scaled per axis and moved, appended to `m`.
+void appendScaled(TriangleMesh& m, const TriangleMesh& part, Vec3f scale, Vec3f offset) {
+    const auto base = uint32_t(m.positions.size());
+    for (Vec3f p : part.positions) m.positions.push_back({p.x * scale.x + offset.x, p.y * scale.y + offset.y, p.z * scale.z + offset.z});
+    for (auto t : part.triangles) m.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+}
+
+/// A four-legged animal standing on +Z (the up of CAD and 3D-printing files), its length along
+/// X with the head at +X, left and right along Y: bilaterally symmetric in y = 0. Rounded
+/// body and head, so that it stands on its feet and nowhere else.
+TriangleMesh zUpAnimal() {
+    const TriangleMesh ball = icosphere(3);
+    TriangleMesh m;
+    appendScaled(m, ball, {1.2f, 0.45f, 0.45f}, {0, 0, 1.3f});        // body
+    appendScaled(m, ball, {0.35f, 0.28f, 0.3f}, {1.35f, 0, 1.95f});   // head, raised at the front
+    for (float x : {-0.8f, 0.8f})
+        for (float y : {-0.3f, 0.3f}) appendScaled(m, ball, {0.1f, 0.1f, 0.55f}, {x, y, 0.55f});  // legs
+    return m;
+}
+
+}  // namespace
+
+TEST(Views, TheFirstViewComesFromThePhotographersBand) {
+    // One bump on the horizon: the paper's best view looks straight at it (elevation 0); the
+    // camera prior takes it from above the horizon, still facing the bump.
+    const Vec3f axis{1, 0, 0};
+    TriangleMesh m = displacedSphere(4, [&](Vec3f p) { return 1 + bump(p, axis, 0.3f, 0.2f); });
+    ViewOptions o;
+    o.symmetry.enabled = false;
+    ViewResult r = viewsOf(m, bumpInterest(m, {axis}, 0.2f), o);
+    ASSERT_FALSE(r.views.empty());
+    EXPECT_GE(r.views[0].elevationDeg, o.priorMinElevationDeg - 0.01f);
+    EXPECT_LE(r.views[0].elevationDeg, o.priorMaxElevationDeg + 0.01f);
+    EXPECT_NEAR(r.views[0].azimuthDeg, 90.f, 10.f);
+    // A bump seen only from below: the prior gives way (what the band sees is too little), and
+    // the floor still holds.
+    const Vec3f down = normalizedOr(Vec3f{0.3f, -1, 0.1f}, {});
+    TriangleMesh low = displacedSphere(4, [&](Vec3f p) { return 1 + bump(p, down, 0.3f, 0.2f); });
+    o.minElevationDeg = -90;
+    ViewResult under = viewsOf(low, bumpInterest(low, {down}, 0.2f), o);
+    EXPECT_LE(angleTo(down, under.views[0].direction), 15 * kDeg);
+}
+
+TEST(Views, ASymmetricFigureIsSeenFromItsFacesSide) {
+    // The animal standing on +Y (the file already as it stands), its face at +X: interest on the
+    // eyes and the muzzle, a plain rump. The front is the end of the symmetry plane's horizontal
+    // axis the interest leans to, and the first view faces it from the band.
+    TriangleMesh m = zUpAnimal();
+    for (Vec3f& p : m.positions) p = {p.x, p.z, -p.y};  // Z up → Y up, the head still at +X
+    std::vector<float> interest(m.positions.size(), 0.f);
+    for (size_t i = 0; i < m.positions.size(); ++i) {
+        const Vec3f p = m.positions[i];
+        if (p.x > 1.45f) interest[i] = 1;                       // the muzzle
+        if (p.x < -1.1f) interest[i] = 0.3f;                    // the rump: something, less
+    }
+    ViewResult r = viewsOf(m, interest);
+    ASSERT_TRUE(r.hasFront);
+    EXPECT_GT(r.front.x, 0.95f);
+    ASSERT_FALSE(r.views.empty());
+    const Vec3f d = r.views[0].direction;
+    const float horizontal = std::atan2(std::fabs(d.z), d.x) / kDeg;  // from +X, either side
+    EXPECT_LE(horizontal, 60.f) << r.views[0].azimuthDeg;
+    EXPECT_GE(r.views[0].elevationDeg, 9.99f);
+}
+
+TEST(Views, AZUpFileIsStoodOnItsFeetWhenTheConventionCannotStand) {
+    TriangleMesh m = zUpAnimal();
+    std::vector<float> interest(m.positions.size(), 0.f);
+    for (size_t i = 0; i < m.positions.size(); ++i) interest[i] = m.positions[i].x > 1.45f ? 1.f : 0.05f;
+    ViewOptions o;
+    o.up = {0, 1, 0};  // OBJ's convention: lying on its side, its symmetry plane flat
+    o.estimateUp = true;
+    ViewResult r = viewsOf(m, interest, o);
+    EXPECT_EQ(r.upEstimate.source, UpSource::Estimated);
+    EXPECT_GT(dot(r.up, Vec3f{0, 0, 1}), 0.99f) << r.up.x << " " << r.up.y << " " << r.up.z;
+    EXPECT_GT(r.upEstimate.confidence, o.upright.minConfidence);
+    for (const View& v : r.views) EXPECT_GE(v.elevationDeg, o.minElevationDeg - 1e-3f);
+    // The same file told its up keeps it; a glTF-like fixed up is never overturned.
+    o.estimateUp = false;
+    EXPECT_EQ(viewsOf(m, interest, o).upEstimate.source, UpSource::Format);
+    o.up = {0, 0, 1};
+    o.estimateUp = true;
+    ViewResult kept = viewsOf(m, interest, o);
+    EXPECT_EQ(kept.upEstimate.source, UpSource::Format);
+    EXPECT_GT(dot(kept.up, Vec3f{0, 0, 1}), 0.999f);
+}
+
+TEST(Views, ASphereKeepsItsConventionWithNoConfidence) {
+    TriangleMesh m = icosphere(3);
+    ViewOptions o;
+    o.estimateUp = true;
+    ViewResult r = viewsOf(m, std::vector<float>(m.positions.size(), 1.f), o);
+    EXPECT_EQ(r.upEstimate.source, UpSource::Format);
+    EXPECT_GT(r.up.y, 0.999f);
+}
+
+TEST(Views, UpAxesParse) {
+    EXPECT_FALSE(parseUpAxis("auto").has_value());
+    EXPECT_EQ(*parseUpAxis("-z"), (Vec3f{0, 0, -1}));
+    EXPECT_EQ(*parseUpAxis("+x"), (Vec3f{1, 0, 0}));
+    EXPECT_EQ(*parseUpAxis("y"), (Vec3f{0, 1, 0}));
+    EXPECT_THROW(parseUpAxis("up"), Error);
+    EXPECT_FALSE(formatUpConvention(ModelFormat::Glb).mayOverturn);
+    EXPECT_TRUE(formatUpConvention(ModelFormat::Obj).mayOverturn);
 }

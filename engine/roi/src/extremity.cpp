@@ -128,7 +128,10 @@ Hull convexHull(const std::vector<Vec3f>& points) {
         FORALLvertices hull.vertices.push_back(uint32_t(qh_pointid(qh, vertex->point)));
         std::sort(hull.vertices.begin(), hull.vertices.end());
         facetT* facet;
-        FORALLfacets hull.planes.push_back({facet->normal[0], facet->normal[1], facet->normal[2], facet->offset});
+        FORALLfacets {
+            hull.planes.push_back({facet->normal[0], facet->normal[1], facet->normal[2], facet->offset});
+            hull.areas.push_back(facet->f.area);
+        }
     }
     qh_freeqhull(qh, !qh_ALL);
     int curlong, totlong;

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 
 namespace vantage::engine {
 
@@ -119,7 +120,7 @@ struct Selector {
     const Occluder& occluder;
     const std::vector<Vec3f>& points;
     const std::vector<Vec3f>& normals;
-    const std::vector<float>& interest;
+    const std::vector<float>* interest;  // what the gains count
     std::vector<bool> mask;  // vertices without interest need no rays
     Vec3f center;
     float distance, offset;
@@ -140,7 +141,7 @@ struct Candidate {
 /// The best of `dirs` by Eq. 8 (wMax all zero) or Eq. 9; ties go to the earliest.
 Candidate bestOf(const Selector& s, const std::vector<Vec3f>& dirs, const std::vector<float>& wMax) {
     std::vector<double> scores(dirs.size());
-    tbb::parallel_for(size_t(0), dirs.size(), [&](size_t i) { scores[i] = gain(s.interest, s.weights(dirs[i]), wMax); });
+    tbb::parallel_for(size_t(0), dirs.size(), [&](size_t i) { scores[i] = gain(*s.interest, s.weights(dirs[i]), wMax); });
     size_t best = size_t(std::max_element(scores.begin(), scores.end()) - scores.begin());
     return {dirs[best], s.weights(dirs[best]), scores[best]};
 }
@@ -184,7 +185,7 @@ Candidate viewersSide(const Selector& s, Candidate chosen, const std::vector<Sym
         Vec3f mirrored = normalizedOr(chosen.dir - p.normal * (2 * dot(chosen.dir, p.normal)), chosen.dir);
         if (!allowed(mirrored)) continue;
         std::vector<float> w = s.weights(mirrored);
-        double score = gain(s.interest, w, wMax);
+        double score = gain(*s.interest, w, wMax);
         if (score >= 0.9 * chosen.score) chosen = {mirrored, std::move(w), score};
     }
     return chosen;
@@ -219,6 +220,44 @@ void validate(const ViewOptions& o) {
     if (!isFinite(o.up) || length(o.up) == 0) bad("up must be a non-zero vector");
 }
 
+/// The front of a model standing with `up` up: of its symmetry planes, the first that is
+/// vertical; the end of its horizontal axis that the interest leans to. None without a
+/// vertical plane or a clear lean.
+bool interestFront(const std::vector<Vec3f>& points, const std::vector<float>& interest, Vec3f center,
+                   const std::vector<SymmetryPlane>& planes, Vec3f up, float radius, float lean, Vec3f& front) {
+    for (const auto& p : planes) {
+        if (std::fabs(dot(p.normal, up)) > std::sin(10 * kDegree)) continue;
+        const Vec3f axis = normalizedOr(cross(p.normal, up), {});
+        if (length(axis) == 0) continue;
+        double weighted = 0, weights = 0, plain = 0;
+        for (size_t i = 0; i < points.size(); ++i) {
+            const double t = dot(points[i] - center, axis);
+            weighted += interest[i] * t, weights += interest[i], plain += t;
+        }
+        if (!(weights > 0) || points.empty()) return false;
+        const double shift = weighted / weights - plain / double(points.size());
+        if (std::fabs(shift) < lean * radius) return false;
+        front = shift > 0 ? axis : axis * -1.f;
+        return true;
+    }
+    return false;
+}
+
+/// Horizontal angle between d and the front (degrees; 0 for a vertical d).
+float azimuthFromFront(const Frame& f, Vec3f front, Vec3f d) {
+    const Vec3f h = d - f.up * dot(d, f.up);
+    if (length(h) < 1e-4f) return 0;
+    return std::acos(std::clamp(dot(normalizedOr(h, front), front), -1.f, 1.f)) / kDegree;
+}
+
+/// Eq. 8's score of every candidate direction (nothing seen yet).
+std::vector<double> firstScores(const std::vector<float>& interest, const std::vector<std::vector<float>>& w) {
+    const std::vector<float> none(interest.size(), 0.f);
+    std::vector<double> out(w.size());
+    for (size_t c = 0; c < w.size(); ++c) out[c] = gain(interest, w[c], none);
+    return out;
+}
+
 }  // namespace
 
 std::vector<Vec3f> fibonacciDirections(int count, Vec3f up) {
@@ -239,14 +278,39 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
     validate(o);
     if (interestIn.size() != samples.positions.size())
         throw Error(ErrorCode::Internal, "views: one interest value per sample vertex expected");
-    const Frame frame = makeFrame(o.up, o.front);
     ViewResult r;
     r.center = bound.center;
     r.radius = bound.radius > 0 ? bound.radius : 1;
-    r.up = frame.up;
 
     auto start = std::chrono::steady_clock::now();
     r.symmetryPlanes = detectSymmetryPlanes(samples, r.radius, o.symmetry);
+    r.timingsMs["symmetry"] = msSince(start);
+
+    // Visibility from every candidate on the sphere, whatever the up: the up estimate reads it.
+    start = std::chrono::steady_clock::now();
+    const std::vector<Vec3f> normals = areaWeightedNormals(samples);
+    Occluder occluder(occluderMesh);
+    Selector sel{occluder, samples.positions, normals, &interestIn, {}, r.center, o.distanceFactor * r.radius,
+                 o.visibilityOffset * r.radius};
+    // On a closed surface whose normals point out, what faces away is hidden by the surface
+    // itself: no rays for it. (Wound inwards, or open, everything is tested two-sided.)
+    sel.twoSided = !isClosedAndOutward(samples);
+    sel.mask.resize(interestIn.size());
+    for (size_t i = 0; i < interestIn.size(); ++i) sel.mask[i] = interestIn[i] > 0;
+    const std::vector<Vec3f> sphere = fibonacciDirections(o.candidates, makeFrame(o.up, o.front).up);
+    std::vector<std::vector<float>> sphereW(sphere.size());
+    tbb::parallel_for(size_t(0), sphere.size(), [&](size_t c) { sphereW[c] = sel.weights(sphere[c]); });
+    r.timingsMs["visibility"] = msSince(start);
+
+    start = std::chrono::steady_clock::now();
+    const std::vector<double> sphereScores = firstScores(interestIn, sphereW);
+    r.upEstimate = estimateUp({occluderMesh, r.radius, r.symmetryPlanes, sphere, sphereScores}, o.up, o.estimateUp,
+                              o.upright);
+    if (o.upFromRequest) r.upEstimate.source = UpSource::Request;
+    r.timingsMs["upright"] = msSince(start);
+    const Frame frame = makeFrame(r.upEstimate.up, o.front);
+    r.up = frame.up;
+
     orientTowardsViewer(r.symmetryPlanes, frame.front, frame.up);
     const bool zeroFarSide = o.symmetry.handling == SymmetryHandling::ZeroFarSide;
     std::vector<float> interest =
@@ -258,34 +322,40 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
     if (!(total > 0)) {  // nothing interesting (or all of it zeroed): show the most surface
         interest.assign(interest.size(), 1.f);
         total = double(interest.size());
+        sel.mask.assign(interest.size(), true);
+        tbb::parallel_for(size_t(0), sphere.size(), [&](size_t c) { sphereW[c] = sel.weights(sphere[c]); });
     }
-    r.timingsMs["symmetry"] = msSince(start);
+    sel.interest = &interest;  // the selection's own interest from here on
+    r.hasFront = interestFront(samples.positions, interest, r.center, r.symmetryPlanes, frame.up, r.radius,
+                               o.frontLean, r.front);
 
-    start = std::chrono::steady_clock::now();
-    const std::vector<Vec3f> normals = areaWeightedNormals(samples);
-    Occluder occluder(occluderMesh);
-    Selector sel{occluder, samples.positions, normals, interest, {}, r.center, o.distanceFactor * r.radius,
-                 o.visibilityOffset * r.radius};
-    // On a closed surface whose normals point out, what faces away is hidden by the surface
-    // itself: no rays for it. (Wound inwards, or open, everything is tested two-sided.)
-    sel.twoSided = !isClosedAndOutward(samples);
-    sel.mask.resize(interest.size());
-    for (size_t i = 0; i < interest.size(); ++i) sel.mask[i] = interest[i] > 0;
     auto allowed = [&](Vec3f d) {
         float e = elevationDeg(frame, d);
         return e >= o.minElevationDeg - 1e-3f && e <= o.maxElevationDeg + 1e-3f;
     };
     std::vector<Vec3f> dirs;
-    for (Vec3f d : fibonacciDirections(o.candidates, frame.up))
-        if (allowed(d)) dirs.push_back(d);
+    std::vector<std::vector<float>> w;
+    for (size_t c = 0; c < sphere.size(); ++c)
+        if (allowed(sphere[c])) dirs.push_back(sphere[c]), w.push_back(sphereW[c]);
     if (dirs.empty()) {  // a narrow band between the Fibonacci rows: the band's middle, facing front
         float e = 0.5f * (o.minElevationDeg + o.maxElevationDeg) * kDegree;
         dirs.push_back(frame.front * std::cos(e) + frame.up * std::sin(e));
+        w.push_back(sel.weights(dirs.back()));
     }
-    std::vector<std::vector<float>> w(dirs.size());
-    tbb::parallel_for(size_t(0), dirs.size(), [&](size_t c) { w[c] = sel.weights(dirs[c]); });
-    r.timingsMs["visibility"] = msSince(start);
 
+    // The camera prior's constraints on the first view, strictest first; the last allows all.
+    const float bandLo = std::max(o.priorMinElevationDeg, o.minElevationDeg);
+    const float bandHi = std::min(o.priorMaxElevationDeg, o.maxElevationDeg);
+    const bool band = o.cameraPrior && bandLo <= bandHi;
+    auto inBand = [&](Vec3f d) {
+        const float e = elevationDeg(frame, d);
+        return allowed(d) && e >= bandLo - 1e-3f && e <= bandHi + 1e-3f;
+    };
+    auto facing = [&](Vec3f d) { return inBand(d) && azimuthFromFront(frame, r.front, d) <= o.priorFrontConeDeg; };
+    std::vector<std::function<bool(Vec3f)>> firstRules;
+    if (band && r.hasFront) firstRules.push_back(facing);
+    if (band) firstRules.push_back(inBand);
+    firstRules.push_back(allowed);
     const float spacing = std::sqrt(4 * kPi / float(o.candidates));  // mean angular spacing
     double selectMs = 0, refineMs = 0;
     std::vector<float> wMax(interest.size(), 0.f);
@@ -295,6 +365,19 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         std::vector<double> scores(dirs.size());
         tbb::parallel_for(size_t(0), dirs.size(), [&](size_t c) { scores[c] = gain(interest, w[c], wMax); });
         size_t best = size_t(std::max_element(scores.begin(), scores.end()) - scores.begin());
+        // The first view: the best under the strictest rule that still sees priorEscape of the
+        // best anywhere.
+        std::function<bool(Vec3f)> rule = allowed;
+        if (r.views.empty())
+            for (const auto& candidateRule : firstRules) {
+                size_t ruleBest = dirs.size();
+                for (size_t c = 0; c < dirs.size(); ++c)
+                    if (candidateRule(dirs[c]) && (ruleBest == dirs.size() || scores[c] > scores[ruleBest])) ruleBest = c;
+                if (ruleBest < dirs.size() && scores[ruleBest] >= o.priorEscape * scores[best]) {
+                    best = ruleBest, rule = candidateRule;
+                    break;
+                }
+            }
         selectMs += msSince(start);
         // Second rule: a view that adds at most gainStop of the interest is not worth showing.
         if (!r.views.empty() && scores[best] <= o.gainStop * total) break;
@@ -305,10 +388,11 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         if (o.refine) {
             std::vector<Vec3f> around;
             for (Vec3f d : neighbourhood(dirs[best], frame, spacing, o.refineStepDeg * kDegree))
-                if (allowed(d)) around.push_back(d);
+                if (rule(d)) around.push_back(d);
             Candidate refined = bestOf(sel, around, wMax);
             if (refined.score > chosen.score) chosen = std::move(refined);
         }
+        // The prior is symmetric about a vertical plane: a mirror image is as good a first view.
         if (!zeroFarSide) chosen = viewersSide(sel, chosen, r.symmetryPlanes, wMax, allowed);
         refineMs += msSince(start);
 

@@ -32,6 +32,7 @@ struct ThumbnailOptions {
     engine::Vec3f background{1, 1, 1};  // linear RGB, when not transparent
     bool heatmap = false;
     float minElevationDeg = -10;
+    std::string up = "auto";  // "auto" (the format's convention, overturned when confident) or x, -x, y, -y, z, -z
 };
 
 /// The bounds a deployment allows (from its config).
@@ -45,7 +46,7 @@ using QueryParams = std::vector<std::pair<std::string, std::string>>;
 
 /// Options from query parameters: size, width, height, views, spp, format, background
 /// ("transparent" or a hex colour RRGGBB / #RRGGBB), heatmap (true/false/1/0),
-/// min_elevation. Unknown or repeated parameters and bad values throw BadOption.
+/// min_elevation, up (auto, x, -x, y, -y, z, -z; "+x" too). Unknown or repeated parameters and bad values throw BadOption.
 ThumbnailOptions parseOptions(const QueryParams&, const ThumbnailOptions& defaults = {}, const OptionLimits& = {});
 
 /// A canonical text of the options: equal options give equal text (the cache key's part).

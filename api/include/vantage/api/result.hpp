@@ -30,6 +30,12 @@ struct ThumbnailResult {
     size_t vertices = 0, triangles = 0, components = 0;
     std::vector<ViewImage> views;
     float coveredInterest = 0;
+    engine::Vec3f up{0, 1, 0};  // the up the views were chosen with
+    struct UpEstimate {
+        std::string source = "format";  // format, estimated or request
+        float confidence = 0;
+        engine::Vec3f runnerUp{0, 1, 0};
+    } upEstimate;
     std::optional<EncodedImage> heatmap;
     std::vector<std::pair<std::string, double>> timingsMs;  // load, prepare, roi, views, render, encode, total
     uint64_t raysTraced = 0;  // for metrics; not in the JSON

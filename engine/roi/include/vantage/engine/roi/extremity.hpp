@@ -21,6 +21,7 @@ struct Hull {
     double volume = 0;
     std::vector<uint32_t> vertices;  // indices of the input points on the hull
     std::vector<std::array<double, 4>> planes;  // facets: unit outward normal, offset (n·p + offset ≤ 0 inside)
+    std::vector<double> areas;                  // of each facet, in the order of planes
 };
 
 /// For each local maximum of f over the graph (`ring`: each vertex's neighbours), its persistence

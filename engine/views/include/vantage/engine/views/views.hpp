@@ -5,6 +5,7 @@
 #include "vantage/engine/core/math.hpp"
 #include "vantage/engine/mesh/mesh.hpp"
 #include "vantage/engine/views/symmetry.hpp"
+#include "vantage/engine/views/upright.hpp"
 
 #include <cstddef>
 #include <map>
@@ -27,11 +28,29 @@ struct ViewOptions {
     int maxViews = 4;
     bool refine = true;                 // §4 stage 4
     float refineStepDeg = 3.f;          // sampling of the refinement neighbourhood
-    Vec3f up{0, 1, 0};                  // glTF's +Y; OBJ by default too
+    Vec3f up{0, 1, 0};                  // glTF's +Y; OBJ by default too; the format's convention
+    bool estimateUp = false;            // the geometry may overturn `up` when confident (upright.hpp)
+    bool upFromRequest = false;         // `up` was asked for (reported as its source)
+    UprightOptions upright;
     Vec3f front{0, 0, 1};               // glTF's +Z: azimuth 0
     float minElevationDeg = -10.f;      // no thumbnails from underneath unless opened to −90
     float maxElevationDeg = 90.f;
     float visibilityOffset = 1e-3f;     // ray origin offset along the normal, × bounding radius
+    // The camera prior (ALGORITHM.md): a product photographer's first shot comes from above the
+    // horizon, from the front or three-quarter front. The first view is the best one within
+    // the band (and within the cone around the front, when the model has one), unless what it
+    // sees there falls below `priorEscape` of what the best view anywhere sees (a bowl's
+    // inside, a coin lying flat): then the cone is dropped first, then the band. Later views
+    // go anywhere above the floor. Off, the selection is the paper's.
+    bool cameraPrior = true;
+    float priorMinElevationDeg = 10.f;
+    float priorMaxElevationDeg = 50.f;
+    float priorFrontConeDeg = 60.f;     // azimuth from the front
+    float priorEscape = 0.5f;
+    // The front of a model with a vertical symmetry plane: the end of the plane's horizontal
+    // axis the interest leans to, when its interest-weighted mean lies this far (× radius)
+    // beyond the vertices' mean.
+    float frontLean = 0.02f;
     SymmetryOptions symmetry;
 };
 
@@ -49,6 +68,9 @@ struct ViewResult {
     Vec3f center;
     float radius = 0;      // tight bounding radius; cameras sit at distanceFactor × radius
     Vec3f up;
+    UpEstimate upEstimate;     // where `up` came from; its candidates when estimated
+    bool hasFront = false;     // a front was found (symmetry plane + interest)
+    Vec3f front;               // unit, horizontal: towards a viewer facing the model's front
     std::vector<View> views;  // in rank order
     float coveredInterest = 0;  // Σ of the views' interest gains
     std::vector<SymmetryPlane> symmetryPlanes;

@@ -1,0 +1,93 @@
+// Which way is up: the model as it would stand on a table or a shelf. The format's convention is
+// the prior (ALGORITHM.md: glTF +Y, never overturned; 3MF and STL +Z; OBJ, PLY, OFF +Y) and the
+// geometry may overturn it only when the convention cannot be how the model stands and another
+// up clearly can (UPRIGHT.md: a wrong flip of a correct file is worse than no flip).
+//
+// The evidence, as a geometer would state it:
+//   - a model rests on a face of its convex hull, with its centre of mass above the support
+//     polygon (the stability margin: how far inside it the centre projects);
+//   - a bilaterally symmetric model stands with its symmetry plane vertical;
+//   - files are mostly axis-aligned: when the file is, up is one of its six axes;
+//   - a photographer's band of views (10–50° above the horizon) sees the model's interest.
+#pragma once
+
+#include "vantage/engine/core/math.hpp"
+#include "vantage/engine/core/scene.hpp"
+#include "vantage/engine/mesh/mesh.hpp"
+#include "vantage/engine/views/symmetry.hpp"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace vantage::engine {
+
+enum class UpSource { Format, Estimated, Request };
+
+/// "format", "estimated" or "request".
+const char* upSourceName(UpSource);
+
+struct UprightOptions {
+    float supportTolerance = 0.02f;  // × radius: hull points this close to the lowest plane carry the model
+    float facetMergeDeg = 8.f;       // hull facets whose normals are this close are one resting face
+    float minFacetShare = 0.01f;     // a resting face holds at least this share of the hull's area
+    int maxFacetCandidates = 24;     // the largest resting faces, besides the file axes
+    float axisFacetShare = 0.02f;    // hull area on facets within 1° of a file axis that makes the file axis-aligned
+    float symmetryAngleDeg = 10.f;   // up lies in a symmetry plane to within this
+    float bandMinDeg = 10.f, bandMaxDeg = 50.f;  // the photographer's band
+    float marginScale = 0.1f;        // × radius: a margin this large counts as fully stable
+    float minConfidence = 0.15f;     // below it the convention stands
+};
+
+/// A format's up convention (ALGORITHM.md) and whether the geometry may overturn it.
+struct UpConvention {
+    Vec3f up{0, 1, 0};
+    bool mayOverturn = true;
+};
+UpConvention formatUpConvention(ModelFormat);
+
+/// A request's `up`: "auto" (nullopt) or an axis "x", "-x", "+x", "y", …; throws InvalidInput
+/// naming the accepted values otherwise.
+std::optional<Vec3f> parseUpAxis(const std::string&);
+
+/// One up considered, with its evidence.
+struct UpCandidate {
+    Vec3f up;
+    float margin = 0;        // stability margin / radius: > 0 when the centre projects inside the support
+    bool symmetric = false;  // lies in one of the symmetry planes (true when there are none)
+    float band = 0;          // best Eq. 8 score from the photographer's band / the best from anywhere
+    float score = 0;         // what ranks the valid candidates
+    bool valid() const { return margin > 0 && symmetric; }
+};
+
+struct UpEstimate {
+    Vec3f up;                 // the up used
+    UpSource source = UpSource::Format;
+    float confidence = 0;     // (best − runner-up) / best among the valid candidates; 0 for a request
+    Vec3f runnerUp;           // the second candidate (= up when there is none)
+    std::vector<UpCandidate> candidates;  // best first
+};
+
+/// What the estimate looks at, all in the model's world space. `directions` are unit view
+/// directions around the model and `scores` their Eq. 8 scores (Σ I·w), one per direction.
+struct UprightInput {
+    const TriangleMesh& mesh;  // the full surface (its hull and centre of mass)
+    float radius;              // the tight bounding radius
+    const std::vector<SymmetryPlane>& planes;
+    const std::vector<Vec3f>& directions;
+    const std::vector<double>& scores;
+};
+
+/// The candidate ups with their evidence, best first: the six file axes when the file is
+/// axis-aligned, else the resting faces of the hull (and the convention, always).
+std::vector<UpCandidate> upCandidates(const UprightInput&, Vec3f convention, const UprightOptions& = {});
+
+/// The up to use: `convention` unless `mayOverturn` and the convention is not a valid way to
+/// stand while the best candidate is, with a confidence of at least options.minConfidence.
+UpEstimate estimateUp(const UprightInput&, Vec3f convention, bool mayOverturn, const UprightOptions& = {});
+
+/// Stability margin of `mesh` resting on its hull with `up` up, / radius (negative outside).
+float stabilityMargin(const std::vector<Vec3f>& hullPoints, Vec3f centreOfMass, Vec3f up, float radius,
+                      float supportTolerance);
+
+}  // namespace vantage::engine

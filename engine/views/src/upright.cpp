@@ -1,0 +1,265 @@
+// The up estimate: candidates from the file's axes or the hull's resting faces, each judged by
+// its stability margin, the symmetry planes and what the photographer's band sees (upright.hpp).
+#include "vantage/engine/views/upright.hpp"
+
+#include "vantage/engine/core/error.hpp"
+#include "vantage/engine/roi/extremity.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace vantage::engine {
+namespace {
+
+constexpr float kDegree = 3.14159265358979323846f / 180;
+
+/// Area centroid of the surface: the centre of mass of a shell, which is what an open or
+/// many-part catalog model has (UPRIGHT.md: open meshes need the area centroid).
+Vec3f areaCentroid(const TriangleMesh& m) {
+    double sx = 0, sy = 0, sz = 0, total = 0;
+    for (const auto& t : m.triangles) {
+        const Vec3f a = m.positions[t[0]], b = m.positions[t[1]], c = m.positions[t[2]];
+        const double area = 0.5 * double(length(cross(b - a, c - a)));
+        const Vec3f mid = (a + b + c) * (1.f / 3);
+        sx += area * mid.x, sy += area * mid.y, sz += area * mid.z, total += area;
+    }
+    if (!(total > 0)) return m.positions.empty() ? Vec3f{} : m.positions[0];
+    return {float(sx / total), float(sy / total), float(sz / total)};
+}
+
+struct Point2 {
+    double x, y;
+};
+
+double cross2(Point2 o, Point2 a, Point2 b) { return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x); }
+
+/// Andrew's monotone chain: the convex polygon of `p`, counter-clockwise, collinear points dropped.
+std::vector<Point2> convexPolygon(std::vector<Point2> p) {
+    std::sort(p.begin(), p.end(), [](Point2 a, Point2 b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+    if (p.size() < 3) return p;
+    std::vector<Point2> h(2 * p.size());
+    size_t k = 0;
+    for (size_t i = 0; i < p.size(); ++i) {
+        while (k >= 2 && cross2(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+        h[k++] = p[i];
+    }
+    for (size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+        while (k >= t && cross2(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+        h[k++] = p[i - 1];
+    }
+    h.resize(k - 1);
+    return h;
+}
+
+double distanceToSegment(Point2 p, Point2 a, Point2 b) {
+    const double dx = b.x - a.x, dy = b.y - a.y, len2 = dx * dx + dy * dy;
+    double t = len2 > 0 ? ((p.x - a.x) * dx + (p.y - a.y) * dy) / len2 : 0;
+    t = std::clamp(t, 0.0, 1.0);
+    const double ex = a.x + t * dx - p.x, ey = a.y + t * dy - p.y;
+    return std::sqrt(ex * ex + ey * ey);
+}
+
+/// Signed distance from `p` to the boundary of the convex polygon: positive inside.
+double signedDistance(Point2 p, const std::vector<Point2>& polygon) {
+    if (polygon.empty()) return -INFINITY;
+    if (polygon.size() == 1) return -std::hypot(p.x - polygon[0].x, p.y - polygon[0].y);
+    double nearest = INFINITY;
+    bool inside = polygon.size() >= 3;
+    for (size_t i = 0; i < polygon.size(); ++i) {
+        const Point2 a = polygon[i], b = polygon[(i + 1) % polygon.size()];
+        nearest = std::min(nearest, distanceToSegment(p, a, b));
+        if (cross2(a, b, p) < 0) inside = false;
+    }
+    return inside ? nearest : -nearest;
+}
+
+/// Two unit vectors spanning the plane perpendicular to `n`.
+void tangentBasis(Vec3f n, Vec3f& t1, Vec3f& t2) {
+    const Vec3f other = std::fabs(n.x) < 0.9f ? Vec3f{1, 0, 0} : Vec3f{0, 1, 0};
+    t1 = normalizedOr(cross(n, other), {1, 0, 0});
+    t2 = cross(n, t1);
+}
+
+const Vec3f kFileAxes[6] = {{0, 1, 0}, {0, 0, 1}, {1, 0, 0}, {0, -1, 0}, {0, 0, -1}, {-1, 0, 0}};
+
+/// The hull's resting faces: facets merged by normal (area-weighted), largest first, as the up
+/// each gives (the opposite of the facet's outward normal) with its share of the hull's area.
+std::vector<std::pair<Vec3f, double>> restingFaces(const Hull& hull, const UprightOptions& o) {
+    std::vector<size_t> order(hull.planes.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return hull.areas[a] > hull.areas[b]; });
+    struct Cluster {
+        Vec3f sum;  // area-weighted normals
+        Vec3f normal;
+        double area = 0;
+    };
+    std::vector<Cluster> clusters;
+    const float merge = std::cos(o.facetMergeDeg * kDegree);
+    double total = 0;
+    for (size_t i : order) {
+        const auto& pl = hull.planes[i];
+        const Vec3f n{float(pl[0]), float(pl[1]), float(pl[2])};
+        const double a = hull.areas[i];
+        total += a;
+        Cluster* joined = nullptr;
+        for (auto& c : clusters)
+            if (dot(c.normal, n) >= merge) {
+                joined = &c;
+                break;
+            }
+        if (!joined) joined = &clusters.emplace_back(Cluster{{}, n, 0});
+        joined->sum += n * float(a);
+        joined->area += a;
+        joined->normal = normalizedOr(joined->sum, n);
+    }
+    std::stable_sort(clusters.begin(), clusters.end(), [](const Cluster& a, const Cluster& b) { return a.area > b.area; });
+    std::vector<std::pair<Vec3f, double>> out;
+    for (const auto& c : clusters) {
+        if (!(total > 0) || c.area / total < o.minFacetShare) break;
+        out.emplace_back(c.normal * -1.f, c.area / total);
+        if (int(out.size()) >= o.maxFacetCandidates) break;
+    }
+    return out;
+}
+
+/// A file is axis-aligned when a fair share of its hull lies on facets facing a file axis
+/// (a flat base, a side, a plinth, within 1°).
+bool axisAligned(const Hull& hull, const UprightOptions& o) {
+    double onAxis = 0, total = 0;
+    const float within = std::cos(1.f * kDegree);
+    for (size_t i = 0; i < hull.planes.size(); ++i) {
+        const auto& pl = hull.planes[i];
+        const float m = std::max({std::fabs(float(pl[0])), std::fabs(float(pl[1])), std::fabs(float(pl[2]))});
+        total += hull.areas[i];
+        if (m >= within) onAxis += hull.areas[i];
+    }
+    return total > 0 && onAxis / total >= o.axisFacetShare;
+}
+
+bool inSymmetryPlane(Vec3f up, const std::vector<SymmetryPlane>& planes, float angleDeg) {
+    if (planes.empty()) return true;
+    for (const auto& p : planes)
+        if (std::fabs(dot(up, p.normal)) <= std::sin(angleDeg * kDegree)) return true;
+    return false;
+}
+
+/// The best Eq. 8 score from directions in the photographer's band under `up`, / the best of all.
+float bandShare(Vec3f up, const UprightInput& in, const UprightOptions& o) {
+    double best = 0, inBand = 0;
+    const float lo = std::sin(o.bandMinDeg * kDegree), hi = std::sin(o.bandMaxDeg * kDegree);
+    for (size_t c = 0; c < in.directions.size(); ++c) {
+        best = std::max(best, in.scores[c]);
+        const float s = dot(in.directions[c], up);
+        if (s >= lo && s <= hi) inBand = std::max(inBand, in.scores[c]);
+    }
+    return best > 0 ? float(inBand / best) : 0.f;
+}
+
+}  // namespace
+
+UpConvention formatUpConvention(ModelFormat f) {
+    // glTF's +Y is its specification's: only a request overturns it. OBJ says nothing of up;
+    // most scans and exports are +Y.
+    if (f == ModelFormat::Gltf || f == ModelFormat::Glb) return {{0, 1, 0}, false};
+    return {{0, 1, 0}, true};
+}
+
+std::optional<Vec3f> parseUpAxis(const std::string& text) {
+    if (text == "auto") return std::nullopt;
+    std::string axis = text;
+    float sign = 1;
+    if (!axis.empty() && (axis[0] == '+' || axis[0] == '-')) sign = axis[0] == '-' ? -1.f : 1.f, axis.erase(0, 1);
+    if (axis == "x" || axis == "X") return Vec3f{sign, 0, 0};
+    if (axis == "y" || axis == "Y") return Vec3f{0, sign, 0};
+    if (axis == "z" || axis == "Z") return Vec3f{0, 0, sign};
+    throw Error(ErrorCode::InvalidInput, "up must be auto, x, -x, y, -y, z or -z");
+}
+
+const char* upSourceName(UpSource s) {
+    switch (s) {
+        case UpSource::Format: return "format";
+        case UpSource::Estimated: return "estimated";
+        case UpSource::Request: return "request";
+    }
+    return "format";
+}
+
+float stabilityMargin(const std::vector<Vec3f>& hullPoints, Vec3f centreOfMass, Vec3f up, float radius,
+                      float supportTolerance) {
+    if (hullPoints.empty() || !(radius > 0)) return -INFINITY;
+    float lowest = INFINITY;
+    for (Vec3f p : hullPoints) lowest = std::min(lowest, dot(p, up));
+    Vec3f t1, t2;
+    tangentBasis(up, t1, t2);
+    std::vector<Point2> support;
+    for (Vec3f p : hullPoints)
+        if (dot(p, up) <= lowest + supportTolerance * radius) support.push_back({double(dot(p, t1)), double(dot(p, t2))});
+    const Point2 c{double(dot(centreOfMass, t1)), double(dot(centreOfMass, t2))};
+    return float(signedDistance(c, convexPolygon(std::move(support))) / radius);
+}
+
+std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, const UprightOptions& o) {
+    const Hull hull = convexHull(in.mesh.positions);
+    std::vector<Vec3f> hullPoints;
+    hullPoints.reserve(hull.vertices.size());
+    for (uint32_t v : hull.vertices) hullPoints.push_back(in.mesh.positions[v]);
+    const Vec3f centre = areaCentroid(in.mesh);
+
+    std::vector<Vec3f> ups{normalizedOr(convention, {0, 1, 0})};
+    auto add = [&](Vec3f u) {
+        for (Vec3f seen : ups)
+            if (dot(seen, u) >= std::cos(o.facetMergeDeg * kDegree)) return;
+        ups.push_back(u);
+    };
+    if (axisAligned(hull, o)) {
+        for (Vec3f a : kFileAxes) add(a);
+    } else {
+        for (const auto& [u, share] : restingFaces(hull, o)) add(u);
+    }
+
+    std::vector<UpCandidate> out;
+    for (Vec3f u : ups) {
+        UpCandidate c;
+        c.up = u;
+        c.margin = stabilityMargin(hullPoints, centre, u, in.radius, o.supportTolerance);
+        c.symmetric = inSymmetryPlane(u, in.planes, o.symmetryAngleDeg);
+        c.band = bandShare(u, in, o);
+        // A photographer sets the model down where it stands, then shoots from the band: what
+        // the band sees counts, steadiness up to a margin of marginScale doubles it.
+        const float steadiness = std::clamp(c.margin / o.marginScale, 0.f, 1.f);
+        c.score = c.band * (1 + steadiness);
+        out.push_back(c);
+    }
+    std::stable_sort(out.begin(), out.end(), [](const UpCandidate& a, const UpCandidate& b) {
+        if (a.valid() != b.valid()) return a.valid();
+        return a.score > b.score;
+    });
+    return out;
+}
+
+UpEstimate estimateUp(const UprightInput& in, Vec3f convention, bool mayOverturn, const UprightOptions& o) {
+    UpEstimate e;
+    e.up = normalizedOr(convention, {0, 1, 0});
+    e.runnerUp = e.up;
+    if (!mayOverturn) return e;
+    e.candidates = upCandidates(in, e.up, o);
+    if (e.candidates.empty()) return e;
+    const UpCandidate& best = e.candidates[0];
+    const UpCandidate* second = e.candidates.size() > 1 ? &e.candidates[1] : nullptr;
+    const float runnerScore = second && second->valid() ? second->score : 0.f;
+    e.confidence = best.valid() && best.score > 0 ? (best.score - runnerScore) / best.score : 0.f;
+    e.runnerUp = second ? second->up : best.up;
+    const auto conventionIt = std::find_if(e.candidates.begin(), e.candidates.end(),
+                                           [&](const UpCandidate& c) { return dot(c.up, e.up) > 0.9999f; });
+    const bool conventionStands = conventionIt != e.candidates.end() && conventionIt->valid();
+    if (!conventionStands && best.valid() && e.confidence >= o.minConfidence && dot(best.up, e.up) < 0.9999f) {
+        e.up = best.up;
+        e.source = UpSource::Estimated;
+    } else {
+        // The convention stands: its confidence is how far it leads (or 0 when it does not).
+        e.runnerUp = best.up == e.up ? e.runnerUp : best.up;
+    }
+    return e;
+}
+
+}  // namespace vantage::engine
