@@ -17,3 +17,8 @@ target_compile_definitions(bench_render PRIVATE VANTAGE_SOURCE_DIR="${PROJECT_SO
 
 add_executable(load_http load_http.cpp)
 target_link_libraries(load_http PRIVATE PkgConfig::HTTPLIB)
+
+add_executable(bench_upright bench_upright.cpp)
+target_include_directories(bench_upright PRIVATE ${PROJECT_SOURCE_DIR}/tests/engine)
+target_link_libraries(bench_upright PRIVATE vantage_engine nlohmann_json::nlohmann_json)
+target_compile_definitions(bench_upright PRIVATE VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

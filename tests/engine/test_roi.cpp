@@ -529,3 +529,49 @@ TEST(RoiSurfaceMap, SliversKeepTheirTiesWhateverTheHint) {
     }
     EXPECT_EQ(wrong, 0u);
 }
+
+namespace {
+
+/// The upper half of an icosphere: an open shell whose rim (y = 0) is one long boundary loop,
+/// with a bump at the pole.
+TriangleMesh openHemisphereWithBump() {
+    TriangleMesh sphere = displacedSphere(4, [](Vec3f p) { return 1 + bump(p, {0, 1, 0}, 0.25f, 0.25f); });
+    TriangleMesh m;
+    m.positions = sphere.positions;
+    for (const auto& t : sphere.triangles)
+        if (sphere.positions[t[0]].y + sphere.positions[t[1]].y + sphere.positions[t[2]].y > 0) m.triangles.push_back(t);
+    return m;
+}
+
+}  // namespace
+
+TEST(RoiInterest, AnOpenRimIsNoFeature) {
+    TriangleMesh m = openHemisphereWithBump();
+    RoiResult r = computeRoiOnMesh(m);
+    RoiOptions paper;
+    paper.cutFade = 0;
+    RoiResult unfaded = computeRoiOnMesh(m, paper);
+    std::vector<float> rim, rimUnfaded, pole;
+    for (size_t v = 0; v < m.positions.size(); ++v) {
+        const Vec3f p = m.positions[v];
+        if (std::fabs(p.y) < 1e-4f && length(p) > 0.5f) rim.push_back(r.distinctness[v]), rimUnfaded.push_back(unfaded.distinctness[v]);
+        if (p.y > 1.1f) pole.push_back(r.interest[v]);
+    }
+    ASSERT_GT(rim.size(), 20u);
+    ASSERT_FALSE(pole.empty());
+    // On the rim itself nothing is left of the rim's distinctness (the paper's is high there).
+    for (float d : rim) EXPECT_EQ(d, 0.f);
+    EXPECT_GT(*std::max_element(rimUnfaded.begin(), rimUnfaded.end()), 0.3f);
+    // The bump is what is interesting: above every rim vertex's interest.
+    std::vector<float> rimInterest;
+    for (size_t v = 0; v < m.positions.size(); ++v)
+        if (std::fabs(m.positions[v].y) < 1e-4f) rimInterest.push_back(r.interest[v]);
+    EXPECT_GT(*std::min_element(pole.begin(), pole.end()), *std::max_element(rimInterest.begin(), rimInterest.end()));
+}
+
+TEST(RoiInterest, AClosedSurfaceHasNoCutsToFade) {
+    TriangleMesh m = displacedSphere(3, [](Vec3f p) { return 1 + bump(p, {0, 1, 0}, 0.25f, 0.25f); });
+    RoiOptions paper;
+    paper.cutFade = 0;
+    EXPECT_EQ(computeRoiOnMesh(m).interest, computeRoiOnMesh(m, paper).interest);
+}

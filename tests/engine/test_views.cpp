@@ -402,3 +402,39 @@ TEST(Views, UpAxesParse) {
     EXPECT_FALSE(formatUpConvention(ModelFormat::Glb).mayOverturn);
     EXPECT_TRUE(formatUpConvention(ModelFormat::Obj).mayOverturn);
 }
+
+TEST(Views, AHollowHemisphereIsSeenFromOutside) {
+    // The half of a sphere facing +X, open towards -X, interest everywhere: from -X a camera
+    // looks into its hollow, where every sample faces it squarely; from +X at its dome. A
+    // person shows the outside. Wound both ways, the answer is the same: outside is decided
+    // by the surface, not by the file's normals.
+    TriangleMesh sphere = icosphere(4);
+    TriangleMesh shell;
+    std::vector<int64_t> index(sphere.positions.size(), -1);  // only the vertices the half uses
+    for (const auto& t : sphere.triangles) {
+        if (sphere.positions[t[0]].x + sphere.positions[t[1]].x + sphere.positions[t[2]].x <= 0) continue;
+        std::array<uint32_t, 3> kept;
+        for (int k = 0; k < 3; ++k) {
+            if (index[t[size_t(k)]] < 0) index[t[size_t(k)]] = int64_t(shell.positions.size()), shell.positions.push_back(sphere.positions[t[size_t(k)]]);
+            kept[size_t(k)] = uint32_t(index[t[size_t(k)]]);
+        }
+        shell.triangles.push_back(kept);
+    }
+    ViewOptions o;
+    o.symmetry.enabled = false;
+    o.cameraPrior = false;
+    for (bool flipped : {false, true}) {
+        if (flipped)
+            for (auto& t : shell.triangles) std::swap(t[1], t[2]);
+        ViewResult r = viewsOf(shell, std::vector<float>(shell.positions.size(), 1.f), o);
+        ASSERT_FALSE(r.views.empty());
+        EXPECT_GT(r.views[0].direction.x, 0.5f) << "flipped " << flipped;
+    }
+    // Outside is decided by the surface: the dome's side, however the file winds it.
+    const auto sides = outsideSides(shell.positions, areaWeightedNormals(shell));
+    for (size_t i = 0; i < shell.positions.size(); ++i)
+        if (shell.positions[i].x > 0.3f) EXPECT_EQ(sides[i], -1) << i;  // wound inwards now
+    // The paper's weights (both sides alike) look into the hollow.
+    o.insideWeight = 1;
+    EXPECT_LT(viewsOf(shell, std::vector<float>(shell.positions.size(), 1.f), o).views[0].direction.x, 0.f);
+}

@@ -12,6 +12,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <map>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -84,6 +85,57 @@ std::pair<TriangleMesh, std::vector<uint32_t>> canonicalMesh(const TriangleMesh&
 
 /// Maps values linearly so that `tail` of them lie at or below 0 and as many at or above 1,
 /// clamped (tail 0: min–max); leaves them as they are for a negative tail or a flat field.
+/// The vertices on cuts: open boundary loops at least `minLength` long (a mask's rim, the cut
+/// base of a bust, a plinth), not the small holes of a scan or a mask's eyes.
+std::vector<uint32_t> cutVertices(const TriangleMesh& m, float minLength) {
+    std::map<std::pair<uint32_t, uint32_t>, int> uses;
+    for (const auto& t : m.triangles)
+        for (int k = 0; k < 3; ++k) {
+            uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
+            ++uses[{std::min(a, b), std::max(a, b)}];
+        }
+    std::vector<uint32_t> parent(m.positions.size());
+    for (uint32_t v = 0; v < parent.size(); ++v) parent[v] = v;
+    auto find = [&](uint32_t v) {
+        while (parent[v] != v) v = parent[v] = parent[parent[v]];
+        return v;
+    };
+    std::vector<std::pair<uint32_t, uint32_t>> boundary;
+    for (const auto& [edge, count] : uses)
+        if (count == 1) {
+            boundary.push_back(edge);
+            parent[find(edge.first)] = find(edge.second);
+        }
+    std::map<uint32_t, double> loopLength;
+    for (const auto& [a, b] : boundary) loopLength[find(a)] += length(m.positions[a] - m.positions[b]);
+    std::vector<uint32_t> out;
+    for (const auto& [a, b] : boundary)
+        for (uint32_t v : {a, b})
+            if (loopLength[find(v)] >= minLength) out.push_back(v);
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+}
+
+/// Distinctness fading to 0 on cuts: a spin image truncated at a rim is unlike every other
+/// because of the rim, not because of the shape (ALGORITHM.md). Smoothstep over `fade`
+/// (normalised geodesic) from the nearest cut vertex.
+void fadeNearCuts(const TriangleMesh& m, const DistanceMatrix& geo, std::vector<float>& distinctness,
+                  float minLengthFactor, float fade) {
+    if (!(fade > 0) || m.positions.empty()) return;
+    Bounds3f box;
+    for (Vec3f p : m.positions) box.add(p);
+    const std::vector<uint32_t> cuts = cutVertices(m, minLengthFactor * 0.5f * length(box.diagonal()));
+    if (cuts.empty()) return;
+    std::vector<float> distance;
+    std::vector<uint32_t> nearest;
+    nearestSource(geo, cuts, distance, nearest);
+    for (size_t v = 0; v < distinctness.size(); ++v) {
+        const float t = std::clamp(distance[v] / fade, 0.f, 1.f);
+        distinctness[v] *= t * t * (3 - 2 * t);
+    }
+}
+
 void stretchToUnitRange(std::vector<float>& values, float tail) {
     if (tail < 0 || values.size() < 2) return;
     std::vector<float> sorted = values;
@@ -213,6 +265,7 @@ RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& o) {
     r.distinctness.resize(n);
     for (size_t v = 0; v < n; ++v) r.distinctness[v] = sum[v] / float(scales);
     stretchToUnitRange(r.distinctness, o.distinctnessRange);
+    fadeNearCuts(mesh, geo, r.distinctness, o.cutLength, o.cutFade);
 
     // Patch association (Eq. 5): the 20 % most distinct vertices are the foci.
     std::vector<uint32_t> order(n);

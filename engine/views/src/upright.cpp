@@ -5,6 +5,8 @@
 #include "vantage/engine/core/error.hpp"
 #include "vantage/engine/roi/extremity.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 
@@ -122,18 +124,37 @@ std::vector<std::pair<Vec3f, double>> restingFaces(const Hull& hull, const Uprig
     return out;
 }
 
-/// A file is axis-aligned when a fair share of its hull lies on facets facing a file axis
-/// (a flat base, a side, a plinth, within 1°).
-bool axisAligned(const Hull& hull, const UprightOptions& o) {
-    double onAxis = 0, total = 0;
-    const float within = std::cos(1.f * kDegree);
+/// The principal axes of the surface's vertices about `centre` (columns of the eigenvectors).
+Eigen::Matrix3d principalAxes(const TriangleMesh& m, Vec3f centre) {
+    Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
+    for (Vec3f p : m.positions) {
+        const Eigen::Vector3d d(p.x - centre.x, p.y - centre.y, p.z - centre.z);
+        c += d * d.transpose();
+    }
+    return Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(c).eigenvectors();
+}
+
+/// A file is axis-aligned (UPRIGHT.md) when a fair share of its hull lies on facets facing a
+/// file axis (a flat base, a side, a plinth, within 1°), when its principal axes are file axes
+/// (within 8°), or when a symmetry plane faces a file axis (within 2°).
+bool axisAligned(const TriangleMesh& mesh, Vec3f centre, const Hull& hull, const std::vector<SymmetryPlane>& planes,
+                 const UprightOptions& o) {
+    auto onAxis = [](float x, float y, float z, float degrees) {
+        return std::max({std::fabs(x), std::fabs(y), std::fabs(z)}) >= std::cos(degrees * kDegree);
+    };
+    double facing = 0, total = 0;
     for (size_t i = 0; i < hull.planes.size(); ++i) {
         const auto& pl = hull.planes[i];
-        const float m = std::max({std::fabs(float(pl[0])), std::fabs(float(pl[1])), std::fabs(float(pl[2]))});
         total += hull.areas[i];
-        if (m >= within) onAxis += hull.areas[i];
+        if (onAxis(float(pl[0]), float(pl[1]), float(pl[2]), 1)) facing += hull.areas[i];
     }
-    return total > 0 && onAxis / total >= o.axisFacetShare;
+    if (total > 0 && facing / total >= o.axisFacetShare) return true;
+    for (const auto& p : planes)
+        if (onAxis(p.normal.x, p.normal.y, p.normal.z, 2)) return true;
+    const Eigen::Matrix3d axes = principalAxes(mesh, centre);
+    for (int k = 0; k < 3; ++k)
+        if (!onAxis(float(axes(0, k)), float(axes(1, k)), float(axes(2, k)), 8)) return false;
+    return true;
 }
 
 bool inSymmetryPlane(Vec3f up, const std::vector<SymmetryPlane>& planes, float angleDeg) {
@@ -198,7 +219,7 @@ float stabilityMargin(const std::vector<Vec3f>& hullPoints, Vec3f centreOfMass, 
     return float(signedDistance(c, convexPolygon(std::move(support))) / radius);
 }
 
-std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, const UprightOptions& o) {
+std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, const UprightOptions& o, bool* aligned) {
     const Hull hull = convexHull(in.mesh.positions);
     std::vector<Vec3f> hullPoints;
     hullPoints.reserve(hull.vertices.size());
@@ -211,7 +232,9 @@ std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, 
             if (dot(seen, u) >= std::cos(o.facetMergeDeg * kDegree)) return;
         ups.push_back(u);
     };
-    if (axisAligned(hull, o)) {
+    const bool onAxes = axisAligned(in.mesh, centre, hull, in.planes, o);
+    if (aligned) *aligned = onAxes;
+    if (onAxes) {
         for (Vec3f a : kFileAxes) add(a);
     } else {
         for (const auto& [u, share] : restingFaces(hull, o)) add(u);
@@ -224,10 +247,9 @@ std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, 
         c.margin = stabilityMargin(hullPoints, centre, u, in.radius, o.supportTolerance);
         c.symmetric = inSymmetryPlane(u, in.planes, o.symmetryAngleDeg);
         c.band = bandShare(u, in, o);
-        // A photographer sets the model down where it stands, then shoots from the band: what
-        // the band sees counts, steadiness up to a margin of marginScale doubles it.
-        const float steadiness = std::clamp(c.margin / o.marginScale, 0.f, 1.f);
-        c.score = c.band * (1 + steadiness);
+        // A photographer sets the model down where it stands steadiest, then shoots from the
+        // band: each marginScale of margin adds what the band sees once more.
+        c.score = c.band * (1 + std::max(c.margin, 0.f) / o.marginScale);
         out.push_back(c);
     }
     std::stable_sort(out.begin(), out.end(), [](const UpCandidate& a, const UpCandidate& b) {
@@ -242,7 +264,7 @@ UpEstimate estimateUp(const UprightInput& in, Vec3f convention, bool mayOverturn
     e.up = normalizedOr(convention, {0, 1, 0});
     e.runnerUp = e.up;
     if (!mayOverturn) return e;
-    e.candidates = upCandidates(in, e.up, o);
+    e.candidates = upCandidates(in, e.up, o, &e.axisAligned);
     if (e.candidates.empty()) return e;
     const UpCandidate& best = e.candidates[0];
     const UpCandidate* second = e.candidates.size() > 1 ? &e.candidates[1] : nullptr;
@@ -252,6 +274,8 @@ UpEstimate estimateUp(const UprightInput& in, Vec3f convention, bool mayOverturn
     const auto conventionIt = std::find_if(e.candidates.begin(), e.candidates.end(),
                                            [&](const UpCandidate& c) { return dot(c.up, e.up) > 0.9999f; });
     const bool conventionStands = conventionIt != e.candidates.end() && conventionIt->valid();
+    // Only a confident estimate overturns the file's up: a pose that cannot stand on its hull
+    // (a rearing elephant, a raised foot) is still more often meant than a guess.
     if (!conventionStands && best.valid() && e.confidence >= o.minConfidence && dot(best.up, e.up) < 0.9999f) {
         e.up = best.up;
         e.source = UpSource::Estimated;

@@ -6,6 +6,7 @@
 #include "vantage/engine/mesh/embree_scene.hpp"
 #include "vantage/engine/core/error.hpp"
 #include "vantage/engine/mesh/prepare.hpp"
+#include "vantage/engine/roi/extremity.hpp"
 #include "vantage/engine/roi/roi.hpp"
 
 #include <tbb/parallel_for.h>
@@ -25,7 +26,8 @@ Occluder::Occluder(const TriangleMesh& mesh) : bvh_(std::make_unique<Bvh>(mesh))
 Occluder::~Occluder() = default;
 
 std::vector<float> Occluder::weights(Vec3f eye, const std::vector<Vec3f>& points, const std::vector<Vec3f>& normals,
-                                     float offset, const std::vector<bool>* mask, bool twoSided) const {
+                                     float offset, const std::vector<bool>* mask, bool twoSided,
+                                     const std::vector<int8_t>* outside, float insideWeight) const {
     std::vector<float> w(points.size(), 0.f);
     std::vector<RTCRay> rays;
     std::vector<uint32_t> of;  // the sample of each ray
@@ -41,6 +43,7 @@ std::vector<float> Occluder::weights(Vec3f eye, const std::vector<Vec3f>& points
         if (!twoSided && cosBeta < 0) continue;
         const float side = cosBeta > 0 ? 1.f : -1.f;
         w[i] = std::sqrt(cosBeta * side);
+        if (outside && (*outside)[i] != 0 && float((*outside)[i]) != side) w[i] *= insideWeight;
         if (!bvh_->scene) continue;
         // From the eye to the offset point: rays sharing an origin trace as coherent packets.
         Vec3f target = points[i] + normals[i] * (side * offset);
@@ -58,6 +61,31 @@ std::vector<float> Occluder::weights(Vec3f eye, const std::vector<Vec3f>& points
     for (size_t k = 0; k < rays.size(); ++k)
         if (rays[k].tfar < 0) w[of[k]] = 0;  // Embree marks an occluded ray with tfar = −∞
     return w;
+}
+
+std::vector<int8_t> outsideSides(const std::vector<Vec3f>& points, const std::vector<Vec3f>& normals) {
+    std::vector<int8_t> out(points.size(), 0);
+    const Hull hull = convexHull(points);
+    if (hull.planes.empty()) return out;  // flat: a sheet, seen from both sides alike
+    // How far from p along d the hull is left (p is inside or on it).
+    auto exit = [&](Vec3f p, Vec3f d) {
+        double t = INFINITY;
+        for (const auto& pl : hull.planes) {
+            const double along = pl[0] * d.x + pl[1] * d.y + pl[2] * d.z;
+            if (along <= 1e-9) continue;
+            const double inside = -(pl[0] * p.x + pl[1] * p.y + pl[2] * p.z + pl[3]);
+            t = std::min(t, std::max(inside, 0.0) / along);
+        }
+        return t;
+    };
+    tbb::parallel_for(size_t(0), points.size(), [&](size_t i) {
+        const Vec3f n = normalizedOr(normals[i], {});
+        if (length(n) == 0) return;
+        const double ahead = exit(points[i], n), behind = exit(points[i], n * -1.f);
+        if (ahead * 2 <= behind) out[i] = 1;
+        else if (behind * 2 <= ahead) out[i] = -1;
+    });
+    return out;
 }
 
 namespace {
@@ -126,9 +154,12 @@ struct Selector {
     float distance, offset;
 
     bool twoSided = true;
+    std::vector<int8_t> outside;  // per sample, on open shells (empty: no side preferred)
+    float insideWeight = 1;
 
     std::vector<float> weights(Vec3f dir) const {
-        return occluder.weights(center + dir * distance, points, normals, offset, &mask, twoSided);
+        return occluder.weights(center + dir * distance, points, normals, offset, &mask, twoSided,
+                                outside.empty() ? nullptr : &outside, insideWeight);
     }
 };
 
@@ -139,10 +170,15 @@ struct Candidate {
 };
 
 /// The best of `dirs` by Eq. 8 (wMax all zero) or Eq. 9; ties go to the earliest.
-Candidate bestOf(const Selector& s, const std::vector<Vec3f>& dirs, const std::vector<float>& wMax) {
-    std::vector<double> scores(dirs.size());
-    tbb::parallel_for(size_t(0), dirs.size(), [&](size_t i) { scores[i] = gain(*s.interest, s.weights(dirs[i]), wMax); });
-    size_t best = size_t(std::max_element(scores.begin(), scores.end()) - scores.begin());
+/// `prefer` (when given) scales each score for the choice; the candidate keeps its own.
+Candidate bestOf(const Selector& s, const std::vector<Vec3f>& dirs, const std::vector<float>& wMax,
+                 const std::function<double(Vec3f)>& prefer = {}) {
+    std::vector<double> scores(dirs.size()), ranked(dirs.size());
+    tbb::parallel_for(size_t(0), dirs.size(), [&](size_t i) {
+        scores[i] = gain(*s.interest, s.weights(dirs[i]), wMax);
+        ranked[i] = prefer ? scores[i] * prefer(dirs[i]) : scores[i];
+    });
+    size_t best = size_t(std::max_element(ranked.begin(), ranked.end()) - ranked.begin());
     return {dirs[best], s.weights(dirs[best]), scores[best]};
 }
 
@@ -295,6 +331,10 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
     // On a closed surface whose normals point out, what faces away is hidden by the surface
     // itself: no rays for it. (Wound inwards, or open, everything is tested two-sided.)
     sel.twoSided = !isClosedAndOutward(samples);
+    if (sel.twoSided && o.insideWeight < 1) {
+        sel.outside = outsideSides(samples.positions, normals);
+        sel.insideWeight = o.insideWeight;
+    }
     sel.mask.resize(interestIn.size());
     for (size_t i = 0; i < interestIn.size(); ++i) sel.mask[i] = interestIn[i] > 0;
     const std::vector<Vec3f> sphere = fibonacciDirections(o.candidates, makeFrame(o.up, o.front).up);
@@ -368,11 +408,18 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         // The first view: the best under the strictest rule that still sees priorEscape of the
         // best anywhere.
         std::function<bool(Vec3f)> rule = allowed;
+        std::function<double(Vec3f)> lean;  // the first view's lean to the usual height
+        if (r.views.empty() && o.cameraPrior)
+            lean = [&](Vec3f d) {
+                const double off = (elevationDeg(frame, d) - o.priorPreferredElevationDeg) / 25.0;
+                return std::max(0.0, 1 - o.priorElevationPull * off * off);
+            };
+        auto preferred = [&](size_t c) { return lean ? scores[c] * lean(dirs[c]) : scores[c]; };
         if (r.views.empty())
             for (const auto& candidateRule : firstRules) {
                 size_t ruleBest = dirs.size();
                 for (size_t c = 0; c < dirs.size(); ++c)
-                    if (candidateRule(dirs[c]) && (ruleBest == dirs.size() || scores[c] > scores[ruleBest])) ruleBest = c;
+                    if (candidateRule(dirs[c]) && (ruleBest == dirs.size() || preferred(c) > preferred(ruleBest))) ruleBest = c;
                 if (ruleBest < dirs.size() && scores[ruleBest] >= o.priorEscape * scores[best]) {
                     best = ruleBest, rule = candidateRule;
                     break;
@@ -389,8 +436,9 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
             std::vector<Vec3f> around;
             for (Vec3f d : neighbourhood(dirs[best], frame, spacing, o.refineStepDeg * kDegree))
                 if (rule(d)) around.push_back(d);
-            Candidate refined = bestOf(sel, around, wMax);
-            if (refined.score > chosen.score) chosen = std::move(refined);
+            Candidate refined = bestOf(sel, around, wMax, lean);
+            const double leanChosen = lean ? lean(chosen.dir) : 1, leanRefined = lean ? lean(refined.dir) : 1;
+            if (refined.score * leanRefined > chosen.score * leanChosen) chosen = std::move(refined);
         }
         // The prior is symmetric about a vertical plane: a mirror image is as good a first view.
         if (!zeroFarSide) chosen = viewersSide(sel, chosen, r.symmetryPlanes, wMax, allowed);

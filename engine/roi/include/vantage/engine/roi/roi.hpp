@@ -46,6 +46,12 @@ struct RoiOptions {
     // (median edge × sqrt(#V / this)), so more vertices sample the same features instead of
     // describing smaller ones. 0: the paper's rule at any size.
     size_t descriptorReferenceVertices = 4000;
+    // Cuts (open boundary loops at least cutLength × half the box diagonal long: a mask's rim, a
+    // bust's cut base) are no features: distinctness fades to 0 on them over cutFade of the
+    // normalised geodesic (2σ of Eq. 5, the width a feature is drawn with). Small holes (a
+    // scan's, a mask's eyes) keep theirs. cutFade 0: the paper's distinctness.
+    float cutLength = 1.f;
+    float cutFade = 0.1f;
     int volumeResolution = 64;         // voxels along the longest side, for V_O
     int volumeClosing = 2;             // voxels of morphological closing, for open meshes
     // Eq. 4's maximum must also hold over this normalised geodesic radius (0: the 1-ring only).

@@ -36,7 +36,7 @@ struct UprightOptions {
     float symmetryAngleDeg = 10.f;   // up lies in a symmetry plane to within this
     float bandMinDeg = 10.f, bandMaxDeg = 50.f;  // the photographer's band
     float marginScale = 0.1f;        // × radius: a margin this large counts as fully stable
-    float minConfidence = 0.15f;     // below it the convention stands
+    float minConfidence = 0.3f;      // below it the convention stands (bench_upright: every overturn at ≥ 0.3 was right)
 };
 
 /// A format's up convention (ALGORITHM.md) and whether the geometry may overturn it.
@@ -65,6 +65,7 @@ struct UpEstimate {
     UpSource source = UpSource::Format;
     float confidence = 0;     // (best − runner-up) / best among the valid candidates; 0 for a request
     Vec3f runnerUp;           // the second candidate (= up when there is none)
+    bool axisAligned = false; // the file's axes were the candidates
     std::vector<UpCandidate> candidates;  // best first
 };
 
@@ -80,7 +81,8 @@ struct UprightInput {
 
 /// The candidate ups with their evidence, best first: the six file axes when the file is
 /// axis-aligned, else the resting faces of the hull (and the convention, always).
-std::vector<UpCandidate> upCandidates(const UprightInput&, Vec3f convention, const UprightOptions& = {});
+std::vector<UpCandidate> upCandidates(const UprightInput&, Vec3f convention, const UprightOptions& = {},
+                                      bool* axisAligned = nullptr);
 
 /// The up to use: `convention` unless `mayOverturn` and the convention is not a valid way to
 /// stand while the best candidate is, with a confidence of at least options.minConfidence.

@@ -8,6 +8,7 @@
 #include "vantage/engine/views/upright.hpp"
 
 #include <cstddef>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <string>
@@ -45,12 +46,21 @@ struct ViewOptions {
     bool cameraPrior = true;
     float priorMinElevationDeg = 10.f;
     float priorMaxElevationDeg = 50.f;
-    float priorFrontConeDeg = 60.f;     // azimuth from the front
+    float priorFrontConeDeg = 45.f;     // azimuth from the front: a three-quarter view at most
+    // Within the band the first view leans to the photographer's usual height: its score is
+    // scaled by 1 − priorElevationPull · ((e − preferred) / 25°)², 0.8 at 50°, 0.93 at 10°.
+    float priorPreferredElevationDeg = 25.f;
+    float priorElevationPull = 0.2f;
     float priorEscape = 0.5f;
     // The front of a model with a vertical symmetry plane: the end of the plane's horizontal
     // axis the interest leans to, when its interest-weighted mean lies this far (× radius)
     // beyond the vertices' mean.
     float frontLean = 0.02f;
+    // Outside, not inside (open shells: a mask, a helmet, a bust with an open base): a sample
+    // seen from its inside side counts this much of what it counts seen from outside. Its
+    // outside is the side from which the model's convex hull is left the sooner (from the
+    // surface itself, not the file's normals); within a factor 2, both sides are.
+    float insideWeight = 0.1f;
     SymmetryOptions symmetry;
 };
 
@@ -88,13 +98,23 @@ class Occluder {
     /// (offset by `offset` along its normal, towards the eye's side) to the eye is unoccluded,
     /// else 0. Two-sided: on a closed surface the far side hides what faces away; `twoSided`
     /// false gives what faces away 0 without a ray (the same answer on a closed, oriented mesh). Samples with `mask[i] == false` (when a mask is given) get 0 without a ray.
+    /// `outside` (when given) says per sample which side of it is the outside: +1 its normal's
+    /// side, -1 the other, 0 both (a sheet); seen from the inside a sample's weight is
+    /// multiplied by `insideWeight`.
     std::vector<float> weights(Vec3f eye, const std::vector<Vec3f>& points, const std::vector<Vec3f>& normals,
-                               float offset, const std::vector<bool>* mask = nullptr, bool twoSided = true) const;
+                               float offset, const std::vector<bool>* mask = nullptr, bool twoSided = true,
+                               const std::vector<int8_t>* outside = nullptr, float insideWeight = 1) const;
+
 
   private:
     struct Bvh;
     std::unique_ptr<Bvh> bvh_;
 };
+
+/// Which side of each sample is the outside: +1 its normal's side, -1 the other, 0 both. The
+/// side along which a ray from the sample leaves the convex hull of `points` at most half as far
+/// as along the other (a shell's outside, a mask's face side, a bowl's underside).
+std::vector<int8_t> outsideSides(const std::vector<Vec3f>& points, const std::vector<Vec3f>& normals);
 
 /// `count` directions uniform on the unit sphere (Fibonacci), y along `up`.
 std::vector<Vec3f> fibonacciDirections(int count, Vec3f up);
