@@ -48,6 +48,9 @@ int main(int argc, char** argv) {
     // Every estimate's confidence and whether the best candidate was right, for the threshold.
     const double edges[] = {0, 0.1, 0.2, 0.3, 0.5, 1.01};
     int bucketRight[5] = {}, bucketWrong[5] = {};
+    // The same decisions at other confidence thresholds, recomputed from the candidates.
+    const float thresholds[] = {0.1f, 0.15f, 0.2f, 0.25f, 0.3f, 0.4f};
+    int atAxis[6] = {}, atRandom[6] = {}, atFlips[6] = {};
     for (const auto& [rel, g] : truth.items()) {
         if (fs::path(rel).extension() != ".obj") continue;
         const Vec3f up = axisOf(g["up"].get<std::string>());
@@ -64,6 +67,16 @@ int main(int argc, char** argv) {
             const float error = degreesBetween(v.up, up);
             if (!v.upEstimate.candidates.empty()) {
                 const engine::UpCandidate& best = v.upEstimate.candidates[0];
+                const Vec3f convention = r.applyTransposed({0, 1, 0});
+                bool conventionStands = false;
+                for (const auto& c : v.upEstimate.candidates)
+                    if (engine::dot(r.applyTransposed(c.up), convention) > 0.9999f) conventionStands = c.valid();
+                for (int t = 0; t < 6; ++t) {
+                    const bool overturn = !conventionStands && best.valid() && v.upEstimate.confidence >= thresholds[t];
+                    const bool right = degreesBetween(overturn ? r.applyTransposed(best.up) : convention, up) <= 10;
+                    (axis ? atAxis : atRandom)[t] += right;
+                    if (k == 0 && !right) ++atFlips[t];
+                }
                 const bool bestRight = degreesBetween(r.applyTransposed(best.up), up) <= 10;
                 for (int b = 0; b < 5; ++b)
                     if (v.upEstimate.confidence >= edges[b] && v.upEstimate.confidence < edges[b + 1])
@@ -83,6 +96,9 @@ int main(int argc, char** argv) {
     std::printf("the best candidate by confidence (right/wrong):");
     for (int b = 0; b < 5; ++b) std::printf(" [%.1f, %.1f) %d/%d", edges[b], std::min(edges[b + 1], 1.0), bucketRight[b], bucketWrong[b]);
     std::printf("\n");
+    for (int t = 0; t < 6; ++t)
+        std::printf("at confidence >= %.2f: axis-aligned %d/%d, random %d/%d, unrotated flipped %d\n", thresholds[t], atAxis[t],
+                    axisTotal, atRandom[t], randomTotal, atFlips[t]);
     std::printf("within 10° of the judged up: axis-aligned %d/%d = %.1f %%, random %d/%d = %.1f %%; "
                 "unrotated files flipped away from a correct convention: %d; %.0f ms per estimate (selectViews)\n",
                 axisRight, axisTotal, 100.0 * axisRight / std::max(axisTotal, 1), randomRight, randomTotal,

@@ -136,13 +136,18 @@ Row runModel(const fs::path& path, const fs::path& root, const fs::path& out, co
         engine::RoiResult roi = engine::computeRoi(surface);
         row.timings.emplace_back("roi", msSince(t));
         t = Clock::now();
-        engine::ViewResult views = engine::selectViews(surface, roi);
+        engine::ViewOptions viewOptions;
+        engine::applyUpPolicy(viewOptions, scene.format, std::nullopt);
+        engine::ViewResult views = engine::selectViews(surface, roi, viewOptions);
         row.timings.emplace_back("views", msSince(t));
         row.facts = std::to_string(surface.mesh.triangles.size()) + " triangles, " + std::to_string(surface.components.count) +
                     " components, " + (roi.limbLike ? "limb-like" : "not limb-like") + ", " +
-                    std::to_string(views.symmetryPlanes.size()) + " symmetry plane(s), covered " + fmt("%.0f%%", 100 * views.coveredInterest);
+                    std::to_string(views.symmetryPlanes.size()) + " symmetry plane(s), covered " + fmt("%.0f%%", 100 * views.coveredInterest) +
+                    ", up " + fmt("(%.2f, ", views.up.x) + fmt("%.2f, ", views.up.y) + fmt("%.2f)", views.up.z) + " " +
+                    engine::upSourceName(views.upEstimate.source) + fmt(" (confidence %.2f)", views.upEstimate.confidence);
 
         render::RenderOptions ro;
+        ro.up = views.up;
         ro.width = ro.height = o.size;
         ro.samplesPerPixel = o.samplesPerPixel;
         t = Clock::now();

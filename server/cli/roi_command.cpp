@@ -69,16 +69,18 @@ struct RoiCommand {
         engine::RoiOptions options;
         options.maxWorkingVertices = workingVertices;
         engine::RoiResult roi = engine::computeRoi(surface, options);
-        if (!heatmap.empty()) writeHeatmap(surface, roi);
+        if (!heatmap.empty()) writeHeatmap(scene.format, surface, roi);
         if (!ply.empty()) writeOutput(ply, roiPly(surface, roi));
         writeOutput(json, roiJson(surface, roi));
         return 0;
     }
 
     /// The surface coloured by one field, rendered from the best view.
-    void writeHeatmap(const engine::Surface& surface, const engine::RoiResult& roi) const {
+    void writeHeatmap(engine::ModelFormat format, const engine::Surface& surface, const engine::RoiResult& roi) const {
         formatOf(heatmap);  // a bad name fails before the work
-        engine::ViewResult views = engine::selectViews(surface, roi);
+        engine::ViewOptions viewOptions;
+        engine::applyUpPolicy(viewOptions, format, std::nullopt);
+        engine::ViewResult views = engine::selectViews(surface, roi, viewOptions);
         const std::map<std::string, const std::vector<float>*> fields = {
             {"interest", &roi.interest}, {"distinctness", &roi.distinctness},
             {"association", &roi.association}, {"extremity", &roi.extremity}};
@@ -86,6 +88,7 @@ struct RoiCommand {
         render::Renderer renderer(painted);
         render::RenderOptions o;
         o.width = o.height = 512;
+        o.up = views.up;
         writeImage(heatmap, renderer.render(renderer.frame(views.views.at(0).direction, o), o).image);
     }
 };

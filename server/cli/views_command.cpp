@@ -65,10 +65,7 @@ struct ViewsCommand {
         options.cameraPrior = !noPrior;
         const std::optional<engine::Vec3f> asked = engine::parseUpAxis(up);
         engine::Scene scene = loadModelFile(model, {});
-        const engine::UpConvention convention = engine::formatUpConvention(scene.format);
-        options.up = asked ? *asked : convention.up;
-        options.estimateUp = !asked && convention.mayOverturn;
-        options.upFromRequest = asked.has_value();
+        engine::applyUpPolicy(options, scene.format, asked);
         auto start = std::chrono::steady_clock::now();
         engine::Surface surface = engine::prepare(scene);
         engine::RoiOptions roiOptions;

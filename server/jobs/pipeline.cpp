@@ -111,11 +111,7 @@ api::ThumbnailResult runPipeline(const engine::FileSet& files, const std::string
     engine::ViewOptions viewOptions;
     viewOptions.maxViews = o.maxViews;
     viewOptions.minElevationDeg = o.minElevationDeg;
-    const std::optional<engine::Vec3f> askedUp = engine::parseUpAxis(o.up);
-    const engine::UpConvention convention = engine::formatUpConvention(scene.format);
-    viewOptions.up = askedUp ? *askedUp : convention.up;
-    viewOptions.estimateUp = !askedUp && convention.mayOverturn;
-    viewOptions.upFromRequest = askedUp.has_value();
+    engine::applyUpPolicy(viewOptions, scene.format, engine::parseUpAxis(o.up));
     engine::ViewResult views = engine::selectViews(surface, roi, viewOptions);
     result.coveredInterest = views.coveredInterest;
     result.up = views.up;

@@ -296,6 +296,13 @@ std::vector<double> firstScores(const std::vector<float>& interest, const std::v
 
 }  // namespace
 
+void applyUpPolicy(ViewOptions& o, ModelFormat format, const std::optional<Vec3f>& asked) {
+    const UpConvention convention = formatUpConvention(format);
+    o.up = asked ? *asked : convention.up;
+    o.estimateUp = !asked && convention.mayOverturn;
+    o.upFromRequest = asked.has_value();
+}
+
 std::vector<Vec3f> fibonacciDirections(int count, Vec3f up) {
     Frame f = makeFrame(up, {0, 0, 1});
     std::vector<Vec3f> out;

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -118,6 +119,10 @@ std::vector<int8_t> outsideSides(const std::vector<Vec3f>& points, const std::ve
 
 /// `count` directions uniform on the unit sphere (Fibonacci), y along `up`.
 std::vector<Vec3f> fibonacciDirections(int count, Vec3f up);
+
+/// Sets `o`'s up from the request (`asked`, kept as asked) or else from the format's convention
+/// (ALGORITHM.md), which the geometry may overturn where the format allows it.
+void applyUpPolicy(ViewOptions& o, ModelFormat format, const std::optional<Vec3f>& asked);
 
 /// Viewpoints for `samples` (the mesh whose vertices carry `interest`, e.g. the working mesh),
 /// seen around `bound` with `occluder` (the full surface) hiding what it hides.
