@@ -6,6 +6,8 @@
 #include "vantage/engine/roi/roi.hpp"
 #include "vantage/engine/views/views.hpp"
 
+#include "upright_trials.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -245,5 +247,23 @@ TEST_F(SharedModels, InterestAndViewsAreSaneAndDeterministicOnEveryModel) {
         ViewResult va = selectViews(surf, a), vb = selectViews(surf, b);
         ASSERT_EQ(va.views.size(), vb.views.size()) << path;
         for (size_t i = 0; i < va.views.size(); ++i) EXPECT_EQ(va.views[i].direction, vb.views[i].direction) << path;
+    }
+}
+
+TEST_F(SharedModels, UprightUnderTheAxisAlignedRotationsDoesNotRegress) {
+    // The up estimate on two judged models (natural up +Y) turned by the 24 rotations that keep
+    // the file's axes: each is read as an OBJ (+Y convention, the geometry may overturn it).
+    // When this landed, bench_upright measured 24/24 on both (RoiOptions as in the pipeline; a
+    // smaller working mesh here for speed, measured at 24/24 too).
+    RoiOptions o;
+    o.maxWorkingVertices = 1500;
+    for (const char* model : {"common-3d-test-models/cow.obj", "npm-bunny/bunny.obj"}) {
+        SCOPED_TRACE(model);
+        Surface s = prepare(loadShared(model));
+        RoiResult roi = computeRoi(s, o);
+        int right = 0;
+        for (const auto& turn : vantage::test::axisAlignedRotations())
+            right += dot(vantage::test::viewsTurned(s, roi, turn).up, Vec3f{0, 1, 0}) >= std::cos(10 * 3.14159265f / 180);
+        EXPECT_GE(right, 23) << "of 24";
     }
 }

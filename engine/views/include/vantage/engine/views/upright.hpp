@@ -36,7 +36,7 @@ struct UprightOptions {
     float symmetryAngleDeg = 10.f;   // up lies in a symmetry plane to within this
     float bandMinDeg = 10.f, bandMaxDeg = 50.f;  // the photographer's band
     float marginScale = 0.1f;        // × radius: a margin this large counts as fully stable
-    float minConfidence = 0.3f;      // below it the convention stands (bench_upright: every overturn at ≥ 0.3 was right)
+    float minConfidence = 0.25f;     // below it the convention stands (bench_upright: no unrotated file flipped at ≥ 0.2; the most right at 0.25)
 };
 
 /// A format's up convention (ALGORITHM.md) and whether the geometry may overturn it.
