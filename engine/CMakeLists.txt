@@ -40,7 +40,7 @@ vantage_engine_stage(load
                nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO TBB::tbb draco::draco)
 
 vantage_engine_stage(roi
-  SOURCES roi/src/extremity.cpp roi/src/geodesic.cpp roi/src/roi.cpp roi/src/spin_image.cpp
+  SOURCES roi/src/appearance.cpp roi/src/extremity.cpp roi/src/geodesic.cpp roi/src/roi.cpp roi/src/spin_image.cpp
           roi/src/surface_map.cpp
   PUBLIC_DEPS vantage_mesh
   PRIVATE_DEPS TBB::tbb Eigen3::Eigen Spectra::Spectra Qhull::qhull_r)

@@ -133,7 +133,7 @@ Row runModel(const fs::path& path, const fs::path& root, const fs::path& out, co
         engine::Surface surface = engine::prepare(scene);
         row.timings.emplace_back("prepare", msSince(t));
         t = Clock::now();
-        engine::RoiResult roi = engine::computeRoi(surface);
+        engine::RoiResult roi = engine::computeRoi(surface, engine::samplePaint(scene));
         row.timings.emplace_back("roi", msSince(t));
         t = Clock::now();
         engine::ViewOptions viewOptions;

@@ -28,6 +28,7 @@ std::string roiJson(const engine::Surface& s, const engine::RoiResult& r) {
               {"distinctness", r.distinctness},
               {"association", r.association},
               {"extremity", r.extremity},
+              {"appearance", r.appearance.empty() ? std::vector<float>(r.interest.size(), 0.f) : r.appearance},
               {"limb_like", r.limbLike},
               {"hull_volume", r.hullVolume},
               {"object_volume", r.objectVolume},
@@ -68,7 +69,7 @@ struct RoiCommand {
         engine::Surface surface = engine::prepare(scene);
         engine::RoiOptions options;
         options.maxWorkingVertices = workingVertices;
-        engine::RoiResult roi = engine::computeRoi(surface, options);
+        engine::RoiResult roi = engine::computeRoi(surface, engine::samplePaint(scene, options.appearance), options);
         if (!heatmap.empty()) writeHeatmap(scene.format, surface, roi);
         if (!ply.empty()) writeOutput(ply, roiPly(surface, roi));
         writeOutput(json, roiJson(surface, roi));
@@ -83,8 +84,10 @@ struct RoiCommand {
         engine::ViewResult views = engine::selectViews(surface, roi, viewOptions);
         const std::map<std::string, const std::vector<float>*> fields = {
             {"interest", &roi.interest}, {"distinctness", &roi.distinctness},
-            {"association", &roi.association}, {"extremity", &roi.extremity}};
-        engine::Scene painted = render::heatmapScene(surface, *fields.at(heatmapField));
+            {"association", &roi.association}, {"extremity", &roi.extremity}, {"appearance", &roi.appearance}};
+        const std::vector<float> none(roi.interest.size(), 0.f);  // an unpainted model's appearance
+        const std::vector<float>* field = fields.at(heatmapField);
+        engine::Scene painted = render::heatmapScene(surface, field->empty() ? none : *field);
         render::Renderer renderer(painted);
         render::RenderOptions o;
         o.width = o.height = 512;
@@ -105,7 +108,7 @@ Command addRoiCommand(CLI::App& app) {
         ->check(CLI::Range(size_t(64), size_t(50000)));
     cmd->add_option("--heatmap", s->heatmap, "also render the surface coloured by interest from the best view (.png, ...)");
     cmd->add_option("--heatmap-field", s->heatmapField, "what the heat map shows")
-        ->check(CLI::IsMember({"interest", "distinctness", "association", "extremity"}));
+        ->check(CLI::IsMember({"interest", "distinctness", "association", "extremity", "appearance"}));
     return {cmd, [s] { return s->run(); }};
 }
 

@@ -70,7 +70,7 @@ struct ViewsCommand {
         engine::Surface surface = engine::prepare(scene);
         engine::RoiOptions roiOptions;
         roiOptions.maxWorkingVertices = workingVertices;
-        engine::RoiResult roi = engine::computeRoi(surface, roiOptions);
+        engine::RoiResult roi = engine::computeRoi(surface, engine::samplePaint(scene, roiOptions.appearance), roiOptions);
         double roiMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
         engine::ViewResult views = engine::selectViews(surface, roi, options);
         views.timingsMs["prepare_and_roi"] = roiMs;

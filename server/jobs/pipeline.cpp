@@ -102,7 +102,7 @@ api::ThumbnailResult runPipeline(const engine::FileSet& files, const std::string
     engine::RoiOptions roiOptions;
     roiOptions.maxWorkingVertices = settings.roiMaxVertices;
     roiOptions.cancel = cancel;
-    engine::RoiResult roi = engine::computeRoi(surface, roiOptions);
+    engine::RoiResult roi = engine::computeRoi(surface, engine::samplePaint(scene, roiOptions.appearance), roiOptions);
     result.timingsMs.emplace_back("roi", msSince(t));
     checkCancel(cancel, "views");
 

@@ -575,3 +575,63 @@ TEST(RoiInterest, AClosedSurfaceHasNoCutsToFade) {
     paper.cutFade = 0;
     EXPECT_EQ(computeRoiOnMesh(m).interest, computeRoiOnMesh(m, paper).interest);
 }
+
+namespace {
+
+/// A scene of one sphere with a bump at +Y, painted `base` everywhere and `patch` within
+/// `patchAngle` of +X (vertex colours, linear).
+Scene paintedSphere(Vec4f base, Vec4f patch, float patchAngle) {
+    TriangleMesh m = displacedSphere(4, [](Vec3f p) { return 1 + bump(p, {0, 1, 0}, 0.25f, 0.25f); });
+    Primitive prim;
+    prim.positions = m.positions;
+    prim.triangles = m.triangles;
+    prim.material = 0;
+    for (Vec3f p : m.positions) prim.colors.push_back(angleTo({1, 0, 0}, p) < patchAngle ? patch : base);
+    Scene scene;
+    scene.format = ModelFormat::Obj;
+    scene.materials.emplace_back();
+    scene.meshes.push_back({"sphere", {prim}});
+    scene.instances.push_back({0, Mat4f{}, false});
+    return scene;
+}
+
+}  // namespace
+
+TEST(RoiAppearance, AnUnpaintedModelGetsExactlyTheGeometricInterest) {
+    Scene scene = paintedSphere({0.8f, 0.8f, 0.8f, 1}, {0.8f, 0.8f, 0.8f, 1}, 0.4f);
+    Surface s = prepare(scene);
+    RoiOptions o;
+    o.maxWorkingVertices = 800;
+    const PaintSamples paint = samplePaint(scene, o.appearance);
+    EXPECT_TRUE(paint.empty());
+    EXPECT_EQ(computeRoi(s, paint, o).interest, computeRoi(s, o).interest);
+}
+
+TEST(RoiAppearance, APaintedPatchIsInTheTopInterest) {
+    // A red label on a grey sphere, away from the bump: the label is where a person looks.
+    Scene scene = paintedSphere({0.5f, 0.5f, 0.5f, 1}, {0.8f, 0.05f, 0.05f, 1}, 0.35f);
+    Surface s = prepare(scene);
+    RoiOptions o;
+    o.maxWorkingVertices = 800;
+    const PaintSamples paint = samplePaint(scene, o.appearance);
+    ASSERT_FALSE(paint.empty());
+    RoiResult r = computeRoi(s, paint, o);
+    ASSERT_EQ(r.appearance.size(), s.mesh.positions.size());
+    std::vector<float> sorted = r.interest;
+    std::sort(sorted.begin(), sorted.end());
+    const float top = sorted[size_t(0.9 * double(sorted.size()))];
+    for (size_t v = 0; v < s.mesh.positions.size(); ++v) {
+        const float angle = angleTo({1, 0, 0}, s.mesh.positions[v]);
+        if (angle < 0.2f) EXPECT_GE(r.interest[v], top) << v;      // the middle of the label
+        if (angle > 0.8f && angleTo({0, 1, 0}, s.mesh.positions[v]) > 0.8f)
+            EXPECT_LT(r.appearance[v], 0.2f) << v;                 // plain grey, far from both
+    }
+}
+
+TEST(RoiAppearance, OklabOfWhiteAndBlack) {
+    const Vec3f white = linearToOklab({1, 1, 1}), black = linearToOklab({0, 0, 0});
+    EXPECT_NEAR(white.x, 1.f, 1e-3f);
+    EXPECT_NEAR(white.y, 0.f, 1e-3f);
+    EXPECT_NEAR(white.z, 0.f, 1e-3f);
+    EXPECT_EQ(black.x, 0.f);
+}

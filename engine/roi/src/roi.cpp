@@ -314,12 +314,21 @@ RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& o) {
     return r;
 }
 
-RoiResult computeRoi(const Surface& surface, const RoiOptions& o) {
+RoiResult computeRoi(const Surface& surface, const RoiOptions& o) { return computeRoi(surface, PaintSamples{}, o); }
+
+RoiResult computeRoi(const Surface& surface, const PaintSamples& paint, const RoiOptions& o) {
     auto start = std::chrono::steady_clock::now();
     Simplified working = simplify(surface.mesh, o.maxWorkingVertices);
     double simplifyMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     if (o.cancel && o.cancel->load()) throw Error(ErrorCode::Cancelled, "cancelled after simplification");
     RoiResult w = computeRoiOnMesh(working.mesh, o);
+    if (!paint.empty()) {
+        start = std::chrono::steady_clock::now();
+        w.appearance = appearanceInterest(working.mesh, paint, o.appearance);
+        for (size_t v = 0; v < w.interest.size(); ++v)
+            w.interest[v] = std::max(w.interest[v], std::clamp(o.appearanceWeight * w.appearance[v], 0.f, 1.f));
+        w.timingsMs["appearance"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    }
     start = std::chrono::steady_clock::now();
     SurfaceLocator locator(working.mesh);
     const auto at = locator.locate(surface.mesh.positions);  // once, for the four fields
@@ -328,8 +337,9 @@ RoiResult computeRoi(const Surface& surface, const RoiOptions& o) {
     r.distinctness = locator.interpolate(w.distinctness, at);
     r.association = locator.interpolate(w.association, at);
     r.extremity = locator.interpolate(w.extremity, at);
+    if (!w.appearance.empty()) r.appearance = locator.interpolate(w.appearance, at);
     // Barycentric weights sum to 1 only up to rounding: keep every field inside [0, 1].
-    for (auto* field : {&r.interest, &r.distinctness, &r.association, &r.extremity})
+    for (auto* field : {&r.interest, &r.distinctness, &r.association, &r.extremity, &r.appearance})
         for (float& v : *field) v = std::clamp(v, 0.f, 1.f);
     r.limbLike = w.limbLike;
     r.hullVolume = w.hullVolume;

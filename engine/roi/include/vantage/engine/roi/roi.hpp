@@ -2,6 +2,7 @@
 // distinctness, patch association and extremities.
 #pragma once
 
+#include "vantage/engine/roi/appearance.hpp"
 #include "vantage/engine/roi/geodesic.hpp"
 #include "vantage/engine/mesh/mesh.hpp"
 #include "vantage/engine/mesh/prepare.hpp"
@@ -61,6 +62,11 @@ struct RoiOptions {
     // A tip must rise by the extremity width σ (Eq. 6) above where its region joins a higher
     // tip's: a bump less prominent than the width the extremity is drawn with is no limb.
     float extremeProminence = 0.05f;
+    // What is painted (computeRoi with paint samples): interest = max(geometric interest,
+    // appearanceWeight × appearance). A model painted one colour has appearance 0 everywhere,
+    // so its interest is exactly the geometric one.
+    AppearanceOptions appearance;
+    float appearanceWeight = 1.f;
     // Checked between stages; set, the computation throws Error(Cancelled).
     const std::atomic<bool>* cancel = nullptr;
 };
@@ -68,6 +74,7 @@ struct RoiOptions {
 /// Interest and its parts on one mesh: each vector has one value per vertex, in [0, 1].
 struct RoiResult {
     std::vector<float> interest, distinctness, association, extremity;
+    std::vector<float> appearance;  // computeRoi with paint only (else empty)
     bool limbLike = false;
     double hullVolume = 0, objectVolume = 0;  // V_CH and V_O, both of the MDS mesh (normalised units)
     std::vector<uint32_t> extremeVertices;    // indices into the mesh the result is for
@@ -93,5 +100,7 @@ RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& = {});
 /// Interest for every vertex of the prepared surface: computed on the working mesh (at most
 /// maxWorkingVertices) and carried to each surface vertex by its closest working-mesh point.
 RoiResult computeRoi(const Surface&, const RoiOptions& = {});
+/// The same with the appearance term from `paint` (samplePaint of the surface's scene).
+RoiResult computeRoi(const Surface&, const PaintSamples& paint, const RoiOptions& = {});
 
 }  // namespace vantage::engine
