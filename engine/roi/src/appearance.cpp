@@ -189,22 +189,27 @@ std::vector<float> appearanceInterest(const TriangleMesh& mesh, const PaintSampl
         }
         feature[v][3] = float(std::sqrt(variance));
     }
-    // Eq. 3 for paint: the mean distance to the K most similar vertices.
-    const size_t k = std::clamp<size_t>(size_t(std::lround(o.neighbourFraction * float(n))), 1, n - 1);
+    // Rarity: the share of the surface (by its samples) whose paint is unlike this vertex's,
+    // under a Gaussian of width `scale`; then relative to the most common paint, so that a
+    // model of two colours half and half has no rare paint, and a label on it has.
+    double totalWeight = 0;
+    for (double w : weight) totalWeight += w;
+    if (!(totalWeight > 0)) return out;
+    const float inv = 1 / (o.scale * o.scale);
+    std::vector<double> rarity(n);
     tbb::parallel_for(size_t(0), n, [&](size_t i) {
-        std::vector<float> d;
-        d.reserve(n - 1);
+        double alike = 0;
         for (size_t j = 0; j < n; ++j) {
-            if (j == i) continue;
-            float s = 0;
-            for (int c = 0; c < 4; ++c) s += (feature[i][size_t(c)] - feature[j][size_t(c)]) * (feature[i][size_t(c)] - feature[j][size_t(c)]);
-            d.push_back(s);  // squared: the K nearest are the same, and only they need a root
+            if (!(weight[j] > 0)) continue;
+            float d2 = 0;
+            for (int c = 0; c < 4; ++c) d2 += (feature[i][size_t(c)] - feature[j][size_t(c)]) * (feature[i][size_t(c)] - feature[j][size_t(c)]);
+            if (d2 * inv < 9) alike += weight[j] * std::exp(-double(d2 * inv));
         }
-        std::nth_element(d.begin(), d.begin() + std::ptrdiff_t(k - 1), d.end());
-        double total = 0;
-        for (size_t q = 0; q < k; ++q) total += std::sqrt(d[q]);
-        out[i] = float(1 - std::exp(-total / double(k) / o.scale));
+        rarity[i] = 1 - alike / totalWeight;
     });
+    const double common = *std::min_element(rarity.begin(), rarity.end());
+    if (!(common < 1)) return out;
+    for (size_t v = 0; v < n; ++v) out[v] = float(std::clamp((rarity[v] - common) / (1 - common), 0.0, 1.0));
     return out;
 }
 

@@ -22,8 +22,7 @@ struct PaintSamples {
 
 struct AppearanceOptions {
     int samples = 20000;          // area-uniform over the scene's triangles (fixed seed)
-    float neighbourFraction = 0.05f;  // K of Eq. 3: paint shared by this share of the vertices is common
-    float scale = 0.1f;           // OKLab distance at which rarity reaches 1 − 1/e
+    float scale = 0.1f;           // OKLab: paint this far apart counts 1/e alike (a plain difference)
     float justNoticeable = 0.01f; // paint within this of one colour everywhere is no paint
 };
 
@@ -33,8 +32,9 @@ struct AppearanceOptions {
 PaintSamples samplePaint(const Scene&, const AppearanceOptions& = {});
 
 /// Appearance interest of each vertex of `mesh` in [0, 1]: the paint near it (the samples' mean
-/// colour and spread, by closest surface point) against the paint of its K most similar
-/// vertices, 1 − exp(−mean distance / scale), as Eq. 3 is for shape. All 0 without samples.
+/// colour and spread, by closest surface point) is rare when little of the surface is painted
+/// alike (a Gaussian of width `scale` in OKLab, by area); 0 for the most common paint, 1 for
+/// paint nothing else shares. All 0 without samples.
 std::vector<float> appearanceInterest(const TriangleMesh& mesh, const PaintSamples&, const AppearanceOptions& = {});
 
 /// OKLab of a linear sRGB colour.
