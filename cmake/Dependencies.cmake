@@ -21,13 +21,17 @@ foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
   endif()
 endforeach()
 
+# 3MF: lib3mf 1.8.1 (its C interface) and zlib, which bounds what a 3MF's zip entries inflate to.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIB3MF REQUIRED IMPORTED_TARGET GLOBAL lib3MF)
+find_package(ZLIB REQUIRED)
+
 find_package(OpenSSL REQUIRED)  # SHA-256, base64 and constant-time compares in api/ and server/
 if(NOT VANTAGE_ENGINE_ONLY AND NOT VANTAGE_FUZZ)
   find_package(CLI11 CONFIG REQUIRED)
   find_package(spdlog CONFIG REQUIRED)
   # Debian's cpp-httplib is compiled with OpenSSL, zlib and brotli: its pkg-config flags carry
   # the matching CPPHTTPLIB_* macros (DEPENDENCIES.md trap 4).
-  find_package(PkgConfig REQUIRED)
   pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
   pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET GLOBAL hiredis)  # the scale-out queue
   if(VANTAGE_BENCH)

@@ -8,7 +8,7 @@
 #   core/   error codes, vector math, the scene model the loaders produce, large buffers
 #   mesh/   the welded mesh, prepare (instances → one world mesh), simplification, polygon
 #           triangulation, the Embree scene of a mesh
-#   load/   file sets, limits, every format's reader, texture decoding
+#   load/   file sets, limits, every format's reader (glTF, OBJ, STL, PLY, OFF, 3MF), texture decoding
 #   roi/    spin images, diffusion distance, geodesics, extremities, the surface map, computeRoi
 #   views/  symmetry planes, visibility, the greedy selection
 #
@@ -34,10 +34,12 @@ vantage_engine_stage(mesh
 vantage_engine_stage(load
   SOURCES load/src/file_set.cpp load/src/gltf_accessor.cpp load/src/gltf_draco.cpp
           load/src/gltf_loader.cpp load/src/gltf_meshopt.cpp load/src/image_decode.cpp
-          load/src/load.cpp load/src/obj_loader.cpp
+          load/src/load.cpp load/src/obj_loader.cpp load/src/off_loader.cpp load/src/ply_loader.cpp
+          load/src/polygon_soup.cpp load/src/stl_loader.cpp load/src/threemf_loader.cpp load/src/zip_bound.cpp
   PUBLIC_DEPS vantage_core vantage_mesh
   PRIVATE_DEPS TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader meshoptimizer::meshoptimizer
-               nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO TBB::tbb draco::draco)
+               nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO TBB::tbb draco::draco
+               PkgConfig::LIB3MF ZLIB::ZLIB)
 
 vantage_engine_stage(roi
   SOURCES roi/src/extremity.cpp roi/src/geodesic.cpp roi/src/roi.cpp roi/src/spin_image.cpp

@@ -8,6 +8,10 @@ const char* modelFormatName(ModelFormat f) {
         case ModelFormat::Gltf: return "gltf";
         case ModelFormat::Glb: return "glb";
         case ModelFormat::Obj: return "obj";
+        case ModelFormat::Stl: return "stl";
+        case ModelFormat::Ply: return "ply";
+        case ModelFormat::Off: return "off";
+        case ModelFormat::ThreeMf: return "3mf";
     }
     return "unknown";
 }

@@ -12,9 +12,11 @@
 
 namespace vantage::engine {
 
-enum class ModelFormat { Gltf, Glb, Obj };
+/// The file format a Scene was read from. Its up convention (ALGORITHM.md): glTF/GLB +Y, OBJ,
+/// PLY and OFF +Y, STL and 3MF +Z.
+enum class ModelFormat { Gltf, Glb, Obj, Stl, Ply, Off, ThreeMf };
 
-/// "gltf", "glb" or "obj".
+/// "gltf", "glb", "obj", "stl", "ply", "off" or "3mf".
 const char* modelFormatName(ModelFormat);
 
 /// Decoded image, 8 bits per channel, rows top to bottom. #pixels = width * height * channels.

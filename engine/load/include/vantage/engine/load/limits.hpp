@@ -15,6 +15,7 @@ struct LoadLimits {
     uint64_t maxTotalImagePixels = uint64_t(4) * 8192 * 8192;  // all textures together
     size_t maxNodes = 100'000;
     size_t maxNodeDepth = 128;
+    uint64_t maxInflatedBytes = uint64_t(1) << 30;  // what a 3MF's zip entries inflate to, together
 };
 
 }  // namespace vantage::engine
