@@ -5,7 +5,8 @@
 // `vertex` and `face` elements into a PolygonSoup, any other element (and any other property)
 // skipped by its size. Each element's count is checked against the bytes that remain before
 // anything is allocated for it: a binary row takes at least its fixed-size bytes, an ASCII row
-// at least two bytes per value.
+// at least two bytes per value. An ASCII row ends with its line: values beyond the header's
+// properties are skipped with a warning (some writers emit them).
 #include "polygon_soup.hpp"
 #include "text_scan.hpp"
 
@@ -148,6 +149,9 @@ class PlySource {
     virtual uint64_t minRowBytes(const PlyElement& e) const = 0;
     /// The fewest bytes `n` values of type `t` can take.
     virtual uint64_t minBytes(PlyType t, uint64_t n) const = 0;
+    /// After a row: ASCII rows end with their line (values beyond the header's are counted and skipped).
+    virtual void endRow() {}
+    size_t rowsWithExtraValues = 0;
 };
 
 class BinarySource : public PlySource {
@@ -192,6 +196,9 @@ class AsciiSource : public PlySource {
     size_t remaining() const override { return in_.remaining(); }
     uint64_t minRowBytes(const PlyElement& e) const override { return 2 * e.properties.size(); }
     uint64_t minBytes(PlyType, uint64_t n) const override { return n > 0 ? 2 * n - 1 : 0; }
+    void endRow() override {
+        if (!in_.restOfLine().empty()) ++rowsWithExtraValues;
+    }
 
   private:
     TextCursor in_;
@@ -242,7 +249,10 @@ class PlyReader {
                 skip(e);
             }
         }
-        if (!sawVertex) fail("no 'vertex' element");
+        if (!sawVertex) warnings.push_back("PLY: no 'vertex' element");
+        if (in_.rowsWithExtraValues > 0)
+            warnings.push_back("PLY: " + std::to_string(in_.rowsWithExtraValues) +
+                               " rows hold more values than the header declares; the extra values were ignored");
         return std::move(soup_);
     }
 
@@ -279,6 +289,7 @@ class PlyReader {
         std::vector<double> row(e.properties.size());
         for (size_t v = 0; v < e.count; ++v) {
             readRow(e, row, v);
+            in_.endRow();
             auto at = [&](int i) { return float(row[size_t(i)]); };
             soup_.positions[v] = {at(l.position[0]), at(l.position[1]), at(l.position[2])};
             if (hasNormals) soup_.normals[v] = {at(l.normal[0]), at(l.normal[1]), at(l.normal[2])};
@@ -344,6 +355,7 @@ class PlyReader {
                     soup_.corners.push_back(uint32_t(index));
                 }
             }
+            in_.endRow();
             soup_.faceEnd.push_back(uint32_t(soup_.corners.size()));
             if (faceColors)
                 soup_.faceColors.push_back({colorChannel(row[size_t(l.color[0])], l.colorIsFloat, true),
@@ -355,11 +367,13 @@ class PlyReader {
 
     void skip(const PlyElement& e) {
         if (e.properties.empty()) return;
-        for (size_t r = 0; r < e.count; ++r)
+        for (size_t r = 0; r < e.count; ++r) {
             for (const auto& p : e.properties) {
                 size_t n = p.list ? listLength(p, e.name, r) : 1;
                 for (size_t k = 0; k < n; ++k) in_.scalar(p.type);
             }
+            in_.endRow();
+        }
     }
 
   public:

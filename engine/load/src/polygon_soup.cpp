@@ -49,6 +49,27 @@ std::vector<uint32_t> compactUsed(PolygonSoup& soup, size_t& dropped) {
     return remap;
 }
 
+bool sameColor(Vec4f a, Vec4f b) { return a.x == b.x && a.y == b.y && a.z == b.z && a.w == b.w; }
+
+/// Face colours as vertex colours when every vertex's faces agree on its colour; false otherwise.
+bool faceColorsAsVertexColors(PolygonSoup& soup) {
+    std::vector<Vec4f> colors(soup.positions.size());
+    std::vector<char> set(soup.positions.size(), 0);
+    uint32_t start = 0;
+    for (size_t f = 0; f < soup.faceEnd.size(); ++f) {
+        for (uint32_t k = start; k < soup.faceEnd[f]; ++k) {
+            uint32_t v = soup.corners[k];
+            if (set[v] && !sameColor(colors[v], soup.faceColors[f])) return false;
+            colors[v] = soup.faceColors[f];
+            set[v] = 1;
+        }
+        start = soup.faceEnd[f];
+    }
+    soup.colors = std::move(colors);
+    soup.faceColors.clear();
+    return true;
+}
+
 /// Each face gets its own vertices carrying the face's colour.
 void unshareForFaceColors(PolygonSoup& soup) {
     PolygonSoup out;
@@ -108,7 +129,7 @@ Scene sceneFromSoup(PolygonSoup&& soup, ModelFormat format, const std::string& w
     size_t dropped = 0;
     compactUsed(soup, dropped);
     if (dropped > 0) scene.warnings.push_back(what + ": " + std::to_string(dropped) + " vertices that no face uses were dropped");
-    if (!soup.faceColors.empty()) unshareForFaceColors(soup);
+    if (!soup.faceColors.empty() && !faceColorsAsVertexColors(soup)) unshareForFaceColors(soup);
 
     Primitive prim;
     prim.triangles.reserve(nTriangles);

@@ -28,7 +28,8 @@ Material plainMaterial(bool vertexColors);
 /// Turns a soup into one mesh placed once. Faces of more than three corners go through
 /// triangulatePolygon; faces of fewer, or naming a vertex out of range, are errors naming the
 /// face. Vertices no face uses are dropped (with a warning); a soup without faces leaves the
-/// scene without triangles (a warning). Per-face colours give each face vertices of its own.
+/// scene without triangles (a warning). Per-face colours become vertex colours where each
+/// vertex's faces agree; otherwise every face gets vertices of its own.
 /// `what` prefixes messages ("PLY", "OFF"). Triangle counts are checked against the limits as
 /// they grow.
 Scene sceneFromSoup(PolygonSoup&& soup, ModelFormat format, const std::string& what, const LoadLimits& limits);

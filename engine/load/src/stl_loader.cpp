@@ -125,7 +125,7 @@ void loadBinary(std::span<const uint8_t> bytes, Scene& scene, SceneCounter& coun
     if (needed < bytes.size())
         scene.warnings.push_back("binary STL: " + std::to_string(bytes.size() - needed) +
                                  " bytes after the last triangle ignored");
-    if (startsWithSolid(bytes))
+    if (bytes.size() >= 5 && std::memcmp(bytes.data(), "solid", 5) == 0)
         scene.warnings.push_back("binary STL: the header starts with 'solid' like an ASCII file; read as binary by its size");
     counter.addVertices(3 * size_t(n), "STL");
     counter.addStoredTriangles(n, "STL");

@@ -189,8 +189,12 @@ class ThreeMfConverter {
         if (uniform && !corners.empty()) {
             if (hasColors_) material.baseColorFactor = corners[0][0];
             prim.positions = std::move(soup.positions);
+        } else if (auto colors = sharedVertexColors(prim.triangles, corners, nV)) {
+            material = plainMaterial(true);
+            prim.positions = std::move(soup.positions);
+            prim.colors = std::move(*colors);
         } else {
-            // Colours differ per triangle or corner: each triangle gets vertices of its own.
+            // Colours differ at a shared vertex: each triangle gets vertices of its own.
             material = plainMaterial(true);
             prim.positions.reserve(3 * size_t(nT));
             prim.colors.reserve(3 * size_t(nT));
@@ -213,6 +217,21 @@ class ThreeMfConverter {
         mesh.primitives.push_back(std::move(prim));
         scene_.meshes.push_back(std::move(mesh));
         return int(scene_.meshes.size() - 1);
+    }
+
+    /// One colour per vertex when every corner at a vertex has the same one; nullopt otherwise.
+    static std::optional<std::vector<Vec4f>> sharedVertexColors(const std::vector<std::array<uint32_t, 3>>& triangles,
+                                                                const std::vector<std::array<Vec4f, 3>>& corners, size_t nV) {
+        std::vector<Vec4f> colors(nV);
+        std::vector<char> set(nV, 0);
+        for (size_t t = 0; t < triangles.size(); ++t)
+            for (size_t k = 0; k < 3; ++k) {
+                uint32_t v = triangles[t][k];
+                if (set[v] && !same(colors[v], corners[t][k])) return std::nullopt;
+                colors[v] = corners[t][k];
+                set[v] = 1;
+            }
+        return colors;
     }
 
     /// Each triangle's three corner colours (linear); the object's default property where a
@@ -296,7 +315,7 @@ void readWarnings(PLib3MFModelReader* reader, Scene& scene) {
         ULONG needed = 0;
         std::vector<char> text(512);
         if (lib3mf_reader_getwarningutf8(reader, i, &code, text.data(), ULONG(text.size()), &needed) == LIB3MF_OK)
-            scene.warnings.push_back("3MF: lib3mf: " + std::string(text.data()));
+            scene.warnings.push_back("3MF: lib3mf skipped something it could not read: " + std::string(text.data()));
     }
 }
 
@@ -314,6 +333,9 @@ Scene load3mf(std::span<const uint8_t> bytes, const LoadLimits& limits) {
     check(lib3mf_model_queryreader(rawModel, "3mf", &rawReader), rawModel, "no reader");
     Handle reader(rawReader);
     std::vector<BYTE> copy(bytes.begin(), bytes.end());  // lib3mf takes a mutable buffer
+    // lib3mf's strict mode refuses valid files of the 3MF Consortium's own samples (a missing
+    // default property, newer material namespaces), so it reads leniently and what it skipped
+    // becomes warnings.
     check(lib3mf_reader_readfrombuffer(rawReader, copy.data(), copy.size()), rawReader, "lib3mf refused the file");
     Scene scene;
     scene.format = ModelFormat::ThreeMf;
