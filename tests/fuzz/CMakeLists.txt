@@ -1,7 +1,7 @@
 # Fuzz targets. With VANTAGE_FUZZ (clang) they are libFuzzer binaries; otherwise each is linked
 # with a replay runner and its corpus runs as a plain test in every build.
 set(VANTAGE_SHARED_MODELS "${PROJECT_SOURCE_DIR}/../shared/models")
-foreach(target gltf glb obj)
+foreach(target gltf glb obj stl ply off 3mf)
   if(VANTAGE_FUZZ)
     add_executable(fuzz_${target} fuzz_${target}.cpp)
     target_link_libraries(fuzz_${target} PRIVATE vantage_engine)

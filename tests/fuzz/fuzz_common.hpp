@@ -20,6 +20,7 @@ inline engine::LoadLimits fuzzLimits() {
     l.maxInstances = 10'000;
     l.maxImagePixels = 1u << 22;
     l.maxTotalImagePixels = 1u << 23;
+    l.maxInflatedBytes = 64u << 20;
     return l;
 }
 

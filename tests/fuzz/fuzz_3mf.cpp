@@ -1,0 +1,7 @@
+// libFuzzer target: arbitrary bytes as a .3mf upload (detection by content runs first).
+#include "fuzz_common.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+    vantage::fuzz::loadAndPrepare("model.3mf", data, size);
+    return 0;
+}
