@@ -1,6 +1,7 @@
 #include "vantage/api/upload.hpp"
 
 #include "vantage/engine/core/error.hpp"
+#include "vantage/engine/load/load.hpp"
 
 #include <openssl/evp.h>
 
@@ -26,6 +27,42 @@ std::string extensionOf(const std::string& name) {
     std::string e = dot == std::string::npos ? "" : name.substr(dot);
     std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
     return e;
+}
+
+/// The file name an upload of this format gets ("model.stl", …).
+std::string modelName(engine::ModelFormat f) { return std::string("model.") + engine::modelFormatName(f); }
+
+std::span<const uint8_t> bytesOf(std::string_view s) { return {reinterpret_cast<const uint8_t*>(s.data()), s.size()}; }
+
+/// The format a raw body's declared type names, when its content did not tell; nullopt for a
+/// type that names no model format (application/octet-stream: the content must say).
+std::optional<engine::ModelFormat> formatOfType(const std::string& type) {
+    using engine::ModelFormat;
+    if (type == "model/gltf-binary") return ModelFormat::Glb;
+    if (type == "model/gltf+json") return ModelFormat::Gltf;
+    if (type == "model/obj" || type == "text/plain") return ModelFormat::Obj;
+    if (type == "model/stl" || type == "model/x.stl-ascii" || type == "model/x.stl-binary" || type == "application/sla")
+        return ModelFormat::Stl;
+    if (type == "model/3mf") return ModelFormat::ThreeMf;
+    return std::nullopt;
+}
+
+bool acceptedType(const std::string& type) { return formatOfType(type) || type == "application/octet-stream"; }
+
+/// Extensions of the model files a multipart upload may hold (one of them is the entry).
+bool isModelExtension(const std::string& ext) {
+    for (const char* e : {".glb", ".gltf", ".obj", ".stl", ".ply", ".off", ".3mf"})
+        if (ext == e) return true;
+    return false;
+}
+
+/// Extensions of the files a model references (buffers, materials, images): never the entry,
+/// whatever their bytes look like.
+bool isResourceExtension(const std::string& ext) {
+    for (const char* e : {".bin", ".mtl", ".png", ".jpg", ".jpeg", ".webp", ".ktx2", ".dds", ".tga", ".bmp", ".gif",
+                          ".tif", ".tiff", ".hdr", ".exr", ".txt", ".md", ".json"})
+        if (ext == e) return true;
+    return false;
 }
 
 /// SHA-256 over each file's name, length and bytes, in name order.
@@ -69,16 +106,20 @@ std::string sha256Hex(std::string_view bytes) {
 
 Upload uploadFromBody(std::string_view contentType, std::string body) {
     const std::string type = mediaType(contentType);
-    std::string name;
-    if (type == "model/gltf-binary") name = "model.glb";
-    else if (type == "model/gltf+json") name = "model.gltf";
-    else if (type == "model/obj" || type == "text/plain") name = "model.obj";
-    else if (type == "application/octet-stream" && body.size() >= 4 && std::memcmp(body.data(), "glTF", 4) == 0) name = "model.glb";
-    else if (type.rfind("multipart/", 0) == 0) throw Error(ErrorCode::InvalidInput, "a multipart body without parts");
-    else
+    if (type.rfind("multipart/", 0) == 0) throw Error(ErrorCode::InvalidInput, "a multipart body without parts");
+    if (!acceptedType(type))
         throw Error(ErrorCode::Unsupported, "content type '" + std::string(contentType) +
-                                                "' is not model/gltf-binary, model/gltf+json, model/obj or multipart/form-data");
+                                                "' is not model/gltf-binary, model/gltf+json, model/obj, model/stl, model/3mf, "
+                                                "application/octet-stream or multipart/form-data");
     if (body.empty()) throw Error(ErrorCode::InvalidInput, "the request body is empty");
+    // The content decides; the declared type is only a hint for what has no magic (OBJ, ASCII STL).
+    auto format = engine::detectFormatByContent(bytesOf(body));
+    if (!format) format = formatOfType(type);
+    if (!format) format = engine::detectFormat("", bytesOf(body));  // "solid …", a JSON object
+    if (!format)
+        throw Error(ErrorCode::Unsupported, "the format of an application/octet-stream body cannot be told from its content "
+                                            "(glTF, GLB, STL, PLY, OFF and 3MF can; OBJ needs model/obj)");
+    const std::string name = modelName(*format);
     Upload u;
     SetHasher h;
     h.add(name, body);
@@ -101,7 +142,10 @@ Upload uploadFromParts(const std::vector<UploadPart>& parts) {
     SetHasher h;
     for (const auto& [name, part] : byName) {
         const std::string ext = extensionOf(name);
-        if (ext == ".glb" || ext == ".gltf" || ext == ".obj") {
+        // A model by its extension, or by its content when its name says nothing it is.
+        const bool model = isModelExtension(ext) ||
+                           (!isResourceExtension(ext) && engine::detectFormatByContent(bytesOf(part->content)).has_value());
+        if (model) {
             if (!u.entry.empty())
                 throw Error(ErrorCode::InvalidInput, "several models in one upload ('" + u.entry + "' and '" + name + "')");
             u.entry = name;
@@ -110,7 +154,9 @@ Upload uploadFromParts(const std::vector<UploadPart>& parts) {
         u.bytes += part->content.size();
         u.files.add(name, std::string_view(part->content));
     }
-    if (u.entry.empty()) throw Error(ErrorCode::Unsupported, "no .glb, .gltf or .obj file among the uploaded parts");
+    if (u.entry.empty())
+        throw Error(ErrorCode::Unsupported, "no model (.glb, .gltf, .obj, .stl, .ply, .off or .3mf, or a file whose content is one) "
+                                            "among the uploaded parts");
     u.sha256 = h.hex();
     return u;
 }

@@ -54,7 +54,7 @@ Command addInspectCommand(CLI::App& app) {
     struct State { std::string model, json; };
     auto s = std::make_shared<State>();
     auto* cmd = app.add_subcommand("inspect", "What a model loads into: meshes, triangles, materials, bounds");
-    cmd->add_option("MODEL", s->model, "a .glb, .gltf or .obj file (its files are read from beside it)")->required();
+    cmd->add_option("MODEL", s->model, "a .glb, .gltf, .obj, .stl, .ply, .off or .3mf file (its files are read from beside it)")->required();
     cmd->add_option("--json", s->json, "write the JSON here (default: stdout)");
     return {cmd, [s] {
                 engine::Scene scene = loadModelFile(s->model, {});

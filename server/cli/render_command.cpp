@@ -53,7 +53,7 @@ struct RenderCommand {
 Command addRenderCommand(CLI::App& app) {
     auto s = std::make_shared<RenderCommand>();
     auto* cmd = app.add_subcommand("render", "One path-traced view of a model");
-    cmd->add_option("MODEL", s->model, "a .glb, .gltf or .obj file")->required();
+    cmd->add_option("MODEL", s->model, "a .glb, .gltf, .obj, .stl, .ply, .off or .3mf file")->required();
     cmd->add_option("-o,--output", s->output, "the image: .png, .jpg, .webp or .exr")->required();
     cmd->add_option("--dir", s->direction, "X,Y,Z: from the model's centre towards the camera")->required();
     cmd->add_option("--size", s->size, "width and height in pixels")->check(CLI::Range(1, 8192));

@@ -95,7 +95,7 @@ struct RoiCommand {
 Command addRoiCommand(CLI::App& app) {
     auto s = std::make_shared<RoiCommand>();
     auto* cmd = app.add_subcommand("roi", "Interest per vertex (regions of interest, §2 of the paper)");
-    cmd->add_option("MODEL", s->model, "a .glb, .gltf or .obj file")->required();
+    cmd->add_option("MODEL", s->model, "a .glb, .gltf, .obj, .stl, .ply, .off or .3mf file")->required();
     cmd->add_option("--json", s->json, "write the JSON here (default: stdout)");
     cmd->add_option("--ply", s->ply, "also write the welded mesh with interest as a property and a colour");
     cmd->add_option("--working-vertices", s->workingVertices, "vertices of the finest working mesh")

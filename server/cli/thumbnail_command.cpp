@@ -66,7 +66,7 @@ struct ThumbnailCommand {
 Command addThumbnailCommand(CLI::App& app) {
     auto s = std::make_shared<ThumbnailCommand>();
     auto* cmd = app.add_subcommand("thumbnail", "The service's pipeline offline: views, images and the result JSON into a folder");
-    cmd->add_option("MODEL", s->model, "a .glb, .gltf or .obj file")->required();
+    cmd->add_option("MODEL", s->model, "a .glb, .gltf, .obj, .stl, .ply, .off or .3mf file")->required();
     cmd->add_option("-o,--output", s->dir, "the folder for result.json and the images")->required();
     cmd->add_option("--size", s->size, "width and height in pixels");
     cmd->add_option("--views", s->views, "at most this many views");

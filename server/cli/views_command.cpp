@@ -69,7 +69,7 @@ struct ViewsCommand {
 Command addViewsCommand(CLI::App& app) {
     auto s = std::make_shared<ViewsCommand>();
     auto* cmd = app.add_subcommand("views", "The chosen viewpoints (viewpoint selection, §4 of the paper)");
-    cmd->add_option("MODEL", s->model, "a .glb, .gltf or .obj file")->required();
+    cmd->add_option("MODEL", s->model, "a .glb, .gltf, .obj, .stl, .ply, .off or .3mf file")->required();
     cmd->add_option("--json", s->json, "write the JSON here (default: stdout)");
     cmd->add_option("--working-vertices", s->workingVertices, "vertices of the finest working mesh")
         ->check(CLI::Range(size_t(64), size_t(50000)));

@@ -77,6 +77,7 @@ struct HttpService::Impl {
         settings.load.maxTriangles = config.maxTriangles;
         settings.load.maxVertices = config.maxVertices;
         settings.load.maxImagePixels = config.maxImagePixels;
+        settings.load.maxInflatedBytes = config.maxInflatedBytes;
         settings.roiMaxVertices = config.roiMaxVertices;
         settings.maxPathLength = config.renderPathLength;
         if (!config.environmentMap.empty()) settings.environmentMap = render::loadEnvironmentMap(config.environmentMap);

@@ -29,6 +29,7 @@ void forEachKey(Config& c, F&& f) {
     f("limits.max_triangles", c.maxTriangles);
     f("limits.max_vertices", c.maxVertices);
     f("limits.max_image_pixels", c.maxImagePixels);
+    f("limits.max_inflated_bytes", c.maxInflatedBytes);
     f("limits.max_size", c.maxSize);
     f("limits.max_spp", c.maxSamplesPerPixel);
     f("limits.max_views", c.maxViews);

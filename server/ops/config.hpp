@@ -27,6 +27,7 @@ struct Config {
     size_t maxTriangles = 5'000'000;
     size_t maxVertices = 5'000'000;
     uint64_t maxImagePixels = uint64_t(8192) * 8192;
+    uint64_t maxInflatedBytes = uint64_t(256) << 20;  // what a 3MF's zip entries inflate to, together
     int maxSize = 2048;
     int maxSamplesPerPixel = 1024;
     int maxViews = 8;

@@ -23,12 +23,16 @@ struct Upload {
     size_t bytes = 0;
 };
 
-/// A raw body: model/gltf-binary, model/gltf+json (embedded buffers), model/obj, or
-/// application/octet-stream holding a GLB. Other types throw engine::Error(Unsupported).
+/// A raw body: model/gltf-binary, model/gltf+json (embedded buffers), model/obj, model/stl,
+/// model/3mf or application/octet-stream. The content decides the format where it can (GLB,
+/// PLY, OFF, 3MF, binary STL, then ASCII STL and glTF JSON); the declared type only names what
+/// has no magic (OBJ). Other types, and octet-streams of no telling content, throw
+/// engine::Error(Unsupported).
 Upload uploadFromBody(std::string_view contentType, std::string body);
 
 /// multipart/form-data parts: each part is a file named by its filename (else its field name);
-/// exactly one .glb, .gltf or .obj among them is the model.
+/// exactly one model among them (by extension: .glb .gltf .obj .stl .ply .off .3mf; or by
+/// content, for a part whose extension is not a buffer's, material's or image's).
 Upload uploadFromParts(const std::vector<UploadPart>&);
 
 /// Lower-case hex SHA-256 (OpenSSL).
