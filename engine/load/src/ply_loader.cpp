@@ -226,10 +226,31 @@ VertexLayout vertexLayout(const PlyElement& e) {
     return l;
 }
 
-float colorChannel(double v, bool isFloat, bool linearize) {
-    float c = isFloat ? float(v) : float(v / 255.0);
-    return linearize ? srgb8ToLinear(c) : (std::isfinite(c) ? std::fmin(std::fmax(c, 0.f), 1.f) : 1.f);
-}
+/// sRGB-encoded colour values to linear: 8-bit ones through a table (a pow per value costs as
+/// much as the rest of a coloured vertex's reading).
+class ColorDecoder {
+  public:
+    ColorDecoder() {
+        for (int i = 0; i < 256; ++i) linear_[size_t(i)] = srgb8ToLinear(float(i) / 255.f);
+    }
+    Vec4f operator()(const std::vector<double>& row, const VertexLayout& l) const {
+        auto channel = [&](int i) {
+            double v = row[size_t(i)];
+            if (!l.colorIsFloat && v >= 0 && v <= 255 && v == double(int(v))) return linear_[size_t(v)];
+            return srgb8ToLinear(l.colorIsFloat ? float(v) : float(v / 255.0));
+        };
+        float alpha = 1.f;
+        if (l.color[3] >= 0) {
+            double a = row[size_t(l.color[3])];
+            alpha = float(l.colorIsFloat ? a : a / 255.0);
+            alpha = std::isfinite(alpha) ? std::fmin(std::fmax(alpha, 0.f), 1.f) : 1.f;
+        }
+        return {channel(l.color[0]), channel(l.color[1]), channel(l.color[2]), alpha};
+    }
+
+  private:
+    std::array<float, 256> linear_;
+};
 
 class PlyReader {
   public:
@@ -294,10 +315,7 @@ class PlyReader {
             soup_.positions[v] = {at(l.position[0]), at(l.position[1]), at(l.position[2])};
             if (hasNormals) soup_.normals[v] = {at(l.normal[0]), at(l.normal[1]), at(l.normal[2])};
             if (hasColors) {
-                soup_.colors[v] = {colorChannel(row[size_t(l.color[0])], l.colorIsFloat, true),
-                                   colorChannel(row[size_t(l.color[1])], l.colorIsFloat, true),
-                                   colorChannel(row[size_t(l.color[2])], l.colorIsFloat, true),
-                                   l.color[3] >= 0 ? colorChannel(row[size_t(l.color[3])], l.colorIsFloat, false) : 1.f};
+                soup_.colors[v] = decodeColor_(row, l);
             }
         }
     }
@@ -358,10 +376,7 @@ class PlyReader {
             in_.endRow();
             soup_.faceEnd.push_back(uint32_t(soup_.corners.size()));
             if (faceColors)
-                soup_.faceColors.push_back({colorChannel(row[size_t(l.color[0])], l.colorIsFloat, true),
-                                            colorChannel(row[size_t(l.color[1])], l.colorIsFloat, true),
-                                            colorChannel(row[size_t(l.color[2])], l.colorIsFloat, true),
-                                            l.color[3] >= 0 ? colorChannel(row[size_t(l.color[3])], l.colorIsFloat, false) : 1.f});
+                soup_.faceColors.push_back(decodeColor_(row, l));
         }
     }
 
@@ -384,6 +399,7 @@ class PlyReader {
     PlySource& in_;
     const LoadLimits& limits_;
     PolygonSoup soup_;
+    ColorDecoder decodeColor_;
 };
 
 }  // namespace
