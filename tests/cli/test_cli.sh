@@ -46,11 +46,28 @@ check "roi exits non-zero without triangles" test $rc -ne 0
 check "bad option exits non-zero" test $rc -ne 0
 check "bad option: one error line" one_error_line bad_option "$work/err"
 
+# The mesh formats: detected by content (a PLY named .stl is a PLY), hostile files one error line.
+printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n' > "$work/tri.stl"
+"$vantage" inspect "$work/tri.stl" --json "$work/tri-ply.json" 2> "$work/err"; rc=$?
+check "a PLY named .stl loads" test $rc -eq 0
+check "inspect reports the format by content" grep -q '"format": "ply"' "$work/tri-ply.json"
+printf 'OFF\n3 1 0\n0 0 0\n1 0 0\n' > "$work/truncated.off"
+"$vantage" inspect "$work/truncated.off" > /dev/null 2> "$work/err"; rc=$?
+check "truncated OFF exits non-zero" test $rc -ne 0
+check "truncated OFF: one error line" one_error_line invalid_input "$work/err"
+{ head -c 80 /dev/zero; printf '\000\000\000\200'; head -c 50 /dev/zero; } > "$work/claims.stl"
+"$vantage" inspect "$work/claims.stl" > /dev/null 2> "$work/err"; rc=$?
+check "binary STL claiming 2^31 triangles exits non-zero" test $rc -ne 0
+check "binary STL claiming 2^31 triangles: one error line" one_error_line invalid_input "$work/err"
+
 if [ -n "$models" ] && [ -f "$models/npm-bunny/bunny.obj" ]; then
   "$vantage" roi "$models/npm-bunny/bunny.obj" --json "$work/bunny.json" --ply "$work/bunny.ply" --working-vertices 500 2> "$work/err"; rc=$?
   check "roi on the bunny succeeds" test $rc -eq 0
   check "roi JSON has interest" grep -q '"interest":' "$work/bunny.json"
   check "PLY header" grep -aq "property float interest" "$work/bunny.ply"
+  "$vantage" inspect "$work/bunny.ply" --json "$work/bunny-ply.json" 2> "$work/err"; rc=$?
+  check "roi's PLY reads back" test $rc -eq 0
+  check "roi's PLY is a PLY" grep -q '"format": "ply"' "$work/bunny-ply.json"
   "$vantage" views "$models/npm-bunny/bunny.obj" --json "$work/views.json" --working-vertices 500 --max-views 2 2> "$work/err"; rc=$?
   check "views on the bunny succeeds" test $rc -eq 0
   check "views JSON has views" grep -q '"azimuth_deg"' "$work/views.json"
