@@ -35,7 +35,8 @@ vantage_engine_stage(load
   SOURCES load/src/file_set.cpp load/src/gltf_accessor.cpp load/src/gltf_draco.cpp
           load/src/gltf_loader.cpp load/src/gltf_meshopt.cpp load/src/image_decode.cpp
           load/src/load.cpp load/src/obj_loader.cpp load/src/off_loader.cpp load/src/ply_loader.cpp
-          load/src/polygon_soup.cpp load/src/stl_loader.cpp load/src/threemf_loader.cpp load/src/zip_bound.cpp
+          load/src/polygon_soup.cpp load/src/stl_loader.cpp load/src/threemf_components.cpp load/src/threemf_loader.cpp
+          load/src/zip_bound.cpp
   PUBLIC_DEPS vantage_core vantage_mesh
   PRIVATE_DEPS TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader meshoptimizer::meshoptimizer
                nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO TBB::tbb draco::draco

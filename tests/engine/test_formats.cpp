@@ -286,6 +286,25 @@ TEST(Formats, HostileThreeMfIsAClearError) {
     std::string nan = threeMfCubeModel();
     nan.replace(nan.find("x=\"1\""), 5, "x=\"nan\"");
     EXPECT_EQ(errorOf("m.3mf", writeZip(threeMfPackage(nan))), ErrorCode::InvalidInput);
+    // Components doubling at each of 40 levels: 2^40 placements, refused as soon as the walk passes the limit.
+    std::string dag = threeMfCubeModel();
+    std::string objects;
+    for (int level = 0; level < 40; ++level)
+        objects += "<object id=\"" + std::to_string(10 + level) + "\" type=\"model\"><components><component objectid=\"" +
+                   std::to_string(level == 0 ? 1 : 9 + level) + "\"/><component objectid=\"" + std::to_string(level == 0 ? 1 : 9 + level) +
+                   "\" transform=\"1 0 0 0 1 0 0 0 1 1 0 0\"/></components></object>\n";
+    dag.replace(dag.find("</resources>"), 0, objects);
+    dag.replace(dag.find("<item objectid=\"1\"/>"), 0, "<item objectid=\"49\"/>");
+    EXPECT_EQ(errorOf("m.3mf", writeZip(threeMfPackage(dag)), &message), ErrorCode::TooLarge);
+    EXPECT_NE(message.find("placed objects"), std::string::npos) << message;  // before lib3mf, which would walk all 2^40
+    // A cycle of components.
+    std::string cycle = threeMfCubeModel();
+    cycle.replace(cycle.find("</resources>"), 0,
+                  "<object id=\"7\" type=\"model\"><components><component objectid=\"8\"/></components></object>"
+                  "<object id=\"8\" type=\"model\"><components><component objectid=\"7\"/></components></object>");
+    cycle.replace(cycle.find("<item objectid=\"1\"/>"), 0, "<item objectid=\"7\"/>");
+    EXPECT_EQ(errorOf("m.3mf", writeZip(threeMfPackage(cycle)), &message), ErrorCode::InvalidInput);
+    EXPECT_NE(message.find("cycle"), std::string::npos) << message;
     // Beam lattice only: unsupported, saying so.
     std::string beams =
         "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<model unit=\"millimeter\" xmlns=\"http://schemas.microsoft.com/3dmanufacturing/core/2015/02\" "

@@ -1,7 +1,8 @@
 // 3MF into a Scene through lib3mf 1.8.1 (Debian's lib3mf-dev, its C interface lib3mf_*).
 //
 // Before lib3mf sees the bytes, the zip's entries are bounded (zip_bound.hpp): lib3mf inflates
-// through libzip, which trusts the archive. Then: every build item with its transform, through
+// through libzip, which trusts the archive; and the build's expansion through components is
+// counted (threemf_components.hpp): lib3mf walks every path through shared components. Then: every build item with its transform, through
 // components objects (their transforms composed, depth bounded); each mesh object once as a
 // Mesh, placed by Instances; triangle properties from base materials and colour groups as
 // colours (one material colour when a mesh is uniform, vertex colours otherwise). Texture and
@@ -10,6 +11,7 @@
 #include "scene_limits.hpp"
 #include "polygon_soup.hpp"
 #include "text_scan.hpp"
+#include "threemf_components.hpp"
 #include "zip_bound.hpp"
 
 #include "vantage/engine/core/error.hpp"
@@ -96,6 +98,10 @@ class ThreeMfConverter {
     void placeObject(PLib3MFModelObjectResource* object, const Mat4f& transform, size_t depth) {
         if (depth >= limits_.maxNodeDepth)
             throw Error(ErrorCode::TooLarge, "3MF: components nested deeper than " + std::to_string(limits_.maxNodeDepth));
+        // Components shared at every level multiply: bound the walk itself, not only what it places.
+        if (++visits_ > limits_.maxInstances)
+            throw Error(ErrorCode::TooLarge, "3MF: the build expands to more than " + std::to_string(limits_.maxInstances) +
+                                                 " placed objects and components");
         DWORD id = 0;
         check(lib3mf_resource_getresourceid(object, &id), object, "object id");
         DWORD type = 0;
@@ -303,9 +309,20 @@ class ThreeMfConverter {
     Scene& scene_;
     SceneCounter counter_;
     std::map<DWORD, int> meshOfObject_;
-    size_t skippedLattices_ = 0, skippedSlices_ = 0;
+    size_t skippedLattices_ = 0, skippedSlices_ = 0, visits_ = 0;
     bool hasColors_ = false;
 };
+
+/// The inflated XML of every .model part (any case), with its entry name.
+std::vector<std::pair<std::string, std::string>> modelParts(std::span<const uint8_t> bytes, const std::vector<ZipEntry>& entries) {
+    std::vector<std::pair<std::string, std::string>> parts;
+    for (const auto& e : entries) {
+        std::string lower = e.name;
+        for (char& c : lower) c = char(std::tolower(static_cast<unsigned char>(c)));
+        if (lower.size() >= 6 && lower.compare(lower.size() - 6, 6, ".model") == 0) parts.emplace_back(e.name, inflateEntry(bytes, e));
+    }
+    return parts;
+}
 
 void readWarnings(PLib3MFModelReader* reader, Scene& scene) {
     DWORD n = 0;
@@ -324,7 +341,9 @@ void readWarnings(PLib3MFModelReader* reader, Scene& scene) {
 Scene load3mf(std::span<const uint8_t> bytes, const LoadLimits& limits) {
     if (bytes.size() > limits.maxUploadBytes)
         throw Error(ErrorCode::TooLarge, "model of " + std::to_string(bytes.size()) + " bytes exceeds the limit");
-    checkZipInflation(bytes, readZipDirectory(bytes), limits.maxInflatedBytes);
+    const std::vector<ZipEntry> entries = readZipDirectory(bytes);
+    checkZipInflation(bytes, entries, limits.maxInflatedBytes);
+    checkComponentExpansion(modelParts(bytes, entries), limits.maxInstances, limits.maxNodeDepth);
 
     PLib3MFModel* rawModel = nullptr;
     if (lib3mf_createmodel(&rawModel) != LIB3MF_OK) throw Error(ErrorCode::Internal, "3MF: lib3mf_createmodel failed");

@@ -101,6 +101,23 @@ bool inflatedWithin(std::span<const uint8_t> data, uint16_t method, uint64_t bou
 
 }  // namespace
 
+std::string inflateEntry(std::span<const uint8_t> z, const ZipEntry& e) {
+    std::span<const uint8_t> data = z.subspan(size_t(e.dataOffset), size_t(e.compressedSize));
+    if (e.method == 0) return std::string(data.begin(), data.end());
+    std::string out(size_t(e.uncompressedSize), '\0');
+    z_stream s{};
+    if (inflateInit2(&s, -MAX_WBITS) != Z_OK) throw Error(ErrorCode::Internal, "zlib: inflateInit2 failed");
+    s.next_in = const_cast<Bytef*>(data.data());
+    s.avail_in = uInt(data.size());
+    s.next_out = reinterpret_cast<Bytef*>(out.data());
+    s.avail_out = uInt(out.size());
+    int rc = inflate(&s, Z_FINISH);
+    out.resize(out.size() - s.avail_out);
+    inflateEnd(&s);
+    if (rc != Z_STREAM_END && rc != Z_BUF_ERROR) fail("entry '" + e.name + "' does not inflate");
+    return out;
+}
+
 std::vector<ZipEntry> readZipDirectory(std::span<const uint8_t> z) {
     Directory d = findDirectory(z);
     // Each central header takes at least 46 bytes: the count cannot pass what the directory holds.

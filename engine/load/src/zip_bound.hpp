@@ -27,4 +27,7 @@ std::vector<ZipEntry> readZipDirectory(std::span<const uint8_t> archive);
 void checkZipInflation(std::span<const uint8_t> archive, const std::vector<ZipEntry>& entries,
                        uint64_t maxInflatedBytes);
 
+/// The inflated bytes of one entry; call after checkZipInflation, which bounds them.
+std::string inflateEntry(std::span<const uint8_t> archive, const ZipEntry& entry);
+
 }  // namespace vantage::engine
