@@ -188,8 +188,10 @@ int runGallery(const std::string& modelsDir, const std::string& outDir, const Ga
     if (ec) throw engine::Error(engine::ErrorCode::InvalidInput, "cannot create '" + outDir + "'");
     std::vector<fs::path> models;
     for (auto it = fs::recursive_directory_iterator(root, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
-        const std::string ext = it->path().extension().string();
-        if (it->is_regular_file() && (ext == ".glb" || ext == ".gltf" || ext == ".obj")) models.push_back(it->path());
+        std::string ext = it->path().extension().string();
+        for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+        for (const char* known : {".glb", ".gltf", ".obj", ".stl", ".ply", ".off", ".3mf"})
+            if (it->is_regular_file() && ext == known) models.push_back(it->path());
     }
     std::sort(models.begin(), models.end());
     std::vector<Row> rows;
@@ -257,7 +259,7 @@ Command addGalleryCommand(CLI::App& app) {
     struct State { std::string models, out; GalleryOptions options; };
     auto s = std::make_shared<State>();
     auto* cmd = app.add_subcommand("gallery", "Every model of a folder: heat map, chosen views and fixed-angle renders; index.html and contact-sheet.png");
-    cmd->add_option("MODELS_DIR", s->models, "where to find .glb, .gltf and .obj files")->required();
+    cmd->add_option("MODELS_DIR", s->models, "where to find .glb, .gltf, .obj, .stl, .ply, .off and .3mf files")->required();
     cmd->add_option("OUT_DIR", s->out, "where to write index.html, contact-sheet.png and img/")->required();
     cmd->add_option("--size", s->options.size, "pixels per image")->check(CLI::Range(32, 1024));
     cmd->add_option("--spp", s->options.samplesPerPixel, "samples per pixel")->check(CLI::Range(1, 4096));
