@@ -260,6 +260,8 @@ TEST(Formats, HostileOffIsAClearError) {
     EXPECT_EQ(errorOf("m.off", "OFF\n3 1 0\n0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n"), ErrorCode::InvalidInput);
     EXPECT_EQ(errorOf("m.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n255 0 1 2\n"), ErrorCode::InvalidInput);
     EXPECT_EQ(errorOf("m.off", "4OFF\n1 0 0\n0 0 0 0\n"), ErrorCode::Unsupported);
+    EXPECT_EQ(errorOf("m.off", "OFF\n1e32 1 0\n0 0 0\n", &message), ErrorCode::InvalidInput);  // found by scripts/fuzz off
+    EXPECT_NE(message.find("vertex count"), std::string::npos) << message;
     EXPECT_EQ(errorOf("m.off", "OFF BINARY\n"), ErrorCode::Unsupported);
 }
 

@@ -7,6 +7,7 @@
 
 #include <bit>
 #include <charconv>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <span>
@@ -78,9 +79,9 @@ inline bool parseInteger(std::string_view t, int64_t& out) {
     if (!t.empty() && t[0] == '+') t.remove_prefix(1);
     auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), out);
     if (ec == std::errc() && ptr == t.data() + t.size() && !t.empty()) return true;
-    // Some writers print integers as "3.0".
+    // Some writers print integers as "3.0" (range-checked first: casting 1e32 is undefined).
     double d;
-    if (!parseNumber(t, d) || d != double(int64_t(d))) return false;
+    if (!parseNumber(t, d) || !(std::fabs(d) < 9.0e18) || d != double(int64_t(d))) return false;
     out = int64_t(d);
     return true;
 }

@@ -122,6 +122,9 @@ std::vector<ZipEntry> readZipDirectory(std::span<const uint8_t> z) {
     Directory d = findDirectory(z);
     // Each central header takes at least 46 bytes: the count cannot pass what the directory holds.
     if (d.entries > d.size / 46) fail("declares more entries than its central directory holds");
+    if (d.entries > kMaxZipEntries)
+        throw Error(ErrorCode::TooLarge, "3MF: the zip archive holds " + std::to_string(d.entries) + " entries, more than " +
+                                             std::to_string(kMaxZipEntries));
     std::vector<ZipEntry> out;
     out.reserve(size_t(d.entries));
     uint64_t at = d.offset;

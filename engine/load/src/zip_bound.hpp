@@ -9,6 +9,12 @@
 
 namespace vantage::engine {
 
+/// The most entries a 3MF archive may hold. lib3mf 1.8.1 never frees the libzip handle of an
+/// entry it opens (160 bytes each; LeakSanitizer and valgrind both show it, see
+/// tests/sanitizer/lsan.supp): this bounds what one upload can leak to 160 KB. A 3MF holds a
+/// handful of parts; a thousand textures would be extraordinary.
+constexpr uint64_t kMaxZipEntries = 1024;
+
 struct ZipEntry {
     std::string name;
     uint64_t compressedSize = 0, uncompressedSize = 0;  // as the central directory declares
