@@ -401,6 +401,9 @@ TEST(Views, UpAxesParse) {
     EXPECT_THROW(parseUpAxis("up"), Error);
     EXPECT_FALSE(formatUpConvention(ModelFormat::Glb).mayOverturn);
     EXPECT_TRUE(formatUpConvention(ModelFormat::Obj).mayOverturn);
+    EXPECT_EQ(formatUpConvention(ModelFormat::Stl).up, (Vec3f{0, 0, 1}));
+    EXPECT_EQ(formatUpConvention(ModelFormat::ThreeMf).up, (Vec3f{0, 0, 1}));
+    EXPECT_EQ(formatUpConvention(ModelFormat::Ply).up, (Vec3f{0, 1, 0}));
 }
 
 TEST(Views, AHollowHemisphereIsSeenFromOutside) {

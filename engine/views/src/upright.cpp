@@ -179,9 +179,18 @@ float bandShare(Vec3f up, const UprightInput& in, const UprightOptions& o) {
 }  // namespace
 
 UpConvention formatUpConvention(ModelFormat f) {
-    // glTF's +Y is its specification's: only a request overturns it. OBJ says nothing of up;
-    // most scans and exports are +Y.
-    if (f == ModelFormat::Gltf || f == ModelFormat::Glb) return {{0, 1, 0}, false};
+    // glTF's +Y is its specification's: only a request overturns it. 3MF's +Z is its
+    // specification's and STL's 3D-printing practice; OBJ, PLY and OFF say nothing of up, and
+    // most scans and exports are +Y. The geometry may overturn all of these when confident.
+    switch (f) {
+        case ModelFormat::Gltf:
+        case ModelFormat::Glb: return {{0, 1, 0}, false};
+        case ModelFormat::Stl:
+        case ModelFormat::ThreeMf: return {{0, 0, 1}, true};
+        case ModelFormat::Obj:
+        case ModelFormat::Ply:
+        case ModelFormat::Off: return {{0, 1, 0}, true};
+    }
     return {{0, 1, 0}, true};
 }
 
