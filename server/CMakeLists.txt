@@ -30,7 +30,7 @@ file(READ ${PROJECT_SOURCE_DIR}/api/openapi.json OPENAPI_DOCUMENT)
 configure_file(http/openapi_document.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/openapi_document.cpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/api/openapi.json)
 
-add_library(vantage_http STATIC http/http_service.cpp ${CMAKE_CURRENT_BINARY_DIR}/openapi_document.cpp)
+add_library(vantage_http STATIC http/guarded_server.cpp http/http_service.cpp ${CMAKE_CURRENT_BINARY_DIR}/openapi_document.cpp)
 target_include_directories(vantage_http PUBLIC http)
 target_link_libraries(vantage_http
   PUBLIC vantage_options vantage_ops vantage_jobs vantage_api

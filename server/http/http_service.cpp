@@ -4,6 +4,7 @@
 
 #include "http_service.hpp"
 
+#include "guarded_server.hpp"
 #include "job_store.hpp"
 #include "metrics.hpp"
 #include "openapi_document.hpp"
@@ -25,6 +26,7 @@
 #include <map>
 #include <mutex>
 #include <random>
+#include <regex>
 #include <thread>
 
 namespace vantage::server {
@@ -40,6 +42,7 @@ struct HttpError {
 
 void sendError(httplib::Response& res, const HttpError& e) {
     res.status = api::httpStatusFor(e.code);
+    if (e.code == "method_not_allowed") res.status = 405;
     if (e.code == "busy" || e.code == "unavailable") res.status = e.code == "busy" ? 429 : 503;
     if (e.retryAfter > 0) res.set_header("Retry-After", std::to_string(e.retryAfter));
     res.set_content(api::errorJson(e.code, e.message), "application/json");
@@ -56,22 +59,65 @@ std::string randomHex(size_t bytes) {
     return out;
 }
 
+/// nlohmann's dump throws on invalid UTF-8 (type_error 316); what a request put there is
+/// replaced (U+FFFD) instead.
+std::string dumpSafe(const nlohmann::json& j) { return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace); }
+
 std::string statusJson(const std::string& id, const Job::Snapshot& s) {
     nlohmann::json j = {{"id", id}, {"status", jobStateName(s.state)}, {"progress", s.progress}, {"stage", s.stage}};
-    std::string head = j.dump();
+    std::string head = dumpSafe(j);
     head.pop_back();
     if (s.state == JobState::Done && s.result) return head + ",\"result\":" + *s.result + "}";
     if (s.state == JobState::Failed || s.state == JobState::Cancelled) {
         nlohmann::json e = {{"code", s.errorCode.empty() ? "cancelled" : s.errorCode}, {"message", s.errorMessage}};
-        return head + ",\"error\":" + e.dump() + "}";
+        return head + ",\"error\":" + dumpSafe(e) + "}";
     }
     return head + "}";
+}
+
+/// A request id from the client is echoed and logged: only a short token is taken.
+bool validRequestId(const std::string& id) {
+    return !id.empty() && id.size() <= 64 && std::all_of(id.begin(), id.end(), [](char c) {
+        return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.' || c == ':';
+    });
+}
+
+/// The methods a path answers on a server with the API routes and/or the health routes ("":
+/// no route has the path); the Allow header of a 405.
+std::string allowedMethods(const std::string& path, bool api, bool health) {
+    if (api && (path == "/v1/thumbnails" || path == "/v1/jobs")) return "POST";
+    if (api && std::regex_match(path, std::regex(R"(/v1/jobs/[0-9a-zA-Z]{1,64})"))) return "GET, HEAD, DELETE";
+    if (api && path == "/openapi.json") return "GET, HEAD";
+    if (health && (path == "/healthz" || path == "/readyz" || path == "/metrics")) return "GET, HEAD";
+    return "";
+}
+
+/// `method` is one of the comma-separated `methods`.
+bool listed(const std::string& methods, const std::string& method) {
+    return (", " + methods + ",").find(", " + method + ",") != std::string::npos;
+}
+
+ConnectionLimits connectionLimits(const Config& c) {
+    ConnectionLimits l;
+    l.headTimeoutSeconds = c.headTimeoutSeconds;
+    l.bodyTimeoutSeconds = c.bodyTimeoutSeconds;
+    l.bodyMinBytesPerSecond = c.bodyMinBytesPerSecond;
+    l.ioTimeoutSeconds = c.readTimeoutSeconds;
+    l.maxBodyBytes = c.maxUploadBytes;
+    l.maxInflightBodyBytes = c.maxInflightBodyBytes;
+    l.maxConnections = c.maxConnections;
+    l.maxConnectionsPerClient = c.maxConnectionsPerClient;
+    l.trustedProxies = c.trustedProxies;
+    return l;
 }
 
 }  // namespace
 
 struct HttpService::Impl {
-    explicit Impl(Config c) : config(std::move(c)), cache(config.cacheMaxBytes) {
+    explicit Impl(Config c)
+        : config(std::move(c)), cache(config.cacheMaxBytes), budget(std::make_shared<InflightBudget>(config.maxInflightBodyBytes)),
+          main(std::make_unique<GuardedServer>(connectionLimits(config), budget, [this](const Refusal& r) { refused(r); })),
+          side(std::make_unique<GuardedServer>(connectionLimits(config), budget, [this](const Refusal& r) { refused(r); })) {
         for (const auto& key : config.apiKeys) keyDigests.push_back(api::sha256Hex(key));
         settings.load.maxUploadBytes = config.maxUploadBytes;
         settings.load.maxTriangles = config.maxTriangles;
@@ -104,8 +150,8 @@ struct HttpService::Impl {
                 JobQueue::Settings{config.maxQueued, config.workers, config.timeLimitSeconds, config.keepFinishedJobs}, runner,
                 [this](const Job&, const Job::Snapshot& s) { metrics.job(jobStateName(s.state)); });
         }
-        routes(main, true);
-        if (config.metricsPort) routes(side, false);
+        routes(*main, true);
+        if (config.metricsPort) routes(*side, false);
     }
 
     /// A job, on this replica's worker (whichever store queued it).
@@ -132,9 +178,9 @@ struct HttpService::Impl {
         return r;
     }
 
-    std::string submitJob(const api::Upload& up, const api::ThumbnailOptions& o, const std::string& key) {
+    std::string submitJob(const api::Upload& up, const api::ThumbnailOptions& o, const std::string& key, JobStore::For who) {
         if (jobs->draining()) throw HttpError{"unavailable", "the service is shutting down", 5};
-        auto id = jobs->submit(sharedRequest(up, o, key));
+        auto id = jobs->submit(sharedRequest(up, o, key), who);
         if (!id) throw HttpError{"busy", "the job queue is full; retry later", 5};
         return *id;
     }
@@ -147,7 +193,8 @@ struct HttpService::Impl {
     ResultCache cache;
     std::vector<std::string> keyDigests;
     std::unique_ptr<JobStore> jobs;  // this process's queue, or the cluster's in Redis
-    httplib::Server main, side;
+    std::shared_ptr<InflightBudget> budget;  // upload bytes held by the main and metrics ports together
+    std::unique_ptr<GuardedServer> main, side;
     int sidePort = 0;
 
     using Handler = std::function<void(const httplib::Request&, httplib::Response&)>;
@@ -157,7 +204,8 @@ struct HttpService::Impl {
     Handler wrap(const std::string& route, bool needsKey, Handler h) {
         return [this, route, needsKey, h](const httplib::Request& req, httplib::Response& res) {
             const auto start = Clock::now();
-            const std::string requestId = req.has_header("X-Request-Id") ? req.get_header_value("X-Request-Id").substr(0, 64) : randomHex(8);
+            const std::string given = req.get_header_value("X-Request-Id");
+            const std::string requestId = validRequestId(given) ? given : randomHex(8);
             res.set_header("X-Request-Id", requestId);
             try {
                 if (needsKey && !authorized(req)) throw HttpError{"unauthorized", "a valid 'Authorization: Bearer KEY' header is required"};
@@ -173,7 +221,10 @@ struct HttpService::Impl {
             } catch (const std::bad_alloc&) {
                 sendError(res, {"too_large", "the request needs more memory than the service allows"});
             } catch (const std::exception& e) {
-                spdlog::error("{}", logText(config.logJson, "request " + requestId + " " + req.method + " " + req.path + ": " + e.what()));
+                logInternal(req, requestId, e.what());
+                sendError(res, {"internal", "internal error"});
+            } catch (...) {
+                logInternal(req, requestId, "an exception that is not a std::exception");
                 sendError(res, {"internal", "internal error"});
             }
             if (res.status == -1) res.status = 200;  // cpp-httplib's "not set"
@@ -185,14 +236,29 @@ struct HttpService::Impl {
 
     void logRequest(const httplib::Request& req, const httplib::Response& res, const std::string& requestId, double seconds) {
         const std::string jobId = res.get_header_value("X-Job-Id");
+        const std::string method = api::printable(req.method, 32), path = api::printable(req.path);
         if (config.logJson) {
-            nlohmann::json j = {{"method", req.method}, {"path", req.path}, {"status", res.status}, {"bytes", res.body.size()},
+            nlohmann::json j = {{"method", method}, {"path", path}, {"status", res.status}, {"bytes", res.body.size()},
                                 {"ms", seconds * 1e3}, {"request_id", requestId}, {"job_id", jobId}};
-            spdlog::info("{}", j.dump());
+            spdlog::info("{}", dumpSafe(j));
         } else {
-            spdlog::info("{} {} {} {}B {:.1f}ms request={} job={}", req.method, req.path, res.status, res.body.size(), seconds * 1e3,
-                         requestId, jobId.empty() ? "-" : jobId);
+            spdlog::info("{} {} {} {}B {:.1f}ms request={} job={}", method, path, res.status, res.body.size(), seconds * 1e3, requestId,
+                         jobId.empty() ? "-" : jobId);
         }
+    }
+
+    /// A 500: a bug, logged with what was thrown (never sent to the client).
+    void logInternal(const httplib::Request& req, const std::string& requestId, const std::string& what) {
+        spdlog::error("{}", logText(config.logJson, "request " + requestId + " " + api::printable(req.method, 32) + " " +
+                                                        api::printable(req.path) + ": " + api::printable(what, 1024)));
+    }
+
+    /// What a connection's stream answered by itself (limits, deadlines, framing): logged and
+    /// counted like a route's answer.
+    void refused(const Refusal& r) {
+        metrics.request("connection", r.status, 0);
+        spdlog::info("{}", logText(config.logJson, "connection from " + r.client + " refused: " + std::to_string(r.status) + " " + r.code + ": " +
+                                                       api::printable(r.message)));
     }
 
     /// Bearer keys compared by their SHA-256 in constant time: neither the key's bytes nor its
@@ -210,15 +276,18 @@ struct HttpService::Impl {
     std::shared_ptr<api::Upload> upload(const httplib::Request& req) {
         if (req.is_multipart_form_data()) {
             std::vector<api::UploadPart> parts;
-            for (const auto& [field, f] : req.files) parts.push_back({f.name, f.filename, f.content_type, f.content});
+            for (const auto& [field, f] : req.files) parts.push_back({f.name, f.filename, api::printable(f.content_type), f.content});
             if (parts.empty()) throw HttpError{"invalid_input", "a multipart body without parts"};
             return std::make_shared<api::Upload>(api::uploadFromParts(parts));
         }
-        return std::make_shared<api::Upload>(api::uploadFromBody(req.get_header_value("Content-Type"), req.body));
+        return std::make_shared<api::Upload>(api::uploadFromBody(api::printable(req.get_header_value("Content-Type")), req.body));
     }
 
+    /// Names and values are printable() before they are parsed, so that a message quoting one
+    /// is valid UTF-8 and whole (valid options are plain ASCII and unchanged by it).
     api::ThumbnailOptions options(const httplib::Request& req) const {
-        api::QueryParams params(req.params.begin(), req.params.end());
+        api::QueryParams params;
+        for (const auto& [name, value] : req.params) params.emplace_back(api::printable(name, 64), api::printable(value, 128));
         return api::parseOptions(params, defaults, limits);
     }
 
@@ -229,7 +298,7 @@ struct HttpService::Impl {
         return tag;
     }
 
-    void thumbnails(const httplib::Request& req, httplib::Response& res) {
+    void thumbnails(GuardedServer& server, const httplib::Request& req, httplib::Response& res) {
         api::ThumbnailOptions o = options(req);
         auto up = upload(req);
         const std::string key = api::sha256Hex(up->sha256 + "|" + api::normalizedOptions(o));
@@ -245,15 +314,21 @@ struct HttpService::Impl {
             return;
         }
         metrics.cache(false);
-        const std::string id = submitJob(*up, o, key);
+        const std::string id = submitJob(*up, o, key, JobStore::For::Waiter);
+        up.reset();  // the job has its copy
         res.set_header("X-Job-Id", id);
         std::optional<Job::Snapshot> s;
         for (;;) {
-            s = jobs->wait(id, std::chrono::milliseconds(500));
+            s = jobs->wait(id, std::chrono::milliseconds(250));
             if (!s) throw HttpError{"internal", "job " + id + " vanished"};
             if (s->state != JobState::Queued && s->state != JobState::Running) break;
+            if (server.clientGone(req)) {
+                // Nobody reads the answer: the job is cancelled unless someone else waits for it.
+                const bool cancelled = jobs->release(id);
+                throw HttpError{"cancelled", cancelled ? "the client went away; its job was cancelled" : "the client went away"};
+            }
         }
-        jobs->forget(id);  // answered here; its result lives on in the cache
+        jobs->release(id);  // answered here; its result lives on in the cache
         if (s->state == JobState::Done) {
             res.set_content(*s->result, "application/json");
             return;
@@ -272,16 +347,16 @@ struct HttpService::Impl {
         } else {
             metrics.cache(false);
         }
-        if (!id) id = submitJob(*up, o, key);
+        if (!id) id = submitJob(*up, o, key, JobStore::For::Later);
         res.status = 202;
         res.set_header("X-Job-Id", *id);
         res.set_header("Location", "/v1/jobs/" + *id);
         res.set_content(nlohmann::json{{"id", *id}, {"status_url", "/v1/jobs/" + *id}}.dump(), "application/json");
     }
 
-    void routes(httplib::Server& s, bool api) {
+    void routes(GuardedServer& s, bool api) {
         if (api) {
-            s.Post("/v1/thumbnails", wrap("/v1/thumbnails", true, [this](auto& q, auto& r) { thumbnails(q, r); }));
+            s.Post("/v1/thumbnails", wrap("/v1/thumbnails", true, [this, &s](auto& q, auto& r) { thumbnails(s, q, r); }));
             s.Post("/v1/jobs", wrap("/v1/jobs", true, [this](auto& q, auto& r) { createJob(q, r); }));
             s.Get(R"(/v1/jobs/([0-9a-zA-Z]{1,64}))", wrap("/v1/jobs/{id}", true, [this](const httplib::Request& q, httplib::Response& r) {
                       const std::string id = q.matches[1];
@@ -310,6 +385,7 @@ struct HttpService::Impl {
                   }));
             s.Get("/metrics", wrap("/metrics", false, [this](auto&, httplib::Response& r) { r.set_content(metricsText(), "text/plain; version=0.0.4"); }));
         }
+        const bool health = !api || !config.metricsPort;
         s.set_error_handler([](const httplib::Request&, httplib::Response& res) {
             if (!res.body.empty()) return;
             const char* code = res.status == 404 ? "not_found" : res.status == 413 ? "too_large" : res.status == 405 ? "invalid_input"
@@ -319,34 +395,43 @@ struct HttpService::Impl {
         });
         // What cpp-httplib answers itself (no route, 413 while reading the body) is logged and
         // counted here; the routes' own answers carry X-Request-Id and were logged by wrap().
-        s.set_logger([this](const httplib::Request& req, const httplib::Response& res) {
-            if (res.has_header("X-Request-Id")) return;
+        s.set_logger([this, &s](const httplib::Request& req, const httplib::Response& res) {
+            if (res.has_header("X-Request-Id") || s.refused(req)) return;  // logged by wrap() or refused()
             metrics.request("unmatched", res.status, 0);
             logRequest(req, res, "-", 0);
         });
-        // cpp-httplib answers an announced body over the limit with 413 only after reading and
-        // discarding all of it. That is kept for bodies a little over (the client, still sending,
-        // then reads the answer cleanly); one far over (16 MiB past the limit) is refused from its
-        // headers before any of it is read, and the connection closed.
-        s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
-            if (!req.has_header("Content-Length")) return httplib::Server::HandlerResponse::Unhandled;
-            const std::string length = req.get_header_value("Content-Length");
-            char* end = nullptr;
-            const unsigned long long n = std::strtoull(length.c_str(), &end, 10);
-            if (end == length.c_str() || n <= config.maxUploadBytes + (16ull << 20)) return httplib::Server::HandlerResponse::Unhandled;
-            res.status = 413;
-            res.set_header("Connection", "close");
-            res.set_content(api::errorJson("too_large", "the upload of " + length + " bytes exceeds limits.max_upload_bytes (" +
-                                                            std::to_string(config.maxUploadBytes) + ")"),
-                            "application/json");
+        // Before the body is read: a request the connection has answered itself (a limit, a
+        // deadline, ambiguous framing) goes no further; a method a path does not have is 405.
+        s.set_pre_routing_handler([this, &s, api, health](const httplib::Request& req, httplib::Response& res) {
+            if (s.refused(req)) return httplib::Server::HandlerResponse::Handled;
+            const std::string allow = allowedMethods(req.path, api, health);
+            if (allow.empty() || listed(allow, req.method)) return httplib::Server::HandlerResponse::Unhandled;
+            res.set_header("Allow", allow);
+            res.set_header("Connection", "close");  // its body, if any, is not read
+            s.closeAfterResponse(req);
+            sendError(res, {"method_not_allowed", api::printable(req.method, 32) + " is not one of " + allow + " on this path"});
             return httplib::Server::HandlerResponse::Handled;
+        });
+        // A bug that escaped wrap() (or the error handler): logged and counted, the exception's
+        // text kept out of the answer (cpp-httplib's default puts it in a header).
+        s.set_exception_handler([this](const httplib::Request& req, httplib::Response& res, std::exception_ptr ep) {
+            std::string what = "unknown exception";
+            try {
+                std::rethrow_exception(ep);
+            } catch (const std::exception& e) {
+                what = e.what();
+            } catch (...) {
+            }
+            logInternal(req, "-", what);
+            metrics.request("unmatched", 500, 0);
+            res.headers.clear();
+            res.status = 500;
+            res.set_content(api::errorJson("internal", "internal error"), "application/json");
         });
         s.set_payload_max_length(config.maxUploadBytes);
         s.set_tcp_nodelay(true);
         s.set_read_timeout(config.readTimeoutSeconds);
         s.set_write_timeout(config.readTimeoutSeconds);
-        const int threads = config.httpThreads;
-        s.new_task_queue = [threads] { return new httplib::ThreadPool(size_t(threads)); };
     }
 
     std::string metricsText() const {
@@ -384,11 +469,11 @@ double HttpService::warmUp() {
 int HttpService::bind() {
     auto& i = *impl_;
     int port = i.config.port;
-    if (port == 0) port = i.main.bind_to_any_port(i.config.host);
-    else if (!i.main.bind_to_port(i.config.host, port)) port = -1;
+    if (port == 0) port = i.main->bind_to_any_port(i.config.host);
+    else if (!i.main->bind_to_port(i.config.host, port)) port = -1;
     if (port < 0) throw engine::Error(engine::ErrorCode::InvalidInput, "cannot listen on " + i.config.host + ":" + std::to_string(i.config.port));
     if (i.config.metricsPort) {
-        if (!i.side.bind_to_port(i.config.host, i.config.metricsPort))
+        if (!i.side->bind_to_port(i.config.host, i.config.metricsPort))
             throw engine::Error(engine::ErrorCode::InvalidInput, "cannot listen on metrics port " + std::to_string(i.config.metricsPort));
         i.sidePort = i.config.metricsPort;
     }
@@ -400,17 +485,17 @@ int HttpService::metricsPort() const { return impl_->sidePort; }
 void HttpService::run() {
     auto& i = *impl_;
     std::thread side;
-    if (i.sidePort) side = std::thread([&] { i.side.listen_after_bind(); });
-    i.main.listen_after_bind();
+    if (i.sidePort) side = std::thread([&] { i.side->listen_after_bind(); });
+    i.main->listen_after_bind();
     if (side.joinable()) side.join();
 }
 
 void HttpService::shutdown() {
     auto& i = *impl_;
-    spdlog::info("{}", logText(i.config.logJson, "shutting down: draining jobs for up to " + std::to_string(i.config.shutdownGraceSeconds) + " s"));
+    spdlog::info("{}", logText(i.config.logJson, fmt::format("shutting down: draining jobs for up to {:g} s", i.config.shutdownGraceSeconds)));
     i.jobs->drain(std::chrono::milliseconds(int64_t(i.config.shutdownGraceSeconds * 1000)));
-    i.main.stop();
-    if (i.sidePort) i.side.stop();
+    i.main->stop();
+    if (i.sidePort) i.side->stop();
 }
 
 }  // namespace vantage::server

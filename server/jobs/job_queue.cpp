@@ -53,11 +53,13 @@ std::string newJobId() {
     return id;
 }
 
-std::shared_ptr<Job> JobQueue::submit(JobWork work) {
+std::shared_ptr<Job> JobQueue::submit(JobWork work, For who) {
     std::lock_guard lock(mutex_);
     if (draining_ || queue_.size() >= settings_.maxQueued) return nullptr;
     auto job = std::make_shared<Job>(newJobId(), std::move(work));
     job->submitted_ = Clock::now();
+    job->waiters_ = who == For::Waiter;
+    job->kept_ = who == For::Later;
     jobs_[job->id()] = job;
     queue_.push_back(job);
     wake_.notify_one();
@@ -67,6 +69,7 @@ std::shared_ptr<Job> JobQueue::submit(JobWork work) {
 std::shared_ptr<Job> JobQueue::finished(std::shared_ptr<const std::string> result) {
     auto job = std::make_shared<Job>(newJobId(), nullptr);
     job->submitted_ = job->started_ = Clock::now();
+    job->kept_ = true;
     {
         std::lock_guard lock(mutex_);
         jobs_[job->id()] = job;
@@ -97,12 +100,29 @@ bool JobQueue::cancel(const std::string& id) {
     return true;
 }
 
-void JobQueue::forget(const std::string& id) {
+void JobQueue::join(Job& job, For who) {
     std::lock_guard lock(mutex_);
-    auto it = jobs_.find(id);
-    if (it == jobs_.end()) return;
-    auto st = it->second->snapshot().state;
-    if (st == JobState::Done || st == JobState::Failed || st == JobState::Cancelled) jobs_.erase(it);
+    if (who == For::Waiter) ++job.waiters_;
+    else job.kept_ = true;
+}
+
+bool JobQueue::release(const std::string& id) {
+    std::shared_ptr<Job> job;
+    {
+        std::lock_guard lock(mutex_);
+        auto it = jobs_.find(id);
+        if (it == jobs_.end()) return false;
+        job = it->second;
+        if (job->waiters_ > 0) --job->waiters_;
+        if (job->waiters_ > 0 || job->kept_) return false;
+        const auto st = job->snapshot().state;
+        if (st != JobState::Queued && st != JobState::Running) {
+            jobs_.erase(it);
+            return false;
+        }
+    }
+    // No one waits for it any more: the worker is freed for the next job. finish() drops it.
+    return cancel(id);
 }
 
 bool JobQueue::wait(const Job& job, std::chrono::milliseconds timeout) const {
@@ -153,11 +173,17 @@ void JobQueue::finish(Job& job, JobState state, std::shared_ptr<const std::strin
     }
     job.finished_.notify_all();
     {
+        // Only asynchronous jobs count towards keepFinished: a synchronous request's job stays
+        // until that request has its answer (release), or goes now when no one waits for it.
         std::lock_guard lock(mutex_);
-        finishedOrder_.push_back(job.id());
-        while (finishedOrder_.size() > settings_.keepFinished) {
-            jobs_.erase(finishedOrder_.front());
-            finishedOrder_.pop_front();
+        if (job.kept_) {
+            finishedOrder_.push_back(job.id());
+            while (finishedOrder_.size() > settings_.keepFinished) {
+                jobs_.erase(finishedOrder_.front());
+                finishedOrder_.pop_front();
+            }
+        } else if (job.waiters_ == 0) {
+            jobs_.erase(job.id());
         }
     }
     if (onFinished_) onFinished_(job, snap);

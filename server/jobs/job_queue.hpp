@@ -48,6 +48,10 @@ class Job {
   private:
     friend class JobQueue;
     const std::string id_;
+    // Guarded by the queue's mutex: synchronous requests waiting for the job, and whether an
+    // asynchronous client asked for it (then it is kept for GET once finished).
+    int waiters_ = 0;
+    bool kept_ = false;
     JobWork work_;
     std::atomic<bool> cancel_{false};
     std::atomic<bool> timedOut_{false};
@@ -72,15 +76,23 @@ class JobQueue {
     JobQueue(const JobQueue&) = delete;
     JobQueue& operator=(const JobQueue&) = delete;
 
+    /// Who a job is for: a synchronous request waiting for it, or an asynchronous client that
+    /// comes back with GET (only those jobs are kept, `keepFinished` of them).
+    enum class For { Waiter, Later };
+
     /// nullptr when the queue is full or draining.
-    std::shared_ptr<Job> submit(JobWork);
+    std::shared_ptr<Job> submit(JobWork, For = For::Later);
+    /// Another request shares a job in flight (identical upload and options).
+    void join(Job&, For);
+    /// A synchronous request stops waiting (answered, or its client went away). A job that no
+    /// one else waits for and no asynchronous client asked for is dropped when finished, and
+    /// cancelled when still queued or running; true when it was cancelled.
+    bool release(const std::string& id);
     /// A job that is finished already (a cache hit), so that it can be looked up like any other.
     std::shared_ptr<Job> finished(std::shared_ptr<const std::string> result);
     std::shared_ptr<Job> find(const std::string& id) const;
     /// false for an unknown id.
     bool cancel(const std::string& id);
-    /// Drops a finished job from the table (a synchronous request's job, once answered).
-    void forget(const std::string& id);
     /// Waits until the job has finished or `timeout` passed; true when finished.
     bool wait(const Job&, std::chrono::milliseconds timeout) const;
 

@@ -32,9 +32,12 @@ using JobRunner = std::function<std::shared_ptr<const std::string>(const SharedJ
 class JobStore {
   public:
     virtual ~JobStore() = default;
+    /// Who submits: a synchronous request that waits for the job, or an asynchronous client that
+    /// comes back for it with GET.
+    enum class For { Waiter, Later };
     /// The job's id: a new one, or the one already known for the same cache key (a duplicate).
     /// nullopt when the queue is full. May throw BackendUnavailable.
-    virtual std::optional<std::string> submit(const SharedJobRequest&) = 0;
+    virtual std::optional<std::string> submit(const SharedJobRequest&, For) = 0;
     /// A job that is finished already (a cache hit), so it can be looked up like any other;
     /// nullopt where the store keeps no such jobs.
     virtual std::optional<std::string> finished(std::shared_ptr<const std::string>) { return std::nullopt; }
@@ -43,8 +46,10 @@ class JobStore {
     virtual bool cancel(const std::string& id) = 0;
     /// The finished snapshot, or the current one when `timeout` passes first.
     virtual std::optional<Job::Snapshot> wait(const std::string& id, std::chrono::milliseconds timeout) = 0;
-    /// A synchronous request's finished job, once answered.
-    virtual void forget(const std::string&) {}
+    /// A synchronous request stops waiting for its job (answered, or its client went away): a
+    /// job that nobody else waits for or asked for is dropped, or cancelled while unfinished;
+    /// true when it was cancelled.
+    virtual bool release(const std::string&) { return false; }
     /// Accepts work (reachable, room in the queue).
     virtual bool ready() = 0;
     /// Stops accepting; lets queued and running work finish within `grace`, cancels the rest.
@@ -64,12 +69,12 @@ class JobStore {
 class MemoryJobStore : public JobStore {
   public:
     MemoryJobStore(JobQueue::Settings, JobRunner, JobQueue::FinishedFn onFinished = {});
-    std::optional<std::string> submit(const SharedJobRequest&) override;
+    std::optional<std::string> submit(const SharedJobRequest&, For) override;
     std::optional<std::string> finished(std::shared_ptr<const std::string>) override;
     std::optional<Job::Snapshot> find(const std::string& id) override;
     bool cancel(const std::string& id) override;
     std::optional<Job::Snapshot> wait(const std::string& id, std::chrono::milliseconds timeout) override;
-    void forget(const std::string& id) override { queue_.forget(id); }
+    bool release(const std::string& id) override { return queue_.release(id); }
     bool ready() override { return !queue_.draining() && !queue_.full(); }
     void drain(std::chrono::milliseconds grace) override { queue_.drain(grace); }
     bool draining() const override { return queue_.draining(); }

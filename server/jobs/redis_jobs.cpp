@@ -137,7 +137,7 @@ JobStore::Gauges RedisJobs::gauges() {
     return g;
 }
 
-std::optional<std::string> RedisJobs::submit(const SharedJobRequest& r) {
+std::optional<std::string> RedisJobs::submit(const SharedJobRequest& r, For) {
     const std::string ttl = std::to_string(int64_t(settings_.ttlSeconds));
     // A duplicate (same files and options) that is still known returns the first job.
     const std::string dedup = key("dedup", r.cacheKey);

@@ -45,7 +45,7 @@ class RedisJobs : public JobStore {
 
     /// An identical request (same cache key) still known returns the first one's id; nullopt
     /// when the cluster's queue is full. These throw BackendUnavailable while Redis is away.
-    std::optional<std::string> submit(const SharedJobRequest&) override;
+    std::optional<std::string> submit(const SharedJobRequest&, For) override;
     std::optional<Job::Snapshot> find(const std::string& id) override;
     bool cancel(const std::string& id) override;
     std::optional<Job::Snapshot> wait(const std::string& id, std::chrono::milliseconds timeout) override;

@@ -21,11 +21,17 @@ template <class F>
 void forEachKey(Config& c, F&& f) {
     f("server.host", c.host);
     f("server.port", c.port);
-    f("server.http_threads", c.httpThreads);
     f("server.metrics_port", c.metricsPort);
     f("server.read_timeout_s", c.readTimeoutSeconds);
+    f("server.head_timeout_s", c.headTimeoutSeconds);
+    f("server.body_timeout_s", c.bodyTimeoutSeconds);
+    f("server.body_min_bytes_per_s", c.bodyMinBytesPerSecond);
+    f("server.max_connections", c.maxConnections);
+    f("server.max_connections_per_client", c.maxConnectionsPerClient);
+    f("server.trusted_proxies", c.trustedProxies);
     f("server.warm_up", c.warmUp);
     f("limits.max_upload_bytes", c.maxUploadBytes);
+    f("limits.max_inflight_body_bytes", c.maxInflightBodyBytes);
     f("limits.max_triangles", c.maxTriangles);
     f("limits.max_vertices", c.maxVertices);
     f("limits.max_image_pixels", c.maxImagePixels);
@@ -107,7 +113,12 @@ void validate(const Config& c) {
     auto bad = [](const std::string& what) { throw Error(ErrorCode::InvalidInput, "config: " + what); };
     if (c.port < 0 || c.port > 65535) bad("server.port must be in 0..65535");
     if (c.metricsPort < 0 || c.metricsPort > 65535) bad("server.metrics_port must be in 0..65535");
-    if (c.httpThreads < 1 || c.httpThreads > 1024) bad("server.http_threads must be in 1..1024");
+    if (c.maxConnections < 1 || c.maxConnections > 900) bad("server.max_connections must be in 1..900");  // select() in httplib: fds < 1024
+    if (c.maxConnectionsPerClient < 1) bad("server.max_connections_per_client must be at least 1");
+    if (!(c.headTimeoutSeconds > 0) || !(c.bodyTimeoutSeconds > 0) || !(c.bodyMinBytesPerSecond > 0))
+        bad("server.head_timeout_s, server.body_timeout_s and server.body_min_bytes_per_s must be positive");
+    if (c.readTimeoutSeconds < 1) bad("server.read_timeout_s must be at least 1");
+    if (c.maxInflightBodyBytes < c.maxUploadBytes) bad("limits.max_inflight_body_bytes must be at least limits.max_upload_bytes");
     if (c.workers < 1 || c.workers > 64) bad("queue.workers must be in 1..64");
     if (c.maxQueued < 1) bad("queue.max_queued must be at least 1");
     if (!(c.timeLimitSeconds > 0)) bad("queue.time_limit_s must be positive");

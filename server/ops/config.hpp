@@ -15,15 +15,21 @@ struct Config {
     // server
     std::string host = "0.0.0.0";
     int port = 8080;
-    int httpThreads = 16;
     int metricsPort = 0;  // 0: health and metrics on the main port
-    int readTimeoutSeconds = 30;
+    int readTimeoutSeconds = 30;         // any one socket read or write
+    double headTimeoutSeconds = 10;      // a request's line and headers, all of them
+    double bodyTimeoutSeconds = 10;      // a body's grace period, after which ...
+    double bodyMinBytesPerSecond = 65536;  // ... it must have kept this average rate
+    size_t maxConnections = 256;         // open connections, each with its thread; 503 beyond
+    size_t maxConnectionsPerClient = 32; // per client address; 503 beyond
+    std::vector<std::string> trustedProxies;  // peers whose X-Forwarded-For names the client
     // One built-in model through the whole pipeline before listening: thread pools, Embree,
     // OpenImageIO and the allocator are set up then, not during the first request (it ran
     // 0.1–0.3 s slower than the ones after it).
     bool warmUp = true;
     // limits
     size_t maxUploadBytes = size_t(64) << 20;
+    size_t maxInflightBodyBytes = size_t(256) << 20;  // bodies all requests hold while uploading; 503 beyond
     size_t maxTriangles = 5'000'000;
     size_t maxVertices = 5'000'000;
     uint64_t maxImagePixels = uint64_t(8192) * 8192;
