@@ -11,6 +11,8 @@ x-vantage: &vantage
     VANTAGE_QUEUE_REDIS_URL: redis://redis:6379
     VANTAGE_QUEUE_MAX_QUEUED: "64"
     VANTAGE_LOG_JSON: "true"
+    # nginx, on compose's network: clients are counted by its X-Forwarded-For.
+    VANTAGE_SERVER_TRUSTED_PROXIES: "172.16.0.0/12,192.168.0.0/16,10.0.0.0/8"
   depends_on: [redis]
   stop_grace_period: 30s
   healthcheck:

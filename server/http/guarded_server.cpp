@@ -70,6 +70,22 @@ bool validLength(const std::string& v) {
 
 }  // namespace
 
+bool trustedProxy(const std::vector<std::string>& proxies, const std::string& address) {
+    in_addr a{};
+    const bool v4 = inet_pton(AF_INET, address.c_str(), &a) == 1;
+    for (const auto& p : proxies) {
+        if (p == address) return true;
+        const size_t slash = p.find('/');
+        if (!v4 || slash == std::string::npos) continue;
+        in_addr net{};
+        const int bits = std::atoi(p.c_str() + slash + 1);
+        if (bits < 0 || bits > 32 || inet_pton(AF_INET, p.substr(0, slash).c_str(), &net) != 1) continue;
+        const uint32_t mask = bits == 0 ? 0 : ~uint32_t(0) << (32 - bits);
+        if ((ntohl(a.s_addr) & mask) == (ntohl(net.s_addr) & mask)) return true;
+    }
+    return false;
+}
+
 bool InflightBudget::reserve(size_t bytes) {
     size_t now = held_.load();
     do
@@ -353,7 +369,7 @@ bool GuardedServer::process_and_close_socket(socket_t sock) {
 
 /// Counts the connection against the bounds; refuses it (503) beyond them.
 bool GuardedServer::admit(Connection& c) {
-    const bool proxy = std::find(limits_.trustedProxies.begin(), limits_.trustedProxies.end(), c.peerIp) != limits_.trustedProxies.end();
+    const bool proxy = trustedProxy(limits_.trustedProxies, c.peerIp);
     std::string refusal;
     {
         std::lock_guard lock(mutex_);
@@ -369,7 +385,7 @@ bool GuardedServer::admit(Connection& c) {
 }
 
 void GuardedServer::serveConnection(Connection& c) {
-    const bool proxy = std::find(limits_.trustedProxies.begin(), limits_.trustedProxies.end(), c.peerIp) != limits_.trustedProxies.end();
+    const bool proxy = trustedProxy(limits_.trustedProxies, c.peerIp);
     for (size_t n = 0; n < limits_.keepAliveMaxRequests && svr_sock_ != INVALID_SOCKET; ++n) {
         if (!c.stream.awaitRequest()) return;
         bool closed = false, ok = false;
@@ -434,7 +450,7 @@ GuardedServer::Connection* GuardedServer::find(const httplib::Request& req) cons
 
 std::string GuardedServer::clientAddress(const httplib::Request& req) const {
     const auto& proxies = limits_.trustedProxies;
-    if (std::find(proxies.begin(), proxies.end(), req.remote_addr) == proxies.end()) return req.remote_addr;
+    if (!trustedProxy(proxies, req.remote_addr)) return req.remote_addr;
     std::vector<std::string> hops;
     for (auto [it, end] = req.headers.equal_range("X-Forwarded-For"); it != end; ++it) {
         size_t start = 0;
@@ -446,7 +462,7 @@ std::string GuardedServer::clientAddress(const httplib::Request& req) const {
         }
     }
     for (auto it = hops.rbegin(); it != hops.rend(); ++it)
-        if (std::find(proxies.begin(), proxies.end(), *it) == proxies.end()) return *it;
+        if (!trustedProxy(proxies, *it)) return *it;
     return req.remote_addr;
 }
 

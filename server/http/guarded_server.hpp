@@ -39,9 +39,13 @@ struct ConnectionLimits {
     size_t maxInflightBodyBytes = size_t(256) << 20;  // bodies all requests hold while uploading (503 beyond)
     size_t maxConnections = 256;           // open connections (503 beyond)
     size_t maxConnectionsPerClient = 32;   // per client address (503 beyond)
-    /// Peers whose X-Forwarded-For names the client (nginx in front); exact addresses.
+    /// Peers whose X-Forwarded-For names the client (nginx in front): addresses, or IPv4
+    /// networks as a.b.c.d/bits.
     std::vector<std::string> trustedProxies;
 };
+
+/// `address` is one of `proxies` (exact, or inside an IPv4 a.b.c.d/bits entry).
+bool trustedProxy(const std::vector<std::string>& proxies, const std::string& address);
 
 /// The upload bytes all connections hold at once; reserve() fails past the bound.
 class InflightBudget {

@@ -264,7 +264,7 @@ TEST(Hardening, ConnectionsPastThePerClientBoundAre503) {
 TEST(Hardening, BehindATrustedProxyRequestsAreCountedPerForwardedClient) {
     server::Config config = smallConfig();
     config.maxConnectionsPerClient = 1;
-    config.trustedProxies = {"127.0.0.1"};
+    config.trustedProxies = {"10.9.9.9", "127.0.0.0/8"};
     Server s(config);
     // Two connections from the proxy: more than one per client, but two clients.
     Raw a(s.port()), b(s.port());
