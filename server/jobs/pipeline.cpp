@@ -84,6 +84,7 @@ api::ThumbnailResult runPipeline(const engine::FileSet& files, const std::string
     report("load", 0.f);
     auto t = Clock::now();
     engine::Scene scene = engine::loadScene(files, entry, settings.load);
+    engine::normalizeScale(scene);  // a model at 1e-38 or 1e30 units is framed like any other
     result.format = engine::modelFormatName(scene.format);
     result.timingsMs.emplace_back("load", msSince(t));
     checkCancel(cancel, "prepare");

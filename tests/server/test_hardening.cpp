@@ -458,3 +458,44 @@ TEST(Hardening, AnAbandonedSynchronousJobIsCancelled) {
     ASSERT_TRUE(m);
     EXPECT_NE(m->body.find("vantage_jobs_finished_total{state=\"cancelled\"} 1"), std::string::npos) << m->body;
 }
+
+// Finding 9: a model whose triangles all have zero area is 422, like one without triangles.
+TEST(Hardening, AModelOfOnlyZeroAreaTrianglesIs422) {
+    Server s;
+    auto r = s.client().Post("/v1/thumbnails", "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 0 0\nf 1 2 3\nf 1 4 2\n", "model/obj");
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 422) << r->body;
+    EXPECT_EQ(json::parse(r->body)["error"]["code"], "unprocessable");
+}
+
+// Finding 9: a model at 1e-38 units is rescaled and gets the views of the same model at 1.
+TEST(Hardening, AModelScaledTo1e38IsRenderedLikeAnyOther) {
+    // A lopsided tetrahedron with a spike, so that its best views are well defined.
+    const double v[5][3] = {{0, 0, 0}, {1, 0, 0}, {0, 0.8, 0}, {0.2, 0.3, 0.6}, {0.3, 0.3, 1.6}};
+    const char* faces = "f 1 3 2\nf 1 2 4\nf 2 3 5\nf 3 1 4\nf 2 5 4\nf 3 4 5\n";
+    auto model = [&](double scale) {
+        std::string obj;
+        char line[128];
+        for (const auto& p : v) {
+            std::snprintf(line, sizeof line, "v %.9g %.9g %.9g\n", p[0] * scale, p[1] * scale, p[2] * scale);
+            obj += line;
+        }
+        return obj + faces;
+    };
+    Server s;
+    auto c = s.client();
+    auto unit = c.Post("/v1/thumbnails?views=2", model(1), "model/obj");
+    auto tiny = c.Post("/v1/thumbnails?views=2", model(1e-38), "model/obj");
+    ASSERT_TRUE(unit);
+    ASSERT_TRUE(tiny);
+    ASSERT_EQ(unit->status, 200) << unit->body;
+    ASSERT_EQ(tiny->status, 200) << tiny->body;
+    const json a = json::parse(unit->body)["views"], b = json::parse(tiny->body)["views"];
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t i = 0; i < a.size(); ++i) {
+        double d = 0;
+        for (int k = 0; k < 3; ++k) d += a[i]["direction"][k].get<double>() * b[i]["direction"][k].get<double>();
+        EXPECT_GT(d, 0.99) << "view " << i << ": " << a[i]["direction"].dump() << " vs " << b[i]["direction"].dump();
+        EXPECT_FALSE(b[i]["image"]["data_base64"].get<std::string>().empty());
+    }
+}

@@ -4,6 +4,7 @@
 
 #include "vantage/engine/core/error.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -105,6 +106,32 @@ std::vector<uint32_t> weldPositions(const std::vector<Vec3f>& positions, float t
     return of;
 }
 
+double normalizeScale(Scene& scene, double minDiagonal, double maxDiagonal) {
+    // In double: a model at 1e-38 is at the edge of float's normal range.
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (const auto& inst : scene.instances)
+        for (const auto& prim : scene.meshes[size_t(inst.mesh)].primitives)
+            for (const auto& p : prim.positions)
+                for (int r = 0; r < 3; ++r) {
+                    const double w = double(inst.transform(r, 0)) * p[0] + double(inst.transform(r, 1)) * p[1] +
+                                     double(inst.transform(r, 2)) * p[2] + double(inst.transform(r, 3));
+                    lo[r] = std::min(lo[r], w), hi[r] = std::max(hi[r], w);
+                }
+    const double diagonal = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    if (!std::isfinite(diagonal) || diagonal == 0 || (diagonal >= minDiagonal && diagonal <= maxDiagonal)) return 1;
+    const double factor = 1 / diagonal;
+    auto scaled = [&](const Mat4f& m) {
+        Mat4f out = m;
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 4; ++c) out(r, c) = float(double(m(r, c)) * factor);
+        return out;
+    };
+    for (auto& inst : scene.instances) inst.transform = scaled(inst.transform);
+    for (auto& cam : scene.cameras)
+        for (int r = 0; r < 3; ++r) cam.transform(r, 3) = float(double(cam.transform(r, 3)) * factor);
+    return factor;
+}
+
 Surface prepare(const Scene& scene, const PrepareOptions& options) {
     Surface s;
     std::vector<Vec3f> world;
@@ -154,6 +181,20 @@ Surface prepare(const Scene& scene, const PrepareOptions& options) {
         s.mesh.triangles.push_back({a, b, c});
     }
     if (s.mesh.triangles.empty()) throw Error(ErrorCode::Unprocessable, "every triangle of the model is degenerate");
+    // Collinear triangles survive welding but show nothing: a model of only those is as
+    // unprocessable as one without triangles (there would be nothing to look at or to frame).
+    double area = 0;  // twice the area, in double (a model at 1e-20 units squares below float's range)
+    for (const auto& t : s.mesh.triangles) {
+        const Vec3f& a = s.mesh.positions[t[0]];
+        const Vec3f& b = s.mesh.positions[t[1]];
+        const Vec3f& c = s.mesh.positions[t[2]];
+        const double u[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
+        const double v[3] = {double(c[0]) - a[0], double(c[1]) - a[1], double(c[2]) - a[2]};
+        const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+        area += std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    }
+    if (!(area > 1e-12 * double(diagonal) * double(diagonal)))
+        throw Error(ErrorCode::Unprocessable, "every triangle of the model has zero area");
     s.weldedOf.resize(weldedOf.size());
     for (size_t i = 0; i < weldedOf.size(); ++i) s.weldedOf[i] = compact[weldedOf[i]];
 

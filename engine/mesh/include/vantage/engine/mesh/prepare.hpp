@@ -21,7 +21,12 @@ struct Surface {
     std::vector<uint32_t> weldedOf;  // #inputVertices: welded vertex of each input vertex
 };
 
-/// Throws Unprocessable when the scene has no triangles.
+/// Scales the world (instance transforms, camera positions) about the origin so that the
+/// bounding box's diagonal becomes 1 when it lies outside [minDiagonal, maxDiagonal]: a model
+/// at 1e-38 or 1e30 units is framed and rendered like any other. Returns the factor (1: as it was).
+double normalizeScale(Scene&, double minDiagonal = 1e-4, double maxDiagonal = 1e7);
+
+/// Throws Unprocessable when the scene has no triangles, or none with an area.
 Surface prepare(const Scene&, const PrepareOptions& = {});
 
 /// Merges vertices closer than `tolerance` (absolute); returns, per input vertex, its welded
