@@ -30,7 +30,9 @@ std::string resultJson(const ThumbnailResult& r) {
                          {"image", imageJson(v.image)}});
     json timings = json::object();
     for (const auto& [k, ms] : r.timingsMs) timings[k] = ms;
-    json j = {{"model", {{"sha256", r.sha256}, {"format", r.format}, {"vertices", r.vertices}, {"triangles", r.triangles}, {"components", r.components}}},
+    json files = json::array();
+    for (const auto& f : r.files) files.push_back({{"name", f.name}, {"bytes", f.bytes}, {"sha256", f.sha256}});
+    json j = {{"model", {{"sha256", r.sha256}, {"files", files}, {"format", r.format}, {"vertices", r.vertices}, {"triangles", r.triangles}, {"components", r.components}}},
               {"views", views},
               {"covered_interest", r.coveredInterest},
               {"timings_ms", timings}};

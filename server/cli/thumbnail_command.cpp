@@ -43,6 +43,7 @@ struct ThumbnailCommand {
         server::PipelineSettings settings;
         settings.load = limits;
         api::ThumbnailResult r = server::runPipeline(files, name, sha, options, settings);
+        if (auto bytes = files.find(name)) r.files.push_back({name, bytes->size(), sha});  // the model file; what it references is read lazily
         std::error_code ec;
         std::filesystem::create_directories(dir, ec);
         if (ec) throw engine::Error(engine::ErrorCode::InvalidInput, "cannot create '" + dir + "'");

@@ -144,7 +144,7 @@ struct HttpService::Impl {
             rs.timeLimitSeconds = config.timeLimitSeconds;
             rs.visibilitySeconds = config.redisVisibilitySeconds;
             rs.ttlSeconds = config.redisTtlSeconds;
-            jobs = std::make_unique<RedisJobs>(rs, runner);
+            jobs = std::make_unique<RedisJobs>(rs, runner, [this](const std::string& state) { metrics.job(state); });
         } else {
             jobs = std::make_unique<MemoryJobStore>(
                 JobQueue::Settings{config.maxQueued, config.workers, config.timeLimitSeconds, config.keepFinishedJobs}, runner,
@@ -161,6 +161,7 @@ struct HttpService::Impl {
         for (const auto& [name, bytes] : r.files) files.add(name, std::string_view(bytes));
         api::ThumbnailOptions o = api::parseOptions(api::parseQueryString(r.query), defaults, limits);
         api::ThumbnailResult result = runPipeline(files, r.entry, r.sha256, o, settings, &cancel, progress);
+        for (const auto& [name, bytes] : r.files) result.files.push_back({name, bytes.size(), api::sha256Hex(bytes)});
         for (const auto& [stage, ms] : result.timingsMs) metrics.stage(stage, ms / 1e3);
         metrics.rays(result.raysTraced);
         auto body = std::make_shared<const std::string>(api::resultJson(result));

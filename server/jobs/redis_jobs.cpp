@@ -93,7 +93,8 @@ class RedisJobs::Connection {
     redisContext* ctx_ = nullptr;
 };
 
-RedisJobs::RedisJobs(Settings s, Runner runner) : settings_(std::move(s)), runner_(std::move(runner)) {
+RedisJobs::RedisJobs(Settings s, Runner runner, FinishedFn onFinished)
+    : settings_(std::move(s)), runner_(std::move(runner)), onFinished_(std::move(onFinished)) {
     std::string rest = settings_.url;
     if (rest.rfind("redis://", 0) == 0) rest = rest.substr(8);
     if (auto slash = rest.find('/'); slash != std::string::npos) rest = rest.substr(0, slash);
@@ -322,6 +323,7 @@ void RedisJobs::process(Connection& conn, const std::string& entryId, const std:
     conn.command({"EXPIRE", key("job", jobId), ttl});
     conn.command({"DEL", key("files", jobId)});
     finishEntry();
+    if (onFinished_) onFinished_(fin[3]);  // fin: HSET key state <state> ...
 }
 
 }  // namespace vantage::server

@@ -37,8 +37,11 @@ class RedisJobs : public JobStore {
         std::string prefix = "vantage";
     };
     using Runner = JobRunner;
+    /// Called with the final state ("done", "failed", "cancelled") of each job this replica's
+    /// workers finish.
+    using FinishedFn = std::function<void(const std::string& state)>;
 
-    RedisJobs(Settings, Runner);
+    RedisJobs(Settings, Runner, FinishedFn onFinished = {});
     ~RedisJobs();
     RedisJobs(const RedisJobs&) = delete;
     RedisJobs& operator=(const RedisJobs&) = delete;
@@ -68,6 +71,7 @@ class RedisJobs : public JobStore {
 
     Settings settings_;
     Runner runner_;
+    FinishedFn onFinished_;
     std::string host_;
     int port_ = 6379;
     std::atomic<bool> stopping_{false};

@@ -18,6 +18,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <map>
 #include <thread>
 
 using namespace vantage;
@@ -498,4 +499,25 @@ TEST(Hardening, AModelScaledTo1e38IsRenderedLikeAnyOther) {
         EXPECT_GT(d, 0.99) << "view " << i << ": " << a[i]["direction"].dump() << " vs " << b[i]["direction"].dump();
         EXPECT_FALSE(b[i]["image"]["data_base64"].get<std::string>().empty());
     }
+}
+
+// Finding 10: model.files lists each uploaded file with its own SHA-256; model.sha256 stays the
+// digest of the upload set.
+TEST(Hardening, TheResultListsEachUploadedFileWithItsOwnDigest) {
+    Server s;
+    const std::string mtl = "newmtl red\nKd 1 0 0\n";
+    const std::string obj = "mtllib m.mtl\nusemtl red\n" + kTriangle;
+    auto r = s.client().Post("/v1/thumbnails", httplib::MultipartFormDataItems{{"a", obj, "m.obj", "model/obj"}, {"b", mtl, "m.mtl", "text/plain"}});
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 200) << r->body;
+    const json model = json::parse(r->body)["model"];
+    ASSERT_EQ(model["files"].size(), 2u) << model.dump();
+    std::map<std::string, json> byName;
+    for (const auto& f : model["files"]) byName[f["name"]] = f;
+    EXPECT_EQ(byName["m.mtl"]["bytes"], mtl.size());
+    // printf 'newmtl red\nKd 1 0 0\n' | sha256sum
+    EXPECT_EQ(byName["m.mtl"]["sha256"], "5b70d6d675de5e8823d8e307b908d8ac1369eb68c75e5da1462365e583f0abb6");
+    EXPECT_EQ(byName["m.obj"]["bytes"], obj.size());
+    EXPECT_EQ(model["sha256"].get<std::string>().size(), 64u);
+    EXPECT_NE(model["sha256"], byName["m.obj"]["sha256"]);
 }

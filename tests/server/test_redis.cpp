@@ -150,6 +150,13 @@ TEST(Redis, AJobSubmittedToOneReplicaIsVisibleAndDoneOnAnother) {
     EXPECT_EQ(ca.Get("/v1/jobs/ffffffffffffffff")->status, 404);
     const std::string metrics = ca.Get("/metrics")->body;
     EXPECT_NE(metrics.find("vantage_cluster_queue_depth"), std::string::npos);
+    // Whichever replica's worker ran them, the two jobs are counted as finished.
+    auto finished = [](const std::string& m) {
+        const std::string key = "vantage_jobs_finished_total{state=\"done\"} ";
+        const size_t at = m.find(key);
+        return at == std::string::npos ? 0 : std::stoi(m.substr(at + key.size()));
+    };
+    EXPECT_EQ(finished(metrics) + finished(cb.Get("/metrics")->body), 2) << metrics;
 }
 
 TEST(Redis, RedisGoingAwayGivesClear503sAndTheReplicaRecovers) {

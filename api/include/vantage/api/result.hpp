@@ -25,8 +25,16 @@ struct ViewImage {
     EncodedImage image;
 };
 
+/// One uploaded file: its name, size and own SHA-256 (hex).
+struct FileDigest {
+    std::string name;
+    size_t bytes = 0;
+    std::string sha256;
+};
+
 struct ThumbnailResult {
-    std::string sha256, format;
+    std::string sha256, format;  // sha256: the digest of the upload set (names, sizes, bytes): the cache key's part and the ETag's
+    std::vector<FileDigest> files;  // each file of the upload with its own digest
     size_t vertices = 0, triangles = 0, components = 0;
     std::vector<ViewImage> views;
     float coveredInterest = 0;
