@@ -34,11 +34,12 @@ endif()
 enable_testing()
 add_subdirectory(engine)
 # The core libraries: the sanitizer build (VANTAGE_ENGINE_ONLY) tests them too, and the fuzz
-# build fuzzes api/'s request parsing.
+# build fuzzes api/'s request parsing. Both build server/'s libraries (not the executable) for
+# the HTTP layer's fuzz target.
 add_subdirectory(render)
 add_subdirectory(api)
+add_subdirectory(server)
 if(NOT VANTAGE_ENGINE_ONLY AND NOT VANTAGE_FUZZ)
-  add_subdirectory(server)
   if(VANTAGE_BENCH)
     add_subdirectory(bench)
   endif()

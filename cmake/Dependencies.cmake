@@ -22,14 +22,15 @@ foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
 endforeach()
 
 find_package(OpenSSL REQUIRED)  # SHA-256, base64 and constant-time compares in api/ and server/
+# server/'s libraries are in every build (the HTTP fuzz target); its command line is not.
+find_package(spdlog CONFIG REQUIRED)
+# Debian's cpp-httplib is compiled with OpenSSL, zlib and brotli: its pkg-config flags carry
+# the matching CPPHTTPLIB_* macros (DEPENDENCIES.md trap 4).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
+pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET GLOBAL hiredis)  # the scale-out queue
 if(NOT VANTAGE_ENGINE_ONLY AND NOT VANTAGE_FUZZ)
   find_package(CLI11 CONFIG REQUIRED)
-  find_package(spdlog CONFIG REQUIRED)
-  # Debian's cpp-httplib is compiled with OpenSSL, zlib and brotli: its pkg-config flags carry
-  # the matching CPPHTTPLIB_* macros (DEPENDENCIES.md trap 4).
-  find_package(PkgConfig REQUIRED)
-  pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
-  pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET GLOBAL hiredis)  # the scale-out queue
   if(VANTAGE_BENCH)
     find_package(benchmark CONFIG REQUIRED)
   endif()

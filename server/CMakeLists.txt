@@ -36,6 +36,11 @@ target_link_libraries(vantage_http
   PUBLIC vantage_options vantage_ops vantage_jobs vantage_api
   PRIVATE nlohmann_json::nlohmann_json PkgConfig::HTTPLIB OpenSSL::Crypto spdlog::spdlog)
 
+# The sanitizer and fuzz builds stop here: they need the HTTP layer, not the command line.
+if(VANTAGE_ENGINE_ONLY OR VANTAGE_FUZZ)
+  return()
+endif()
+
 add_library(vantage_cli STATIC
   cli/config_command.cpp
   cli/directory_file_set.cpp

@@ -98,6 +98,8 @@ class GuardedServer : public httplib::Server {
     /// The connection's stream has answered by itself (a limit or a deadline): the route must not.
     bool refused(const httplib::Request&) const;
     size_t openConnections() const { return open_; }
+    /// Serves one connected socket on the calling thread, as an accepted one is, and closes it.
+    void serveSocket(int sock) { process_and_close_socket(sock); }
 
     struct Connection;
 

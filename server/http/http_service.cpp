@@ -483,6 +483,8 @@ int HttpService::bind() {
 
 int HttpService::metricsPort() const { return impl_->sidePort; }
 
+void HttpService::serveConnection(int socket) { impl_->main->serveSocket(socket); }
+
 void HttpService::run() {
     auto& i = *impl_;
     std::thread side;

@@ -25,6 +25,9 @@ class HttpService {
     int metricsPort() const;
     /// Serves until shutdown(); call from its own thread after bind().
     void run();
+    /// Serves one connected socket as the main port serves an accepted one, on the calling
+    /// thread, and closes it (after bind(), with or without run()): the HTTP fuzz target's entry.
+    void serveConnection(int socket);
     /// Stops accepting jobs (readiness turns 503), lets running and queued jobs finish within
     /// the grace period, cancels the rest, then stops the listeners.
     void shutdown();

@@ -26,3 +26,17 @@ if(TARGET vantage_api)
     add_test(NAME fuzz_corpus_request COMMAND replay_request --ext .request ${CMAKE_CURRENT_SOURCE_DIR}/corpus/request)
   endif()
 endif()
+
+# The HTTP layer: raw bytes of one connection through the connection loop, cpp-httplib's parser
+# and the service's routes (server/http, built in the fuzz and sanitizer builds too).
+if(TARGET vantage_http)
+  if(VANTAGE_FUZZ)
+    add_executable(fuzz_http fuzz_http.cpp)
+    target_link_libraries(fuzz_http PRIVATE vantage_http spdlog::spdlog)
+    target_link_options(fuzz_http PRIVATE -fsanitize=fuzzer)
+  else()
+    add_executable(replay_http fuzz_http.cpp replay_main.cpp)
+    target_link_libraries(replay_http PRIVATE vantage_http spdlog::spdlog)
+    add_test(NAME fuzz_corpus_http COMMAND replay_http --ext .http ${CMAKE_CURRENT_SOURCE_DIR}/corpus/http)
+  endif()
+endif()
