@@ -352,10 +352,11 @@ bool GuardedServer::process_and_close_socket(socket_t sock) {
         std::lock_guard lock(mutex_);
         connections_[{c.peerIp, c.peerPort}] = &c;
     }
-    if (admit(c)) {
-        serveConnection(c);
-        c.stream.linger();
-    }
+    const bool admitted = admit(c);
+    if (admitted) serveConnection(c);
+    // Lets the client read the answer before the close; not on the accepting thread, which
+    // handles a connection itself only far past server.max_connections.
+    if (admitted || open_ <= limits_.maxConnections + 8) c.stream.linger();
     {
         std::lock_guard lock(mutex_);
         connections_.erase({c.peerIp, c.peerPort});
@@ -367,21 +368,34 @@ bool GuardedServer::process_and_close_socket(socket_t sock) {
     return true;
 }
 
-/// Counts the connection against the bounds; refuses it (503) beyond them.
+/// Counts the connection (per client address unless it comes from a trusted proxy); refuses it
+/// (503) past server.max_connections. The per-client bound is applied once the head names the
+/// path, so that health, readiness and metrics stay answerable.
 bool GuardedServer::admit(Connection& c) {
-    const bool proxy = trustedProxy(limits_.trustedProxies, c.peerIp);
-    std::string refusal;
     {
         std::lock_guard lock(mutex_);
-        auto held = perClient_.find(c.peerIp);
-        if (open_ > limits_.maxConnections) refusal = "open connections are at server.max_connections";
-        else if (!proxy && held != perClient_.end() && held->second >= limits_.maxConnectionsPerClient)
-            refusal = "this client's connections are at server.max_connections_per_client";
-        else if (!proxy) ++perClient_[c.countedClient = c.peerIp];
+        if (!trustedProxy(limits_.trustedProxies, c.peerIp)) ++perClient_[c.countedClient = c.peerIp];
     }
-    if (refusal.empty()) return true;
-    c.stream.refuse(503, "unavailable", refusal + "; retry later", 1);
+    if (open_ <= limits_.maxConnections) return true;
+    c.stream.refuse(503, "unavailable", "open connections are at server.max_connections; retry later", 1);
     return false;
+}
+
+/// A request whose client holds more than server.max_connections_per_client connections (or,
+/// behind a trusted proxy, requests in progress) is refused, unless its path is exempt.
+void GuardedServer::checkClient(Connection& c, const httplib::Request& req, bool proxy) {
+    std::lock_guard lock(mutex_);
+    size_t held = 0;
+    if (proxy) {
+        c.requestClient = clientAddress(req);
+        held = ++perClient_[c.requestClient];
+    } else {
+        held = perClient_[c.peerIp];
+    }
+    const auto& exempt = limits_.unlimitedPaths;
+    if (held <= limits_.maxConnectionsPerClient || std::find(exempt.begin(), exempt.end(), req.path) != exempt.end()) return;
+    c.stream.refuse(503, "unavailable",
+                    std::string("this client's ") + (proxy ? "requests" : "connections") + " are at server.max_connections_per_client; retry later", 1);
 }
 
 void GuardedServer::serveConnection(Connection& c) {
@@ -392,19 +406,10 @@ void GuardedServer::serveConnection(Connection& c) {
         const bool last = n + 1 == limits_.keepAliveMaxRequests;
         try {
             ok = process_request(c.stream, last, closed, [&](httplib::Request& req) {
-            c.stream.beginBody();
-            checkFraming(c, req);
-            if (proxy && !c.stream.refused()) {
-                std::lock_guard lock(mutex_);
-                c.requestClient = clientAddress(req);
-                if (auto held = perClient_.find(c.requestClient); held != perClient_.end() && held->second >= limits_.maxConnectionsPerClient) {
-                    c.requestClient.clear();
-                    c.stream.refuse(503, "unavailable", "this client's requests are at server.max_connections_per_client; retry later", 1);
-                } else {
-                    ++perClient_[c.requestClient];
-                }
-            }
-        });
+                c.stream.beginBody();
+                checkFraming(c, req);
+                if (!c.stream.refused()) checkClient(c, req, proxy);
+            });
         } catch (...) {
             // Thrown outside the routes (the error handler, the logger): the connection ends, the
             // service does not.

@@ -38,7 +38,8 @@ struct ConnectionLimits {
     size_t maxBodyBytes = size_t(64) << 20;  // payload of one request (413 beyond)
     size_t maxInflightBodyBytes = size_t(256) << 20;  // bodies all requests hold while uploading (503 beyond)
     size_t maxConnections = 256;           // open connections (503 beyond)
-    size_t maxConnectionsPerClient = 32;   // per client address (503 beyond)
+    size_t maxConnectionsPerClient = 32;   // per client address (503 beyond) ...
+    std::vector<std::string> unlimitedPaths;  // ... except for these paths (health, readiness, metrics)
     /// Peers whose X-Forwarded-For names the client (nginx in front): addresses, or IPv4
     /// networks as a.b.c.d/bits.
     std::vector<std::string> trustedProxies;
@@ -108,6 +109,7 @@ class GuardedServer : public httplib::Server {
     void serveConnection(Connection&);
     bool admit(Connection&);
     void checkFraming(Connection&, httplib::Request&);
+    void checkClient(Connection&, const httplib::Request&, bool proxy);
     Connection* find(const httplib::Request&) const;
 
     const ConnectionLimits limits_;

@@ -108,6 +108,7 @@ ConnectionLimits connectionLimits(const Config& c) {
     l.maxConnections = c.maxConnections;
     l.maxConnectionsPerClient = c.maxConnectionsPerClient;
     l.trustedProxies = c.trustedProxies;
+    l.unlimitedPaths = {"/healthz", "/readyz", "/metrics"};
     return l;
 }
 

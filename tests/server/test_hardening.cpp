@@ -242,8 +242,9 @@ TEST(Hardening, AStalledBodyIsCutByItsProgressDeadline) {
     EXPECT_TRUE(raw.closesWithin(3));
 }
 
-// Finding 2: connections per client address are bounded; the one past the bound is told so.
-TEST(Hardening, ConnectionsPastThePerClientBoundAre503) {
+// Finding 2: connections per client address are bounded; a request past the bound is told so,
+// and health, readiness and metrics are still answered.
+TEST(Hardening, ConnectionsPastThePerClientBoundAre503ButHealthIsAnswered) {
     server::Config config = smallConfig();
     config.maxConnectionsPerClient = 4;
     Server s(config);
@@ -251,9 +252,16 @@ TEST(Hardening, ConnectionsPastThePerClientBoundAre503) {
     for (int i = 0; i < 4; ++i) held.push_back(std::make_unique<Raw>(s.port()));
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     Raw extra(s.port());
+    ASSERT_TRUE(extra.send("GET /openapi.json HTTP/1.1\r\nHost: x\r\n\r\n"));
     const std::string response = extra.read(5, "}}");
     EXPECT_EQ(statusLine(response), "HTTP/1.1 503 Service Unavailable") << response;
     EXPECT_NE(response.find("Retry-After: "), std::string::npos);
+    EXPECT_TRUE(extra.closesWithin(3));
+    for (const char* path : {"/healthz", "/readyz", "/metrics"}) {
+        Raw probe(s.port());
+        ASSERT_TRUE(probe.send(std::string("GET ") + path + " HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n"));
+        EXPECT_EQ(statusLine(probe.read(5)), "HTTP/1.1 200 OK") << path;
+    }
     held.clear();
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
     auto r = s.client(5).Get("/healthz");
@@ -277,7 +285,7 @@ TEST(Hardening, BehindATrustedProxyRequestsAreCountedPerForwardedClient) {
     Raw c(s.port()), d(s.port());
     ASSERT_TRUE(c.send("POST /v1/jobs HTTP/1.1\r\nHost: x\r\nX-Forwarded-For: 10.0.0.3\r\nContent-Type: model/obj\r\nContent-Length: 100\r\n\r\nv"));
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    ASSERT_TRUE(d.send("GET /healthz HTTP/1.1\r\nHost: x\r\nX-Forwarded-For: 10.0.0.3\r\n\r\n"));
+    ASSERT_TRUE(d.send("GET /openapi.json HTTP/1.1\r\nHost: x\r\nX-Forwarded-For: 10.0.0.3\r\n\r\n"));
     EXPECT_EQ(statusLine(d.read(5, "}}")), "HTTP/1.1 503 Service Unavailable");
 }
 
