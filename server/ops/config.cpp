@@ -173,7 +173,8 @@ Config loadConfig(const std::vector<std::string>& args, const std::string& defau
                 if (body.is_object())
                     for (const auto& [name, value] : body.items()) {
                         bool known = false;
-                        forEachKey(c, [&](const std::string& key, auto&) { known = known || key == section + "." + name; });
+                        const std::string full = section + "." + name;  // clang 14 cannot capture structured bindings
+                        forEachKey(c, [&](const std::string& key, auto&) { known = known || key == full; });
                         if (!known && name != "_comment") throw Error(ErrorCode::InvalidInput, "config: unknown key '" + section + "." + name + "'");
                     }
         }
