@@ -6,6 +6,7 @@
 #include "vantage/engine/mesh/embree_scene.hpp"
 #include "vantage/engine/core/error.hpp"
 #include "vantage/engine/mesh/prepare.hpp"
+#include "vantage/engine/roi/extremity.hpp"
 #include "vantage/engine/roi/roi.hpp"
 
 #include <tbb/parallel_for.h>
@@ -13,6 +14,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 
 namespace vantage::engine {
 
@@ -24,7 +26,8 @@ Occluder::Occluder(const TriangleMesh& mesh) : bvh_(std::make_unique<Bvh>(mesh))
 Occluder::~Occluder() = default;
 
 std::vector<float> Occluder::weights(Vec3f eye, const std::vector<Vec3f>& points, const std::vector<Vec3f>& normals,
-                                     float offset, const std::vector<bool>* mask, bool twoSided) const {
+                                     float offset, const std::vector<bool>* mask, bool twoSided,
+                                     const std::vector<int8_t>* outside, float insideWeight) const {
     std::vector<float> w(points.size(), 0.f);
     std::vector<RTCRay> rays;
     std::vector<uint32_t> of;  // the sample of each ray
@@ -40,6 +43,7 @@ std::vector<float> Occluder::weights(Vec3f eye, const std::vector<Vec3f>& points
         if (!twoSided && cosBeta < 0) continue;
         const float side = cosBeta > 0 ? 1.f : -1.f;
         w[i] = std::sqrt(cosBeta * side);
+        if (outside && (*outside)[i] != 0 && float((*outside)[i]) != side) w[i] *= insideWeight;
         if (!bvh_->scene) continue;
         // From the eye to the offset point: rays sharing an origin trace as coherent packets.
         Vec3f target = points[i] + normals[i] * (side * offset);
@@ -57,6 +61,31 @@ std::vector<float> Occluder::weights(Vec3f eye, const std::vector<Vec3f>& points
     for (size_t k = 0; k < rays.size(); ++k)
         if (rays[k].tfar < 0) w[of[k]] = 0;  // Embree marks an occluded ray with tfar = −∞
     return w;
+}
+
+std::vector<int8_t> outsideSides(const std::vector<Vec3f>& points, const std::vector<Vec3f>& normals) {
+    std::vector<int8_t> out(points.size(), 0);
+    const Hull hull = convexHull(points);
+    if (hull.planes.empty()) return out;  // flat: a sheet, seen from both sides alike
+    // How far from p along d the hull is left (p is inside or on it).
+    auto exit = [&](Vec3f p, Vec3f d) {
+        double t = INFINITY;
+        for (const auto& pl : hull.planes) {
+            const double along = pl[0] * d.x + pl[1] * d.y + pl[2] * d.z;
+            if (along <= 1e-9) continue;
+            const double inside = -(pl[0] * p.x + pl[1] * p.y + pl[2] * p.z + pl[3]);
+            t = std::min(t, std::max(inside, 0.0) / along);
+        }
+        return t;
+    };
+    tbb::parallel_for(size_t(0), points.size(), [&](size_t i) {
+        const Vec3f n = normalizedOr(normals[i], {});
+        if (length(n) == 0) return;
+        const double ahead = exit(points[i], n), behind = exit(points[i], n * -1.f);
+        if (ahead * 2 <= behind) out[i] = 1;
+        else if (behind * 2 <= ahead) out[i] = -1;
+    });
+    return out;
 }
 
 namespace {
@@ -119,15 +148,18 @@ struct Selector {
     const Occluder& occluder;
     const std::vector<Vec3f>& points;
     const std::vector<Vec3f>& normals;
-    const std::vector<float>& interest;
+    const std::vector<float>* interest;  // what the gains count
     std::vector<bool> mask;  // vertices without interest need no rays
     Vec3f center;
     float distance, offset;
 
     bool twoSided = true;
+    std::vector<int8_t> outside;  // per sample, on open shells (empty: no side preferred)
+    float insideWeight = 1;
 
     std::vector<float> weights(Vec3f dir) const {
-        return occluder.weights(center + dir * distance, points, normals, offset, &mask, twoSided);
+        return occluder.weights(center + dir * distance, points, normals, offset, &mask, twoSided,
+                                outside.empty() ? nullptr : &outside, insideWeight);
     }
 };
 
@@ -138,10 +170,15 @@ struct Candidate {
 };
 
 /// The best of `dirs` by Eq. 8 (wMax all zero) or Eq. 9; ties go to the earliest.
-Candidate bestOf(const Selector& s, const std::vector<Vec3f>& dirs, const std::vector<float>& wMax) {
-    std::vector<double> scores(dirs.size());
-    tbb::parallel_for(size_t(0), dirs.size(), [&](size_t i) { scores[i] = gain(s.interest, s.weights(dirs[i]), wMax); });
-    size_t best = size_t(std::max_element(scores.begin(), scores.end()) - scores.begin());
+/// `prefer` (when given) scales each score for the choice; the candidate keeps its own.
+Candidate bestOf(const Selector& s, const std::vector<Vec3f>& dirs, const std::vector<float>& wMax,
+                 const std::function<double(Vec3f)>& prefer = {}) {
+    std::vector<double> scores(dirs.size()), ranked(dirs.size());
+    tbb::parallel_for(size_t(0), dirs.size(), [&](size_t i) {
+        scores[i] = gain(*s.interest, s.weights(dirs[i]), wMax);
+        ranked[i] = prefer ? scores[i] * prefer(dirs[i]) : scores[i];
+    });
+    size_t best = size_t(std::max_element(ranked.begin(), ranked.end()) - ranked.begin());
     return {dirs[best], s.weights(dirs[best]), scores[best]};
 }
 
@@ -184,7 +221,7 @@ Candidate viewersSide(const Selector& s, Candidate chosen, const std::vector<Sym
         Vec3f mirrored = normalizedOr(chosen.dir - p.normal * (2 * dot(chosen.dir, p.normal)), chosen.dir);
         if (!allowed(mirrored)) continue;
         std::vector<float> w = s.weights(mirrored);
-        double score = gain(s.interest, w, wMax);
+        double score = gain(*s.interest, w, wMax);
         if (score >= 0.9 * chosen.score) chosen = {mirrored, std::move(w), score};
     }
     return chosen;
@@ -219,7 +256,52 @@ void validate(const ViewOptions& o) {
     if (!isFinite(o.up) || length(o.up) == 0) bad("up must be a non-zero vector");
 }
 
+/// The front of a model standing with `up` up: of its symmetry planes, the first that is
+/// vertical; the end of its horizontal axis that the interest leans to. None without a
+/// vertical plane or a clear lean.
+bool interestFront(const std::vector<Vec3f>& points, const std::vector<float>& interest, Vec3f center,
+                   const std::vector<SymmetryPlane>& planes, Vec3f up, float radius, float lean, Vec3f& front) {
+    for (const auto& p : planes) {
+        if (std::fabs(dot(p.normal, up)) > std::sin(10 * kDegree)) continue;
+        const Vec3f axis = normalizedOr(cross(p.normal, up), {});
+        if (length(axis) == 0) continue;
+        double weighted = 0, weights = 0, plain = 0;
+        for (size_t i = 0; i < points.size(); ++i) {
+            const double t = dot(points[i] - center, axis);
+            weighted += interest[i] * t, weights += interest[i], plain += t;
+        }
+        if (!(weights > 0) || points.empty()) return false;
+        const double shift = weighted / weights - plain / double(points.size());
+        if (std::fabs(shift) < lean * radius) return false;
+        front = shift > 0 ? axis : axis * -1.f;
+        return true;
+    }
+    return false;
+}
+
+/// Horizontal angle between d and the front (degrees; 0 for a vertical d).
+float azimuthFromFront(const Frame& f, Vec3f front, Vec3f d) {
+    const Vec3f h = d - f.up * dot(d, f.up);
+    if (length(h) < 1e-4f) return 0;
+    return std::acos(std::clamp(dot(normalizedOr(h, front), front), -1.f, 1.f)) / kDegree;
+}
+
+/// Eq. 8's score of every candidate direction (nothing seen yet).
+std::vector<double> firstScores(const std::vector<float>& interest, const std::vector<std::vector<float>>& w) {
+    const std::vector<float> none(interest.size(), 0.f);
+    std::vector<double> out(w.size());
+    for (size_t c = 0; c < w.size(); ++c) out[c] = gain(interest, w[c], none);
+    return out;
+}
+
 }  // namespace
+
+void applyUpPolicy(ViewOptions& o, ModelFormat format, const std::optional<Vec3f>& asked) {
+    const UpConvention convention = formatUpConvention(format);
+    o.up = asked ? *asked : convention.up;
+    o.estimateUp = !asked && convention.mayOverturn;
+    o.upFromRequest = asked.has_value();
+}
 
 std::vector<Vec3f> fibonacciDirections(int count, Vec3f up) {
     Frame f = makeFrame(up, {0, 0, 1});
@@ -239,14 +321,43 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
     validate(o);
     if (interestIn.size() != samples.positions.size())
         throw Error(ErrorCode::Internal, "views: one interest value per sample vertex expected");
-    const Frame frame = makeFrame(o.up, o.front);
     ViewResult r;
     r.center = bound.center;
     r.radius = bound.radius > 0 ? bound.radius : 1;
-    r.up = frame.up;
 
     auto start = std::chrono::steady_clock::now();
     r.symmetryPlanes = detectSymmetryPlanes(samples, r.radius, o.symmetry);
+    r.timingsMs["symmetry"] = msSince(start);
+
+    // Visibility from every candidate on the sphere, whatever the up: the up estimate reads it.
+    start = std::chrono::steady_clock::now();
+    const std::vector<Vec3f> normals = areaWeightedNormals(samples);
+    Occluder occluder(occluderMesh);
+    Selector sel{occluder, samples.positions, normals, &interestIn, {}, r.center, o.distanceFactor * r.radius,
+                 o.visibilityOffset * r.radius};
+    // On a closed surface whose normals point out, what faces away is hidden by the surface
+    // itself: no rays for it. (Wound inwards, or open, everything is tested two-sided.)
+    sel.twoSided = !isClosedAndOutward(samples);
+    if (sel.twoSided && o.insideWeight < 1) {
+        sel.outside = outsideSides(samples.positions, normals);
+        sel.insideWeight = o.insideWeight;
+    }
+    sel.mask.resize(interestIn.size());
+    for (size_t i = 0; i < interestIn.size(); ++i) sel.mask[i] = interestIn[i] > 0;
+    const std::vector<Vec3f> sphere = fibonacciDirections(o.candidates, makeFrame(o.up, o.front).up);
+    std::vector<std::vector<float>> sphereW(sphere.size());
+    tbb::parallel_for(size_t(0), sphere.size(), [&](size_t c) { sphereW[c] = sel.weights(sphere[c]); });
+    r.timingsMs["visibility"] = msSince(start);
+
+    start = std::chrono::steady_clock::now();
+    const std::vector<double> sphereScores = firstScores(interestIn, sphereW);
+    r.upEstimate = estimateUp({occluderMesh, r.radius, r.symmetryPlanes, sphere, sphereScores}, o.up, o.estimateUp,
+                              o.upright);
+    if (o.upFromRequest) r.upEstimate.source = UpSource::Request;
+    r.timingsMs["upright"] = msSince(start);
+    const Frame frame = makeFrame(r.upEstimate.up, o.front);
+    r.up = frame.up;
+
     orientTowardsViewer(r.symmetryPlanes, frame.front, frame.up);
     const bool zeroFarSide = o.symmetry.handling == SymmetryHandling::ZeroFarSide;
     std::vector<float> interest =
@@ -258,34 +369,40 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
     if (!(total > 0)) {  // nothing interesting (or all of it zeroed): show the most surface
         interest.assign(interest.size(), 1.f);
         total = double(interest.size());
+        sel.mask.assign(interest.size(), true);
+        tbb::parallel_for(size_t(0), sphere.size(), [&](size_t c) { sphereW[c] = sel.weights(sphere[c]); });
     }
-    r.timingsMs["symmetry"] = msSince(start);
+    sel.interest = &interest;  // the selection's own interest from here on
+    r.hasFront = interestFront(samples.positions, interest, r.center, r.symmetryPlanes, frame.up, r.radius,
+                               o.frontLean, r.front);
 
-    start = std::chrono::steady_clock::now();
-    const std::vector<Vec3f> normals = areaWeightedNormals(samples);
-    Occluder occluder(occluderMesh);
-    Selector sel{occluder, samples.positions, normals, interest, {}, r.center, o.distanceFactor * r.radius,
-                 o.visibilityOffset * r.radius};
-    // On a closed surface whose normals point out, what faces away is hidden by the surface
-    // itself: no rays for it. (Wound inwards, or open, everything is tested two-sided.)
-    sel.twoSided = !isClosedAndOutward(samples);
-    sel.mask.resize(interest.size());
-    for (size_t i = 0; i < interest.size(); ++i) sel.mask[i] = interest[i] > 0;
     auto allowed = [&](Vec3f d) {
         float e = elevationDeg(frame, d);
         return e >= o.minElevationDeg - 1e-3f && e <= o.maxElevationDeg + 1e-3f;
     };
     std::vector<Vec3f> dirs;
-    for (Vec3f d : fibonacciDirections(o.candidates, frame.up))
-        if (allowed(d)) dirs.push_back(d);
+    std::vector<std::vector<float>> w;
+    for (size_t c = 0; c < sphere.size(); ++c)
+        if (allowed(sphere[c])) dirs.push_back(sphere[c]), w.push_back(sphereW[c]);
     if (dirs.empty()) {  // a narrow band between the Fibonacci rows: the band's middle, facing front
         float e = 0.5f * (o.minElevationDeg + o.maxElevationDeg) * kDegree;
         dirs.push_back(frame.front * std::cos(e) + frame.up * std::sin(e));
+        w.push_back(sel.weights(dirs.back()));
     }
-    std::vector<std::vector<float>> w(dirs.size());
-    tbb::parallel_for(size_t(0), dirs.size(), [&](size_t c) { w[c] = sel.weights(dirs[c]); });
-    r.timingsMs["visibility"] = msSince(start);
 
+    // The camera prior's constraints on the first view, strictest first; the last allows all.
+    const float bandLo = std::max(o.priorMinElevationDeg, o.minElevationDeg);
+    const float bandHi = std::min(o.priorMaxElevationDeg, o.maxElevationDeg);
+    const bool band = o.cameraPrior && bandLo <= bandHi;
+    auto inBand = [&](Vec3f d) {
+        const float e = elevationDeg(frame, d);
+        return allowed(d) && e >= bandLo - 1e-3f && e <= bandHi + 1e-3f;
+    };
+    auto facing = [&](Vec3f d) { return inBand(d) && azimuthFromFront(frame, r.front, d) <= o.priorFrontConeDeg; };
+    std::vector<std::function<bool(Vec3f)>> firstRules;
+    if (band && r.hasFront) firstRules.push_back(facing);
+    if (band) firstRules.push_back(inBand);
+    firstRules.push_back(allowed);
     const float spacing = std::sqrt(4 * kPi / float(o.candidates));  // mean angular spacing
     double selectMs = 0, refineMs = 0;
     std::vector<float> wMax(interest.size(), 0.f);
@@ -295,6 +412,26 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         std::vector<double> scores(dirs.size());
         tbb::parallel_for(size_t(0), dirs.size(), [&](size_t c) { scores[c] = gain(interest, w[c], wMax); });
         size_t best = size_t(std::max_element(scores.begin(), scores.end()) - scores.begin());
+        // The first view: the best under the strictest rule that still sees priorEscape of the
+        // best anywhere.
+        std::function<bool(Vec3f)> rule = allowed;
+        std::function<double(Vec3f)> lean;  // the first view's lean to the usual height
+        if (r.views.empty() && o.cameraPrior)
+            lean = [&](Vec3f d) {
+                const double off = (elevationDeg(frame, d) - o.priorPreferredElevationDeg) / 25.0;
+                return std::max(0.0, 1 - o.priorElevationPull * off * off);
+            };
+        auto preferred = [&](size_t c) { return lean ? scores[c] * lean(dirs[c]) : scores[c]; };
+        if (r.views.empty())
+            for (const auto& candidateRule : firstRules) {
+                size_t ruleBest = dirs.size();
+                for (size_t c = 0; c < dirs.size(); ++c)
+                    if (candidateRule(dirs[c]) && (ruleBest == dirs.size() || preferred(c) > preferred(ruleBest))) ruleBest = c;
+                if (ruleBest < dirs.size() && scores[ruleBest] >= o.priorEscape * scores[best]) {
+                    best = ruleBest, rule = candidateRule;
+                    break;
+                }
+            }
         selectMs += msSince(start);
         // Second rule: a view that adds at most gainStop of the interest is not worth showing.
         if (!r.views.empty() && scores[best] <= o.gainStop * total) break;
@@ -305,10 +442,12 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         if (o.refine) {
             std::vector<Vec3f> around;
             for (Vec3f d : neighbourhood(dirs[best], frame, spacing, o.refineStepDeg * kDegree))
-                if (allowed(d)) around.push_back(d);
-            Candidate refined = bestOf(sel, around, wMax);
-            if (refined.score > chosen.score) chosen = std::move(refined);
+                if (rule(d)) around.push_back(d);
+            Candidate refined = bestOf(sel, around, wMax, lean);
+            const double leanChosen = lean ? lean(chosen.dir) : 1, leanRefined = lean ? lean(refined.dir) : 1;
+            if (refined.score * leanRefined > chosen.score * leanChosen) chosen = std::move(refined);
         }
+        // The prior is symmetric about a vertical plane: a mirror image is as good a first view.
         if (!zeroFarSide) chosen = viewersSide(sel, chosen, r.symmetryPlanes, wMax, allowed);
         refineMs += msSince(start);
 

@@ -5,10 +5,13 @@
 #include "vantage/engine/core/math.hpp"
 #include "vantage/engine/mesh/mesh.hpp"
 #include "vantage/engine/views/symmetry.hpp"
+#include "vantage/engine/views/upright.hpp"
 
 #include <cstddef>
+#include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,11 +30,38 @@ struct ViewOptions {
     int maxViews = 4;
     bool refine = true;                 // §4 stage 4
     float refineStepDeg = 3.f;          // sampling of the refinement neighbourhood
-    Vec3f up{0, 1, 0};                  // glTF's +Y; OBJ by default too
+    Vec3f up{0, 1, 0};                  // glTF's +Y; OBJ by default too; the format's convention
+    bool estimateUp = false;            // the geometry may overturn `up` when confident (upright.hpp)
+    bool upFromRequest = false;         // `up` was asked for (reported as its source)
+    UprightOptions upright;
     Vec3f front{0, 0, 1};               // glTF's +Z: azimuth 0
     float minElevationDeg = -10.f;      // no thumbnails from underneath unless opened to −90
     float maxElevationDeg = 90.f;
     float visibilityOffset = 1e-3f;     // ray origin offset along the normal, × bounding radius
+    // The camera prior (ALGORITHM.md): a product photographer's first shot comes from above the
+    // horizon, from the front or three-quarter front. The first view is the best one within
+    // the band (and within the cone around the front, when the model has one), unless what it
+    // sees there falls below `priorEscape` of what the best view anywhere sees (a bowl's
+    // inside, a coin lying flat): then the cone is dropped first, then the band. Later views
+    // go anywhere above the floor. Off, the selection is the paper's.
+    bool cameraPrior = true;
+    float priorMinElevationDeg = 10.f;
+    float priorMaxElevationDeg = 50.f;
+    float priorFrontConeDeg = 45.f;     // azimuth from the front: a three-quarter view at most
+    // Within the band the first view leans to the photographer's usual height: its score is
+    // scaled by 1 − priorElevationPull · ((e − preferred) / 25°)², 0.8 at 50°, 0.93 at 10°.
+    float priorPreferredElevationDeg = 25.f;
+    float priorElevationPull = 0.2f;
+    float priorEscape = 0.5f;
+    // The front of a model with a vertical symmetry plane: the end of the plane's horizontal
+    // axis the interest leans to, when its interest-weighted mean lies this far (× radius)
+    // beyond the vertices' mean.
+    float frontLean = 0.02f;
+    // Outside, not inside (open shells: a mask, a helmet, a bust with an open base): a sample
+    // seen from its inside side counts this much of what it counts seen from outside. Its
+    // outside is the side from which the model's convex hull is left the sooner (from the
+    // surface itself, not the file's normals); within a factor 2, both sides are.
+    float insideWeight = 0.1f;
     SymmetryOptions symmetry;
 };
 
@@ -49,6 +79,9 @@ struct ViewResult {
     Vec3f center;
     float radius = 0;      // tight bounding radius; cameras sit at distanceFactor × radius
     Vec3f up;
+    UpEstimate upEstimate;     // where `up` came from; its candidates when estimated
+    bool hasFront = false;     // a front was found (symmetry plane + interest)
+    Vec3f front;               // unit, horizontal: towards a viewer facing the model's front
     std::vector<View> views;  // in rank order
     float coveredInterest = 0;  // Σ of the views' interest gains
     std::vector<SymmetryPlane> symmetryPlanes;
@@ -66,16 +99,30 @@ class Occluder {
     /// (offset by `offset` along its normal, towards the eye's side) to the eye is unoccluded,
     /// else 0. Two-sided: on a closed surface the far side hides what faces away; `twoSided`
     /// false gives what faces away 0 without a ray (the same answer on a closed, oriented mesh). Samples with `mask[i] == false` (when a mask is given) get 0 without a ray.
+    /// `outside` (when given) says per sample which side of it is the outside: +1 its normal's
+    /// side, -1 the other, 0 both (a sheet); seen from the inside a sample's weight is
+    /// multiplied by `insideWeight`.
     std::vector<float> weights(Vec3f eye, const std::vector<Vec3f>& points, const std::vector<Vec3f>& normals,
-                               float offset, const std::vector<bool>* mask = nullptr, bool twoSided = true) const;
+                               float offset, const std::vector<bool>* mask = nullptr, bool twoSided = true,
+                               const std::vector<int8_t>* outside = nullptr, float insideWeight = 1) const;
+
 
   private:
     struct Bvh;
     std::unique_ptr<Bvh> bvh_;
 };
 
+/// Which side of each sample is the outside: +1 its normal's side, -1 the other, 0 both. The
+/// side along which a ray from the sample leaves the convex hull of `points` at most half as far
+/// as along the other (a shell's outside, a mask's face side, a bowl's underside).
+std::vector<int8_t> outsideSides(const std::vector<Vec3f>& points, const std::vector<Vec3f>& normals);
+
 /// `count` directions uniform on the unit sphere (Fibonacci), y along `up`.
 std::vector<Vec3f> fibonacciDirections(int count, Vec3f up);
+
+/// Sets `o`'s up from the request (`asked`, kept as asked) or else from the format's convention
+/// (ALGORITHM.md), which the geometry may overturn where the format allows it.
+void applyUpPolicy(ViewOptions& o, ModelFormat format, const std::optional<Vec3f>& asked);
 
 /// Viewpoints for `samples` (the mesh whose vertices carry `interest`, e.g. the working mesh),
 /// seen around `bound` with `occluder` (the full surface) hiding what it hides.
