@@ -93,7 +93,8 @@ class RedisJobs::Connection {
     redisContext* ctx_ = nullptr;
 };
 
-RedisJobs::RedisJobs(Settings s, Runner runner) : settings_(std::move(s)), runner_(std::move(runner)) {
+RedisJobs::RedisJobs(Settings s, Runner runner, FinishedFn onFinished)
+    : settings_(std::move(s)), runner_(std::move(runner)), onFinished_(std::move(onFinished)) {
     std::string rest = settings_.url;
     if (rest.rfind("redis://", 0) == 0) rest = rest.substr(8);
     if (auto slash = rest.find('/'); slash != std::string::npos) rest = rest.substr(0, slash);
@@ -137,7 +138,7 @@ JobStore::Gauges RedisJobs::gauges() {
     return g;
 }
 
-std::optional<std::string> RedisJobs::submit(const SharedJobRequest& r) {
+std::optional<std::string> RedisJobs::submit(const SharedJobRequest& r, For) {
     const std::string ttl = std::to_string(int64_t(settings_.ttlSeconds));
     // A duplicate (same files and options) that is still known returns the first job.
     const std::string dedup = key("dedup", r.cacheKey);
@@ -322,6 +323,7 @@ void RedisJobs::process(Connection& conn, const std::string& entryId, const std:
     conn.command({"EXPIRE", key("job", jobId), ttl});
     conn.command({"DEL", key("files", jobId)});
     finishEntry();
+    if (onFinished_) onFinished_(fin[3]);  // fin: HSET key state <state> ...
 }
 
 }  // namespace vantage::server

@@ -37,15 +37,18 @@ class RedisJobs : public JobStore {
         std::string prefix = "vantage";
     };
     using Runner = JobRunner;
+    /// Called with the final state ("done", "failed", "cancelled") of each job this replica's
+    /// workers finish.
+    using FinishedFn = std::function<void(const std::string& state)>;
 
-    RedisJobs(Settings, Runner);
+    RedisJobs(Settings, Runner, FinishedFn onFinished = {});
     ~RedisJobs();
     RedisJobs(const RedisJobs&) = delete;
     RedisJobs& operator=(const RedisJobs&) = delete;
 
     /// An identical request (same cache key) still known returns the first one's id; nullopt
     /// when the cluster's queue is full. These throw BackendUnavailable while Redis is away.
-    std::optional<std::string> submit(const SharedJobRequest&) override;
+    std::optional<std::string> submit(const SharedJobRequest&, For) override;
     std::optional<Job::Snapshot> find(const std::string& id) override;
     bool cancel(const std::string& id) override;
     std::optional<Job::Snapshot> wait(const std::string& id, std::chrono::milliseconds timeout) override;
@@ -68,6 +71,7 @@ class RedisJobs : public JobStore {
 
     Settings settings_;
     Runner runner_;
+    FinishedFn onFinished_;
     std::string host_;
     int port_ = 6379;
     std::atomic<bool> stopping_{false};
