@@ -344,6 +344,11 @@ GuardedServer::~GuardedServer() = default;
 
 bool GuardedServer::process_and_close_socket(socket_t sock) {
     ++open_;
+    // The kernel's receive buffer grows by autotuning to megabytes on a fast link: bytes a
+    // client has pushed that no limit has seen yet. A fixed 256 KiB keeps what one connection
+    // can hold ahead of the limits small (and turns autotuning off for it).
+    const int receiveBuffer = 256 << 10;
+    ::setsockopt(sock, SOL_SOCKET, SO_RCVBUF, &receiveBuffer, sizeof receiveBuffer);
     Connection c(sock, peerOf(sock), limits_, *budget_, [this] { return svr_sock_ == INVALID_SOCKET; });
     c.stream.onRefuse([this, &c](int status, const std::string& code, const std::string& message, int) {
         if (onRefusal_) onRefusal_({status, code, message, c.requestClient.empty() ? c.peerIp : c.requestClient});
