@@ -113,3 +113,21 @@ TEST(ObjHostile, GarbageIsNotACrash) {
         }
     }
 }
+
+TEST(ObjLoader, IndicesPast32BitsAreErrorsNamingTheLine) {
+    const std::string v = "v 0 0 0\nv 1 0 0\nv 1 1 0\n";
+    for (const char* face : {"f 1 2 9223372036854775808\n", "f 1 2 2147483648\n", "f 1/1 2/2 -99999999999/3\n", "f 1 2 3x\n"}) {
+        try {
+            loadObjText(v + face);
+            ADD_FAILURE() << face << " was accepted";
+        } catch (const Error& e) {
+            EXPECT_EQ(e.code(), ErrorCode::InvalidInput) << face;
+            EXPECT_NE(std::string(e.what()).find("line 4"), std::string::npos) << e.what();
+        }
+    }
+    // The largest 32-bit index is read (and then out of range, as any other); other keywords
+    // that start with f pass.
+    EXPECT_THROW(loadObjText(v + "f 1 2 2147483647\n"), Error);
+    EXPECT_EQ(loadObjText(v + "f 1 2 3\nfoo 1\n").worldTriangleCount(), 1u);
+    EXPECT_EQ(loadObjText(v + "f 1 2 0003\n").worldTriangleCount(), 1u);
+}

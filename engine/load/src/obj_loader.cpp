@@ -296,6 +296,45 @@ class ObjConverter {
     DefaultMaterial defaultMaterial_{objDefaultMaterial()};
 };
 
+/// tinyobjloader reads face indices with atoi-like arithmetic that wraps silently: an index
+/// past 32 bits becomes some other, valid-looking index. Every index of an f, l or p line is
+/// checked here first: digits, an optional sign, at most 2^31 − 1.
+void checkElementIndices(std::string_view text) {
+    size_t lineNumber = 0;
+    for (size_t start = 0; start < text.size();) {
+        size_t end = text.find('\n', start);
+        if (end == std::string_view::npos) end = text.size();
+        const std::string_view line = text.substr(start, end - start);
+        start = end + 1;
+        ++lineNumber;
+        size_t i = line.find_first_not_of(" \t");
+        if (i == std::string_view::npos || (line[i] != 'f' && line[i] != 'l' && line[i] != 'p')) continue;
+        if (i + 1 < line.size() && line[i + 1] != ' ' && line[i + 1] != '\t') continue;  // "fo", "lod": not elements
+        for (i += 1; i < line.size();) {
+            const size_t from = line.find_first_not_of(" \t\r", i);
+            if (from == std::string_view::npos) break;
+            size_t to = line.find_first_of(" \t\r", from);
+            if (to == std::string_view::npos) to = line.size();
+            const std::string_view token = line.substr(from, to - from);
+            i = to;
+            if (token[0] == '#') break;  // a comment to the end of the line
+            for (size_t p = 0; p <= token.size();) {
+                size_t q = token.find('/', p);
+                if (q == std::string_view::npos) q = token.size();
+                std::string_view part = token.substr(p, q - p);
+                p = q + 1;
+                if (part.empty()) continue;
+                if (part[0] == '-' || part[0] == '+') part.remove_prefix(1);
+                const bool digits = !part.empty() && part.find_first_not_of("0123456789") == std::string_view::npos;
+                const size_t significant = digits ? part.size() - std::min(part.find_first_not_of('0'), part.size()) : 0;
+                if (!digits || significant > 10 || (significant == 10 && part.substr(part.size() - 10) > "2147483647"))
+                    throw Error(ErrorCode::InvalidInput, "OBJ line " + std::to_string(lineNumber) + ": index '" +
+                                                             std::string(token.substr(0, 40)) + "' is not a 32-bit index");
+            }
+        }
+    }
+}
+
 }  // namespace
 
 Scene loadObj(std::span<const uint8_t> bytes, const FileSet& files, const std::string& baseDir,
@@ -308,7 +347,9 @@ Scene loadObj(std::span<const uint8_t> bytes, const FileSet& files, const std::s
     std::vector<tinyobj::shape_t> shapes;
     std::vector<tinyobj::material_t> materials;
     std::string warn, err;
-    std::istringstream in(asText(bytes));
+    const std::string text = asText(bytes);
+    checkElementIndices(text);
+    std::istringstream in(text);
     FileSetMaterialReader reader(files, baseDir, scene.warnings);
     // Untriangulated: tinyobjloader's own triangulation reads positions by unchecked indices.
     bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &in, &reader, /*triangulate=*/false,
