@@ -11,6 +11,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <thread>
 
 namespace {
@@ -33,6 +34,7 @@ vantage::server::Config fuzzConfig() {
     c.timeLimitSeconds = 5;
     c.maxQueued = 4;
     c.cacheMaxBytes = 1 << 20;
+    c.shutdownGraceSeconds = 1;
     return c;
 }
 
@@ -41,6 +43,10 @@ vantage::server::HttpService& service() {
         spdlog::set_level(spdlog::level::off);
         auto* created = new vantage::server::HttpService(fuzzConfig());  // lives as long as the process
         created->bind();  // a listening socket (never accepted on): the connection loop runs while it is open
+        // Its workers stop before the process's statics are destroyed (registered after the
+        // statics it uses were made, so it runs before their destructors): a worker still
+        // running at exit locked a destroyed mutex ("pthread_mutex_lock failed", 1 exit in 29).
+        std::atexit([] { service().shutdown(); });
         return created;
     }();
     return *s;
