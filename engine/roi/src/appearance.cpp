@@ -5,6 +5,7 @@
 // renderer's filtering (render/) is a layer above the engine that the engine may not use.
 #include "vantage/engine/roi/appearance.hpp"
 
+#include "vantage/engine/core/sample_stream.hpp"
 #include "vantage/engine/roi/surface_map.hpp"
 
 #include <tbb/parallel_for.h>
@@ -15,18 +16,6 @@
 
 namespace vantage::engine {
 namespace {
-
-/// splitmix64: a fixed, portable stream, so the samples are the same on every platform.
-struct Stream {
-    uint64_t state;
-    float next() {
-        uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-        z ^= z >> 31;
-        return float(z >> 40) * (1.f / 16777216.f);
-    }
-};
 
 float srgbToLinear(float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f); }
 
@@ -135,7 +124,7 @@ PaintSamples samplePaint(const Scene& scene, const AppearanceOptions& o) {
         }
     PaintSamples out;
     if (pieces.empty() || o.samples < 1) return out;
-    Stream rng{0xC0105EED};
+    SampleStream rng{0xC0105EED};
     bool varies = false;
     for (int i = 0; i < o.samples; ++i) {
         const double target = (double(i) + rng.next()) / o.samples * total;  // stratified by area

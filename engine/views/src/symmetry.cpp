@@ -6,6 +6,7 @@
 // face's) at a fraction of its cost.
 #include "vantage/engine/views/symmetry.hpp"
 
+#include "vantage/engine/core/sample_stream.hpp"
 #include "vantage/engine/roi/surface_map.hpp"
 
 #include <Eigen/Eigenvalues>
@@ -19,18 +20,6 @@ namespace vantage::engine {
 namespace {
 
 constexpr double kDegree = 3.14159265358979323846 / 180;
-
-/// splitmix64: a fixed, portable stream, so the samples are the same on every platform.
-struct SampleStream {
-    uint64_t state;
-    float next() {
-        uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-        z ^= z >> 31;
-        return float(z >> 40) * (1.f / 16777216.f);  // 24 bits in [0, 1)
-    }
-};
 
 float triangleArea(const TriangleMesh& m, const std::array<uint32_t, 3>& t) {
     return 0.5f * length(cross(m.positions[t[1]] - m.positions[t[0]], m.positions[t[2]] - m.positions[t[0]]));
