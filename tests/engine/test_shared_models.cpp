@@ -250,6 +250,23 @@ TEST_F(SharedModels, InterestAndViewsAreSaneAndDeterministicOnEveryModel) {
     }
 }
 
+TEST_F(SharedModels, UprightUnderRandomRotationsDoesNotRegress) {
+    // The spider turned by 10 random rotations: its +Y convention then lies at random, mostly
+    // where it would fall over, and the estimate stands it on its legs. When this landed,
+    // bench_upright measured 18/20 (it was 0/20 before the convention could topple); 6/10 here,
+    // on the smaller working mesh.
+    RoiOptions o;
+    o.maxWorkingVertices = 1500;
+    Surface s = prepare(loadShared("assimp-test-models/spider/spider.obj"));
+    RoiResult roi = computeRoi(s, o);
+    uint64_t seed = 1;
+    int right = 0;
+    for (int k = 0; k < 10; ++k)
+        right += dot(vantage::test::viewsTurned(s, roi, vantage::test::randomRotation(seed)).up, Vec3f{0, 1, 0}) >=
+                 std::cos(10 * 3.14159265f / 180);
+    EXPECT_GE(right, 5) << "of 10";
+}
+
 TEST_F(SharedModels, UprightUnderTheAxisAlignedRotationsDoesNotRegress) {
     // The up estimate on two judged models (natural up +Y) turned by the 24 rotations that keep
     // the file's axes: each is read as an OBJ (+Y convention, the geometry may overturn it).

@@ -393,6 +393,56 @@ TEST(Views, ASphereKeepsItsConventionWithNoConfidence) {
     EXPECT_GT(r.up.y, 0.999f);
 }
 
+TEST(Views, AModelSetDownTiltedRocksOntoTheHullFaceBelowIt) {
+    // The unit cube (radius √3/2) set down with its up tilted 10° about Z: the lowest points are
+    // one edge, which its centre does not stand over; the face below it is y = −½, 10° from the
+    // up, and holds the centre ½ from each edge. Tilted 50°, the vertical through the centre
+    // leaves by the face x = ½ instead, 40° from the up.
+    const TriangleMesh m = cube(2);
+    const Hull hull = convexHull(m.positions);
+    std::vector<Vec3f> points;
+    for (uint32_t v : hull.vertices) points.push_back(m.positions[v]);
+    const float radius = std::sqrt(3.f) / 2, tol = 0.02f;
+    auto tilted = [](float deg) { return Vec3f{-std::sin(deg * kDeg), std::cos(deg * kDeg), 0}; };
+    EXPECT_LT(stabilityMargin(points, {}, tilted(10), radius, tol), 0.f);
+    const Resting rest = restingFace(hull, points, {}, tilted(10), radius, tol);
+    EXPECT_NEAR(rest.tiltDeg, 10.f, 0.01f);
+    EXPECT_NEAR(rest.margin, 0.5f / radius, 1e-4f);
+    EXPECT_NEAR(restingFace(hull, points, {}, tilted(50), radius, tol).tiltDeg, 40.f, 0.01f);
+}
+
+TEST(Views, AConventionThatWouldToppleIsOverturnedWhateverTheConfidence) {
+    ViewOptions o;
+    o.estimateUp = true;
+    // A 1 × 4 × 1 post told an up 40° from its length: its centre projects 0.43 R beyond its
+    // lowest edge and the face below is 50° away, so it would fall over. Four of its six ways
+    // to stand tie (confidence 0); any of them is better than falling.
+    TriangleMesh post;
+    appendScaled(post, cube(4), {1, 4, 1}, {});
+    o.up = {-std::sin(40 * kDeg), std::cos(40 * kDeg), 0};
+    ViewResult fallen = viewsOf(post, std::vector<float>(post.positions.size(), 1.f), o);
+    EXPECT_EQ(fallen.upEstimate.source, UpSource::Estimated);
+    EXPECT_GT(std::max({std::fabs(fallen.up.x), std::fabs(fallen.up.y), std::fabs(fallen.up.z)}), 0.999f);
+    // A slab whose underside has one small foot near an edge: on its lowest points (the foot)
+    // it would fall, but it rocks 1.6° onto the face from the foot to the far edge, which holds
+    // it: the file's up does not topple (the usual confidence then decides).
+    TriangleMesh slab;
+    appendScaled(slab, cube(4), {4, 1, 4}, {0, 0.5f, 0});
+    appendScaled(slab, cube(1), {0.3f, 0.1f, 0.3f}, {1.75f, -0.05f, 0});
+    o.up = {0, 1, 0};
+    ViewResult rocked = viewsOf(slab, std::vector<float>(slab.positions.size(), 1.f), o);
+    ASSERT_FALSE(rocked.upEstimate.candidates.empty());
+    int conventions = 0;
+    for (const UpCandidate& c : rocked.upEstimate.candidates)
+        if (c.up.y > 0.9999f) {
+            ++conventions;
+            EXPECT_LT(c.margin, -o.upright.toppleMargin);
+            EXPECT_FALSE(c.topples);
+            EXPECT_NEAR(c.tiltDeg, std::atan(0.1f / 3.6f) / kDeg, 0.2f);
+        }
+    EXPECT_EQ(conventions, 1);
+}
+
 TEST(Views, UpAxesParse) {
     EXPECT_FALSE(parseUpAxis("auto").has_value());
     EXPECT_EQ(*parseUpAxis("-z"), (Vec3f{0, 0, -1}));

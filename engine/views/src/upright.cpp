@@ -3,7 +3,6 @@
 #include "vantage/engine/views/upright.hpp"
 
 #include "vantage/engine/core/error.hpp"
-#include "vantage/engine/roi/extremity.hpp"
 
 #include <Eigen/Eigenvalues>
 
@@ -228,6 +227,28 @@ float stabilityMargin(const std::vector<Vec3f>& hullPoints, Vec3f centreOfMass, 
     return float(signedDistance(c, convexPolygon(std::move(support))) / radius);
 }
 
+Resting restingFace(const Hull& hull, const std::vector<Vec3f>& hullPoints, Vec3f centreOfMass, Vec3f up,
+                    float radius, float supportTolerance) {
+    // The nearest hull plane in front of the centre along −up (the centre lies inside the hull,
+    // so every such distance is ≥ 0).
+    size_t below = hull.planes.size();
+    double nearest = INFINITY;
+    for (size_t i = 0; i < hull.planes.size(); ++i) {
+        const auto& pl = hull.planes[i];
+        const double towards = -(pl[0] * up.x + pl[1] * up.y + pl[2] * up.z);
+        if (towards <= 1e-9) continue;
+        const double t = -(pl[0] * centreOfMass.x + pl[1] * centreOfMass.y + pl[2] * centreOfMass.z + pl[3]) / towards;
+        if (t < nearest) nearest = t, below = i;
+    }
+    Resting r;
+    if (below == hull.planes.size()) return r;
+    const auto& pl = hull.planes[below];
+    const Vec3f inward = normalizedOr(Vec3f{-float(pl[0]), -float(pl[1]), -float(pl[2])}, up);
+    r.tiltDeg = std::acos(std::clamp(dot(inward, normalizedOr(up, inward)), -1.f, 1.f)) / kDegree;
+    r.margin = stabilityMargin(hullPoints, centreOfMass, inward, radius, supportTolerance);
+    return r;
+}
+
 std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, const UprightOptions& o, bool* aligned) {
     const Hull hull = convexHull(in.mesh.positions);
     std::vector<Vec3f> hullPoints;
@@ -250,10 +271,19 @@ std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, 
     }
 
     std::vector<UpCandidate> out;
-    for (Vec3f u : ups) {
+    for (size_t k = 0; k < ups.size(); ++k) {
+        const Vec3f u = ups[k];
         UpCandidate c;
         c.up = u;
         c.margin = stabilityMargin(hullPoints, centre, u, in.radius, o.supportTolerance);
+        // Would the file's own up fall over? Far off its lowest points, the model still rocks
+        // onto the hull face below its centre, and stays there if that face holds it (wheels or
+        // feet not level in the file).
+        if (k == 0 && c.margin < -o.toppleMargin) {
+            const Resting rest = restingFace(hull, hullPoints, centre, u, in.radius, o.supportTolerance);
+            c.tiltDeg = rest.tiltDeg;
+            c.topples = !(rest.tiltDeg <= o.maxTiltDeg && rest.margin > 0);
+        }
         c.symmetric = inSymmetryPlane(u, in.planes, o.symmetryAngleDeg);
         c.band = bandShare(u, in, o);
         // A photographer sets the model down where it stands steadiest, then shoots from the
@@ -283,9 +313,12 @@ UpEstimate estimateUp(const UprightInput& in, Vec3f convention, bool mayOverturn
     const auto conventionIt = std::find_if(e.candidates.begin(), e.candidates.end(),
                                            [&](const UpCandidate& c) { return dot(c.up, e.up) > 0.9999f; });
     const bool conventionStands = conventionIt != e.candidates.end() && conventionIt->valid();
+    const bool conventionTopples = conventionIt != e.candidates.end() && conventionIt->topples;
     // Only a confident estimate overturns the file's up: a pose that cannot stand on its hull
-    // (a rearing elephant, a raised foot) is still more often meant than a guess.
-    if (!conventionStands && best.valid() && e.confidence >= o.minConfidence && dot(best.up, e.up) < 0.9999f) {
+    // (a rearing elephant, a raised foot) is still more often meant than a guess. A pose that
+    // would fall over at once is not.
+    const bool confident = e.confidence >= o.minConfidence || conventionTopples;
+    if (!conventionStands && best.valid() && confident && dot(best.up, e.up) < 0.9999f) {
         e.up = best.up;
         e.source = UpSource::Estimated;
     } else {

@@ -14,8 +14,10 @@
 #include "vantage/engine/core/math.hpp"
 #include "vantage/engine/core/scene.hpp"
 #include "vantage/engine/mesh/mesh.hpp"
+#include "vantage/engine/roi/extremity.hpp"
 #include "vantage/engine/views/symmetry.hpp"
 
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -36,6 +38,16 @@ struct UprightOptions {
     float symmetryAngleDeg = 10.f;   // up lies in a symmetry plane to within this
     float bandMinDeg = 10.f, bandMaxDeg = 50.f;  // the photographer's band
     float marginScale = 0.1f;        // × radius: a margin this large counts as fully stable
+    // A model whose centre of mass projects far outside the lowest points along the file's up
+    // rocks onto the hull face below its centre (a file whose wheels or feet are not level):
+    // when that face is within this tilt of the up and holds the centre, it does not topple.
+    float maxTiltDeg = 15.f;
+    // A convention whose centre of mass projects this far (× radius) outside its support (and
+    // that no hull face below holds) would topple at once: it cannot be how the model stands,
+    // so the best valid candidate replaces it at any confidence. A pose may carry its centre
+    // somewhat beyond its feet (a rearing animal, a raised foot, a cut neck: the shared
+    // elephant leans 0.27 R), so only well beyond.
+    float toppleMargin = 0.3f;
     float minConfidence = 0.25f;     // below it the convention stands (bench_upright: no unrotated file flipped at ≥ 0.2; the most right at 0.25)
 };
 
@@ -54,6 +66,8 @@ std::optional<Vec3f> parseUpAxis(const std::string&);
 struct UpCandidate {
     Vec3f up;
     float margin = 0;        // stability margin / radius: > 0 when the centre projects inside the support
+    bool topples = false;    // the convention's: margin < −toppleMargin and the face below does not hold it
+    float tiltDeg = 0;       // the convention's, when far off its lowest points: to the face it rocks onto
     bool symmetric = false;  // lies in one of the symmetry planes (true when there are none)
     float band = 0;          // best Eq. 8 score from the photographer's band / the best from anywhere
     float score = 0;         // what ranks the valid candidates
@@ -85,11 +99,23 @@ std::vector<UpCandidate> upCandidates(const UprightInput&, Vec3f convention, con
                                       bool* axisAligned = nullptr);
 
 /// The up to use: `convention` unless `mayOverturn` and the convention is not a valid way to
-/// stand while the best candidate is, with a confidence of at least options.minConfidence.
+/// stand while the best candidate is, with a confidence of at least options.minConfidence (or
+/// any, when the convention would topple).
 UpEstimate estimateUp(const UprightInput&, Vec3f convention, bool mayOverturn, const UprightOptions& = {});
 
-/// Stability margin of `mesh` resting on its hull with `up` up, / radius (negative outside).
+/// Stability margin of `mesh` resting on its hull with `up` up, / radius (negative outside): the
+/// support is the hull points within supportTolerance × radius of the lowest plane along `up`.
 float stabilityMargin(const std::vector<Vec3f>& hullPoints, Vec3f centreOfMass, Vec3f up, float radius,
                       float supportTolerance);
+
+/// The hull face a model set down with `up` up rocks onto: the facet by which the vertical
+/// through its centre of mass leaves the hull. Its stability margin (on that face, / radius) and
+/// the angle between `up` and the face's inward normal.
+struct Resting {
+    float margin = -INFINITY;
+    float tiltDeg = 180;
+};
+Resting restingFace(const Hull& hull, const std::vector<Vec3f>& hullPoints, Vec3f centreOfMass, Vec3f up,
+                    float radius, float supportTolerance);
 
 }  // namespace vantage::engine
