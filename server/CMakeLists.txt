@@ -4,7 +4,8 @@
 #   ops/   configuration (file, VANTAGE_* variables, flags), metrics, log lines
 #   jobs/  the pipeline a job runs (load → prepare → roi → views → render → encode), the job
 #          queue interface with its in-memory and Redis backends, the job store, the result cache
-#   http/  the HTTP service: routes, request handling, auth, the OpenAPI document (uses jobs, ops)
+#   http/  the HTTP service: routes, request handling, auth, the OpenAPI document, the web page
+#          (ui/: its HTML, CSS and JavaScript, compiled in) (uses jobs, ops)
 #   cli/   the `vantage` executable: one file per subcommand, main.cpp only dispatching (uses all)
 #
 # Below them: api/ (options, uploads, result JSON), render/, engine/.
@@ -30,7 +31,23 @@ file(READ ${PROJECT_SOURCE_DIR}/api/openapi.json OPENAPI_DOCUMENT)
 configure_file(http/openapi_document.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/openapi_document.cpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/api/openapi.json)
 
-add_library(vantage_http STATIC http/guarded_server.cpp http/http_service.cpp ${CMAKE_CURRENT_BINARY_DIR}/openapi_document.cpp)
+# The web page (GET /, server/http/ui/) compiled in the same way, one raw string per file.
+set(UI_FILES index.html:UI_INDEX_HTML ui.css:UI_CSS ui.js:UI_JS icon.svg:UI_ICON_SVG)
+foreach(entry ${UI_FILES})
+  string(REPLACE ":" ";" pair ${entry})
+  list(GET pair 0 ui_file)
+  list(GET pair 1 ui_variable)
+  file(READ ${CMAKE_CURRENT_SOURCE_DIR}/http/ui/${ui_file} ${ui_variable})
+  string(FIND "${${ui_variable}}" ")vantage_ui\"" delimiter_at)
+  if(NOT delimiter_at EQUAL -1)
+    message(FATAL_ERROR "server/http/ui/${ui_file} holds the raw string's delimiter )vantage_ui\"")
+  endif()
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/http/ui/${ui_file})
+endforeach()
+configure_file(http/ui_resources.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/ui_resources.cpp @ONLY)
+
+add_library(vantage_http STATIC http/guarded_server.cpp http/http_service.cpp http/ui_page.cpp
+                                ${CMAKE_CURRENT_BINARY_DIR}/openapi_document.cpp ${CMAKE_CURRENT_BINARY_DIR}/ui_resources.cpp)
 target_include_directories(vantage_http PUBLIC http)
 target_link_libraries(vantage_http
   PUBLIC vantage_options vantage_ops vantage_jobs vantage_api

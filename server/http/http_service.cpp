@@ -11,6 +11,7 @@
 #include "pipeline.hpp"
 #include "redis_jobs.hpp"
 #include "result_cache.hpp"
+#include "ui_page.hpp"
 
 #include "vantage/api/error_response.hpp"
 #include "vantage/api/options.hpp"
@@ -82,10 +83,11 @@ bool validRequestId(const std::string& id) {
     });
 }
 
-/// The methods a path answers on a server with the API routes and/or the health routes ("":
-/// no route has the path); the Allow header of a 405.
-std::string allowedMethods(const std::string& path, bool api, bool health) {
+/// The methods a path answers on a server with the API routes, the health routes and/or the web
+/// page ("": no route has the path); the Allow header of a 405.
+std::string allowedMethods(const std::string& path, bool api, bool health, bool page) {
     if (api && (path == "/v1/thumbnails" || path == "/v1/jobs")) return "POST";
+    if (page && isPagePath(path)) return "GET, HEAD";
     if (api && std::regex_match(path, std::regex(R"(/v1/jobs/[0-9a-zA-Z]{1,64})"))) return "GET, HEAD, DELETE";
     if (api && path == "/openapi.json") return "GET, HEAD";
     if (health && (path == "/healthz" || path == "/readyz" || path == "/metrics")) return "GET, HEAD";
@@ -378,6 +380,10 @@ struct HttpService::Impl {
             s.Get("/openapi.json", wrap("/openapi.json", false, [](auto&, httplib::Response& r) {
                       r.set_content(std::string(openApiDocument()), "application/json");
                   }));
+            // The web page needs no key (it asks for one when the API does).
+            if (config.ui)
+                for (const PageResource& p : pageResources())
+                    s.Get(pageRoutePattern(p), wrap(std::string(p.path), false, [&p](auto&, httplib::Response& r) { servePageResource(p, r); }));
         }
         if (!api || !config.metricsPort) {
             s.Get("/healthz", wrap("/healthz", false, [](auto&, httplib::Response& r) { r.set_content("{\"status\":\"ok\"}", "application/json"); }));
@@ -389,6 +395,7 @@ struct HttpService::Impl {
             s.Get("/metrics", wrap("/metrics", false, [this](auto&, httplib::Response& r) { r.set_content(metricsText(), "text/plain; version=0.0.4"); }));
         }
         const bool health = !api || !config.metricsPort;
+        const bool page = api && config.ui;
         s.set_error_handler([](const httplib::Request&, httplib::Response& res) {
             if (!res.body.empty()) return;
             const char* code = res.status == 404 ? "not_found" : res.status == 413 ? "too_large" : res.status == 405 ? "invalid_input"
@@ -405,9 +412,9 @@ struct HttpService::Impl {
         });
         // Before the body is read: a request the connection has answered itself (a limit, a
         // deadline, ambiguous framing) goes no further; a method a path does not have is 405.
-        s.set_pre_routing_handler([this, &s, api, health](const httplib::Request& req, httplib::Response& res) {
+        s.set_pre_routing_handler([this, &s, api, health, page](const httplib::Request& req, httplib::Response& res) {
             if (s.refused(req)) return httplib::Server::HandlerResponse::Handled;
-            const std::string allow = allowedMethods(req.path, api, health);
+            const std::string allow = allowedMethods(req.path, api, health, page);
             if (allow.empty() || listed(allow, req.method)) return httplib::Server::HandlerResponse::Unhandled;
             res.set_header("Allow", allow);
             res.set_header("Connection", "close");  // its body, if any, is not read

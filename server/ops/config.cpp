@@ -30,6 +30,7 @@ void forEachKey(Config& c, F&& f) {
     f("server.max_connections_per_client", c.maxConnectionsPerClient);
     f("server.trusted_proxies", c.trustedProxies);
     f("server.warm_up", c.warmUp);
+    f("server.ui", c.ui);
     f("limits.max_upload_bytes", c.maxUploadBytes);
     f("limits.max_inflight_body_bytes", c.maxInflightBodyBytes);
     f("limits.max_triangles", c.maxTriangles);

@@ -27,6 +27,7 @@ struct Config {
     // OpenImageIO and the allocator are set up then, not during the first request (it ran
     // 0.1–0.3 s slower than the ones after it).
     bool warmUp = true;
+    bool ui = true;  // the web page at GET / (no key needed; it asks for one when the API does)
     // limits
     size_t maxUploadBytes = size_t(64) << 20;
     size_t maxInflightBodyBytes = size_t(256) << 20;  // bodies all requests hold while uploading; 503 beyond
