@@ -25,6 +25,7 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <thread>
 
 using namespace vantage;
@@ -269,6 +270,63 @@ TEST(Http, ApiKeysGuardV1RoutesButNotHealth) {
     EXPECT_EQ(r->status, 404);  // past the key, the job is unknown
     EXPECT_EQ(c.Get("/healthz")->status, 200);
     EXPECT_EQ(c.Get("/metrics")->status, 200);
+}
+
+TEST(Http, ThePageIsServedWithItsPolicyAndWithoutAKey) {
+    server::Config config = testConfig();
+    config.apiKeys = {"secret-one"};
+    TestServer s(config);
+    auto c = s.client();
+    const std::string csp = "default-src 'self'; img-src 'self' data: blob:; object-src 'none'; frame-ancestors 'none'";
+    const std::pair<const char*, const char*> resources[] = {
+        {"/", "text/html"}, {"/ui.css", "text/css"}, {"/ui.js", "text/javascript"}, {"/icon.svg", "image/svg+xml"}};
+    for (const auto& [path, type] : resources) {
+        SCOPED_TRACE(path);
+        auto r = c.Get(path);  // no Authorization header, though the API needs one
+        ASSERT_TRUE(r);
+        EXPECT_EQ(r->status, 200);
+        EXPECT_EQ(r->get_header_value("Content-Type").rfind(type, 0), 0u) << r->get_header_value("Content-Type");
+        EXPECT_EQ(r->get_header_value("Content-Security-Policy"), csp);
+        EXPECT_EQ(r->get_header_value("X-Content-Type-Options"), "nosniff");
+        EXPECT_FALSE(r->body.empty());
+    }
+    auto page = c.Get("/");
+    // No inline script or style: the policy would refuse them.
+    EXPECT_NE(page->body.find("<script src=\"/ui.js\""), std::string::npos);
+    EXPECT_EQ(page->body.find("<script>"), std::string::npos);
+    EXPECT_EQ(page->body.find("<style"), std::string::npos);
+    EXPECT_EQ(page->body.find(" style="), std::string::npos);
+    EXPECT_FALSE(std::regex_search(page->body, std::regex(R"(\son[a-z]+\s*=)", std::regex::icase)));  // no onclick= and the like
+    auto head = c.Head("/");
+    ASSERT_TRUE(head);
+    EXPECT_EQ(head->status, 200);
+    EXPECT_TRUE(head->body.empty());
+    auto post = c.Post("/", "x", "text/plain");
+    ASSERT_TRUE(post);
+    EXPECT_EQ(post->status, 405);
+    EXPECT_EQ(post->get_header_value("Allow"), "GET, HEAD");
+    EXPECT_EQ(c.Get("/ui.jsx")->status, 404);
+    EXPECT_EQ(c.Get("/uixjs")->status, 404);  // the dot is matched as a dot
+    EXPECT_EQ(c.Get("/v1/jobs/0")->status, 401);  // what the page asks to learn that it needs a key
+    EXPECT_EQ(c.Get("/v1/jobs/0", {{"Authorization", "Bearer secret-one"}})->status, 404);
+}
+
+TEST(Http, ServerUiFalseLeavesNoPage) {
+    server::Config config = testConfig();
+    config.ui = false;
+    TestServer s(config);
+    auto c = s.client();
+    for (const char* path : {"/", "/ui.css", "/ui.js", "/icon.svg"}) {
+        auto r = c.Get(path);
+        ASSERT_TRUE(r);
+        EXPECT_EQ(r->status, 404) << path;
+        EXPECT_EQ(errorOf(r)["code"], "not_found");
+        EXPECT_TRUE(r->get_header_value("Content-Security-Policy").empty());
+    }
+    EXPECT_EQ(c.Post("/", "x", "text/plain")->status, 404);  // no route, so no 405 either
+    EXPECT_EQ(c.Get("/openapi.json")->status, 200);
+    EXPECT_EQ(server::loadConfig({"--server.ui", "false"}).ui, false);
+    EXPECT_EQ(server::Config{}.ui, true);
 }
 
 TEST(Http, ManyClientsFillTheQueueAndEveryOneIsAnswered) {

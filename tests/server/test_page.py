@@ -278,6 +278,7 @@ def test_errors(driver, server, work):
     big = os.path.join(work, "big.stl")
     with open(big, "wb") as f:
         f.write(b"\0" * (UPLOAD_LIMIT + (1 << 20)))
+    driver.get(server.url + "/")  # Chromedriver adds to a multiple file input's files; a person's pick replaces them
     driver.find_element(By.ID, "files").send_keys(big)
     driver.find_element(By.ID, "start").click()
     end = wait_for_end(driver, 60)
@@ -319,12 +320,12 @@ def test_key(driver, work):
         field = driver.find_element(By.ID, "api-key")
         check("the key field has focus", driver.switch_to.active_element == field)
         field.send_keys("wrong-key", Keys.ENTER)
-        WebDriverWait(driver, 10).until(lambda d: "refused" in text(d, "key-reason"))
-        check("a wrong key is refused", True)
+        refused = WebDriverWait(driver, 10).until(lambda d: "refused" in text(d, "key-reason"))
+        check("a wrong key is refused", refused)
         field.clear()
         field.send_keys(key, Keys.ENTER)
-        WebDriverWait(driver, 10).until(lambda d: "accepts" in text(d, "key-reason"))
-        check("the right key is accepted", True)
+        accepted = WebDriverWait(driver, 10).until(lambda d: "accepts" in text(d, "key-reason"))
+        check("the right key is accepted", accepted)
         screenshot(driver, 1280, os.path.join(ARTIFACTS, "key.png"))
         driver.get(server.url + "/")  # the key stays in local storage
         WebDriverWait(driver, 10).until(lambda d: "accepts" in text(d, "key-reason"))
@@ -336,8 +337,8 @@ def test_key(driver, work):
         end = wait_for_end(driver, 60)
         check("a job with the stored key is done", end == "Done", f"{end}: {text(driver, 'error')}")
         driver.find_element(By.ID, "key-forget").click()
-        WebDriverWait(driver, 10).until(lambda d: "needs an API key" in text(d, "key-reason"))
-        check("a forgotten key is asked for again", True)
+        asked = WebDriverWait(driver, 10).until(lambda d: "needs an API key" in text(d, "key-reason"))
+        check("a forgotten key is asked for again", asked)
     finally:
         server.stop()
 

@@ -197,15 +197,19 @@
     const seen = new Set();
     state.files = files.filter((f) => !seen.has(f.name) && seen.add(f.name));
     ui.fileList.replaceChildren();
-    let modelFound = false;
+    let models = 0;
     for (const f of state.files) {
+      const isModel = MODEL_EXTENSIONS.includes(extensionOf(f.name));
       const li = el('li');
-      li.append(el('span', 'name', f.name), ' ', el('span', 'role', `(${formatBytes(f.file.size)}${MODEL_EXTENSIONS.includes(extensionOf(f.name)) ? ', the model' : ''})`));
-      modelFound = modelFound || MODEL_EXTENSIONS.includes(extensionOf(f.name));
+      li.append(el('span', 'name', f.name), ' ', el('span', 'role', `(${formatBytes(f.file.size)}${isModel ? ', a model' : ''})`));
+      models += isModel ? 1 : 0;
       ui.fileList.append(li);
     }
-    if (state.files.length && !modelFound) {
+    if (state.files.length && models === 0) {
       ui.fileList.append(el('li', 'role', 'No file has a model\'s extension: the service decides by content.'));
+    }
+    if (models > 1) {
+      ui.fileList.append(el('li', 'role', `${models} models: the service takes one model per request, with the files it uses.`));
     }
     updateButtons();
   }
@@ -445,6 +449,7 @@
   }
 
   async function follow(run, id) {
+    let lastStage = '';
     for (;;) {
       const answer = await withOneRetry(() => request('GET', `/v1/jobs/${encodeURIComponent(id)}`), run);
       if (run !== state.run) return;
@@ -460,6 +465,7 @@
         return finish('Failed');
       }
       const stage = job.stage || job.status;
+      lastStage = stage;
       if (job.status === 'queued') setProgress(0, 'Queued');
       else setProgress(Number(job.progress) || 0, `${stage}: ${STAGE_NAMES[stage] || stage}`);
       if (job.status === 'done') {
@@ -468,7 +474,7 @@
         return finish('Done', `Done in ${formatMs((job.result.timings_ms || {}).total || 0)} ms.`);
       }
       if (job.status === 'cancelled') {
-        return finish('Cancelled', 'Cancelled: the job was stopped.');
+        return finish('Cancelled', `Cancelled: the job was stopped${lastStage && lastStage !== 'cancelled' ? ` (last stage: ${lastStage})` : ''}.`);
       }
       if (job.status === 'failed') {
         const e = job.error || {};
@@ -599,7 +605,7 @@
       keySection: $('key-section'), keyReason: $('key-reason'), keyInput: $('api-key'), keySave: $('key-save'), keyForget: $('key-forget'),
       dropZone: $('drop-zone'), files: $('files'), fileList: $('file-list'),
       size: $('opt-size'), nViews: $('opt-views'), spp: $('opt-spp'), format: $('opt-format'),
-      background: $('opt-background'), colour: $('opt-colour'), up: $('opt-up'),
+      background: $('opt-background'), colour: $('opt-colour'), colourField: $('colour-field'), up: $('opt-up'),
       start: $('start'), cancel: $('cancel'),
       progressSection: $('progress-section'), progress: $('progress'), progressLabel: $('progress-label'), status: $('status'),
       errorSection: $('error-section'), errorCode: $('error-code'), errorMessage: $('error-message'), errorDetail: $('error-detail'),
@@ -607,7 +613,7 @@
       facts: $('facts'), timings: $('timings-body'), downloads: $('downloads'),
     });
     ui.files.addEventListener('change', () => setFiles(Array.from(ui.files.files).map((file) => ({ name: file.name, file }))));
-    ui.background.addEventListener('change', () => { ui.colour.disabled = ui.background.value !== 'colour'; });
+    ui.background.addEventListener('change', () => { ui.colourField.hidden = ui.background.value !== 'colour'; });
     ui.start.addEventListener('click', start);
     ui.cancel.addEventListener('click', cancel);
     ui.keySave.addEventListener('click', saveKey);
