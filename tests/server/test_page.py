@@ -8,7 +8,8 @@ Uploads the shared Duck through the file input and checks that the page reaches 
 every view image and the heat map decode at the asked size, and that the facts and views it
 shows are those of the JSON a direct HTTP request for the same upload gets; uploads a truncated
 GLB and an upload over the limit and checks the errors shown; cancels a slow job and checks the
-page says so; asks for, refuses and accepts an API key on a server with keys. Screenshots (the
+page says so; asks for, refuses and accepts an API key on a server with keys; meets a full queue
+(429: says when, retries once) and a job the service no longer keeps (404). Screenshots (the
 page at 1280, 390 and 1920 px, dark, the error, the cancelled job, the key) go to ARTIFACTS_DIR.
 Exits 77 (skipped) with a message when Chromium, its driver, Selenium or the shared models are
 absent.
@@ -44,6 +45,7 @@ DRIVER = shutil.which("chromedriver")
 try:
     from selenium import webdriver
     from selenium.webdriver.chrome.service import Service
+    from selenium.webdriver.common.action_chains import ActionChains
     from selenium.webdriver.common.by import By
     from selenium.webdriver.common.keys import Keys
     from selenium.webdriver.support.ui import WebDriverWait
@@ -185,7 +187,25 @@ def test_duck(driver, server, downloads_dir):
     set_field(driver, "opt-spp", "4")
     driver.find_element(By.ID, "files").send_keys(DUCK)
     check("the chosen file is listed by name", "Duck.glb" in text(driver, "file-list"), text(driver, "file-list"))
-    driver.find_element(By.ID, "start").click()
+    unlabelled = driver.execute_script(
+        "return Array.from(document.querySelectorAll('input, select, button'))"
+        ".filter(e => !(e.labels && e.labels.length) && !e.textContent.trim()).map(e => e.id || e.outerHTML)")
+    check("every control has a label", not unlabelled, str(unlabelled))
+    # From the keyboard alone: Tab reaches every control of the form, in the page's order.
+    reached = []
+    for _ in range(20):  # more than one round of the page's tab stops
+        ActionChains(driver).send_keys(Keys.TAB).perform()  # to whatever has focus (send_keys on a file input names a file)
+        reached.append(driver.switch_to.active_element.get_attribute("id"))
+    wanted = ["files", "opt-size", "opt-views", "opt-spp", "opt-format", "opt-background", "opt-up", "start"]
+    first = reached.index("files") if "files" in reached else 0
+    round_ = reached[first:] + reached[:first]
+    check("Tab reaches the files, every option and the start button in order",
+          [r for r in round_ if r in wanted][:len(wanted)] == wanted, str(reached))
+    for _ in range(20):
+        if driver.switch_to.active_element.get_attribute("id") == "start":
+            break
+        ActionChains(driver).send_keys(Keys.TAB).perform()
+    ActionChains(driver).send_keys(Keys.ENTER).perform()  # the start button focused: the keyboard starts the job
     end = wait_for_end(driver, 90)
     check("the Duck's job is done", end == "Done", f"{end}: {text(driver, 'status')} {text(driver, 'error')}")
     check("the progress bar reached the end", driver.find_element(By.ID, "progress").get_property("value") == 1)
@@ -343,6 +363,59 @@ def test_key(driver, work):
         server.stop()
 
 
+def submit(url, query, path):
+    """POST /v1/jobs without waiting: the job's id."""
+    boundary = uuid.uuid4().hex
+    body = (f"--{boundary}\r\nContent-Disposition: form-data; name=\"file0\"; filename=\"{os.path.basename(path)}\"\r\n\r\n").encode() \
+        + open(path, "rb").read() + f"\r\n--{boundary}--\r\n".encode()
+    request = urllib.request.Request(f"{url}/v1/jobs?{query}", body, {"Content-Type": f"multipart/form-data; boundary={boundary}"})
+    with urllib.request.urlopen(request, timeout=60) as r:
+        return json.load(r)["id"]
+
+
+def test_busy(driver, work):
+    """A full queue: the page's upload gets 429, says when it retries, and retries once by itself."""
+    server = Server(work, "serve-busy", "--queue.max_queued", "1", "--queue.workers", "1")
+    try:
+        running = submit(server.url, "size=512&spp=1024&views=4", SLOW)
+        queued = submit(server.url, "size=500&spp=1024&views=4", SLOW)
+        driver.get(server.url + "/")
+        set_field(driver, "opt-size", "32")
+        set_field(driver, "opt-views", "1")
+        set_field(driver, "opt-spp", "1")
+        driver.find_element(By.ID, "files").send_keys(DUCK)
+        driver.find_element(By.ID, "start").click()
+        WebDriverWait(driver, 30, 0.1).until(lambda d: "Retrying in" in text(d, "status"))
+        status = text(driver, "status")
+        check("a 429 says when the page retries", re.search(r"\b429 busy: .*Retrying in [1-5] s", status) is not None, status)
+        for job in (queued, running):  # the queue empties before the retry
+            urllib.request.urlopen(urllib.request.Request(f"{server.url}/v1/jobs/{job}", method="DELETE"), timeout=30).close()
+        end = wait_for_end(driver, 60)
+        check("the retry went through", end == "Done", f"{end}: {text(driver, 'status')} {text(driver, 'error')}")
+        posts = re.findall(r"POST /v1/jobs (\d+)", open(server.log_path).read())
+        check("one 429, then the one retry", posts == ["202", "202", "429", "202"], str(posts))
+    finally:
+        server.stop()
+
+
+def test_forgotten(driver, work):
+    """A job the service no longer keeps (queue.keep_finished 0 forgets it as it ends): the 404 is said."""
+    server = Server(work, "serve-forgetful", "--queue.keep_finished", "0")
+    try:
+        driver.get(server.url + "/")
+        set_field(driver, "opt-size", "32")
+        set_field(driver, "opt-views", "1")
+        set_field(driver, "opt-spp", "1")
+        driver.find_element(By.ID, "files").send_keys(DUCK)
+        driver.find_element(By.ID, "start").click()
+        end = wait_for_end(driver, 60)
+        code, detail = text(driver, "error-code"), text(driver, "error-detail")
+        check("a forgotten job fails as not_found, saying it is no longer kept", end == "Failed" and code == "not_found"
+              and "no longer keeps" in detail, f"{end}: {code} / {detail}")
+    finally:
+        server.stop()
+
+
 def main():
     os.makedirs(ARTIFACTS, exist_ok=True)
     work = tempfile.mkdtemp(prefix="vantage-page-")
@@ -359,7 +432,8 @@ def main():
             check("the page's CSP", csp == "default-src 'self'; img-src 'self' data: blob:; object-src 'none'; frame-ancestors 'none'", csp)
             check("nosniff", r.headers.get("X-Content-Type-Options") == "nosniff")
         for name, run in (("duck", lambda: test_duck(driver, server, downloads)), ("errors", lambda: test_errors(driver, server, work)),
-                          ("cancel", lambda: test_cancel(driver, server)), ("key", lambda: test_key(driver, work))):
+                          ("cancel", lambda: test_cancel(driver, server)), ("key", lambda: test_key(driver, work)),
+                          ("busy", lambda: test_busy(driver, work)), ("forgotten", lambda: test_forgotten(driver, work))):
             start = time.monotonic()
             try:
                 run()
