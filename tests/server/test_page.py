@@ -295,6 +295,22 @@ def test_errors(driver, server, work):
     check("no result is shown", not visible(driver, "result-section"))
     screenshot(driver, 1280, os.path.join(ARTIFACTS, "truncated-glb.png"))
 
+    # Markup in a file name and in an error message (the service quotes the missing buffer's
+    # URI) stays text.
+    markup = "<img src=x onerror=window.injected=1>"
+    hostile = os.path.join(work, f"{markup}.gltf")
+    with open(hostile, "w") as f:
+        json.dump({"asset": {"version": "2.0"}, "buffers": [{"byteLength": 36, "uri": f"{markup}.bin"}]}, f)
+    driver.get(server.url + "/")
+    driver.find_element(By.ID, "files").send_keys(hostile)
+    driver.find_element(By.ID, "start").click()
+    end = wait_for_end(driver, 60)
+    message = text(driver, "error-message")
+    check("markup in a file name is shown as text", markup in text(driver, "file-list"), text(driver, "file-list"))
+    check("markup quoted in an error message is shown as text", end == "Failed" and markup in message, f"{end}: {message}")
+    check("and neither became an element", driver.execute_script(
+        "return document.querySelectorAll('#file-list img, #error-section img').length === 0 && window.injected === undefined"))
+
     big = os.path.join(work, "big.stl")
     with open(big, "wb") as f:
         f.write(b"\0" * (UPLOAD_LIMIT + (1 << 20)))
