@@ -400,6 +400,7 @@
     if (typeof result.covered_interest === 'number') addFact('covered_interest', 'Interest covered', result.covered_interest.toFixed(3));
     addFact('files', 'Files', (m.files || []).map((f) => `${f.name} (${formatBytes(f.bytes)})`).join(', '));
     addFact('sha256', 'Upload SHA-256', m.sha256 || '');
+    ui.facts.lastChild.classList.add('digest');
   }
 
   function showTimings(result) {
@@ -579,7 +580,8 @@
 
   /**
    * Whether the service wants a key, and whether the stored one is good: the status of a job
-   * that cannot exist (ids are 16 hex digits) answers 401 without a valid key and 404 with one.
+   * that cannot exist (the service's ids are 32 hex digits) answers 401 without a valid key and
+   * 404 with one.
    */
   async function checkKey() {
     const answer = await request('GET', '/v1/jobs/0');
