@@ -434,6 +434,9 @@ def test_forgotten(driver, work):
 
 def main():
     os.makedirs(ARTIFACTS, exist_ok=True)
+    for old in os.listdir(ARTIFACTS):  # only this run's screenshots stay
+        if old.endswith(".png"):
+            os.remove(os.path.join(ARTIFACTS, old))
     work = tempfile.mkdtemp(prefix="vantage-page-")
     server = Server(work, "serve", "--limits.max_upload_bytes", str(UPLOAD_LIMIT))
     driver = None
