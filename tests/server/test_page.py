@@ -4,7 +4,7 @@
 
     test_page.py VANTAGE_BINARY SHARED_MODELS_DIR ARTIFACTS_DIR
 
-Uploads the shared Duck through the file input and checks that the page reaches the end, that
+Uploads the shared Duck through the file input (and its .gltf with the .bin and texture) and checks that the page reaches the end, that
 every view image and the heat map decode at the asked size, and that the facts and views it
 shows are those of the JSON a direct HTTP request for the same upload gets; uploads a truncated
 GLB and an upload over the limit and checks the errors shown; cancels a slow job and checks the
@@ -324,6 +324,24 @@ def test_errors(driver, server, work):
     screenshot(driver, 1280, os.path.join(ARTIFACTS, "too-large.png"))
 
 
+def test_gltf_files(driver, server):
+    """A .gltf with its .bin and texture, picked together: one multipart request of three parts."""
+    folder = os.path.join(MODELS, "gltf-sample-assets/Duck/glTF")
+    names = ["Duck.gltf", "Duck0.bin", "DuckCM.png"]
+    driver.get(server.url + "/")
+    set_field(driver, "opt-size", "32")
+    set_field(driver, "opt-views", "1")
+    set_field(driver, "opt-spp", "1")
+    driver.find_element(By.ID, "files").send_keys("\n".join(os.path.join(folder, n) for n in names))
+    driver.find_element(By.ID, "start").click()
+    end = wait_for_end(driver, 60)
+    check("a .gltf with its .bin and texture is done", end == "Done", f"{end}: {text(driver, 'error')}")
+    files = driver.find_element(By.CSS_SELECTOR, '#facts dd[data-fact="files"]').text
+    check("the result lists the three files", all(n in files for n in names), files)
+    fmt = driver.find_element(By.CSS_SELECTOR, '#facts dd[data-fact="format"]').text
+    check("as a gltf", fmt == "gltf", fmt)
+
+
 def test_cancel(driver, server):
     driver.get(server.url + "/")
     set_field(driver, "opt-size", "1024")
@@ -451,7 +469,7 @@ def main():
             check("the page's CSP", csp == "default-src 'self'; img-src 'self' data: blob:; object-src 'none'; frame-ancestors 'none'", csp)
             check("nosniff", r.headers.get("X-Content-Type-Options") == "nosniff")
         for name, run in (("duck", lambda: test_duck(driver, server, downloads)), ("errors", lambda: test_errors(driver, server, work)),
-                          ("cancel", lambda: test_cancel(driver, server)), ("key", lambda: test_key(driver, work)),
+                          ("gltf-files", lambda: test_gltf_files(driver, server)), ("cancel", lambda: test_cancel(driver, server)), ("key", lambda: test_key(driver, work)),
                           ("busy", lambda: test_busy(driver, work)), ("forgotten", lambda: test_forgotten(driver, work))):
             start = time.monotonic()
             try:
