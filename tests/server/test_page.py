@@ -325,7 +325,7 @@ def test_errors(driver, server, work):
 
 
 def test_gltf_files(driver, server):
-    """A .gltf with its .bin and texture, picked together: one multipart request of three parts."""
+    """A .gltf with its .bin and texture, dropped together: one multipart request of three parts."""
     folder = os.path.join(MODELS, "gltf-sample-assets/Duck/glTF")
     names = ["Duck.gltf", "Duck0.bin", "DuckCM.png"]
     driver.get(server.url + "/")
@@ -333,6 +333,19 @@ def test_gltf_files(driver, server):
     set_field(driver, "opt-views", "1")
     set_field(driver, "opt-spp", "1")
     driver.find_element(By.ID, "files").send_keys("\n".join(os.path.join(folder, n) for n in names))
+    # Dropped instead: the picked File objects moved into a drop event on the drop zone (Selenium
+    # cannot drag files from the desktop), the input emptied.
+    listed = driver.execute_script("""
+        const input = document.getElementById('files');
+        const dt = new DataTransfer();
+        for (const f of input.files) dt.items.add(f);
+        input.value = '';
+        input.dispatchEvent(new Event('change'));
+        const before = document.querySelectorAll('#file-list li').length;
+        document.getElementById('drop-zone').dispatchEvent(new DragEvent('drop', {dataTransfer: dt, bubbles: true, cancelable: true}));
+        return before;""")
+    WebDriverWait(driver, 10).until(lambda d: len(d.find_elements(By.CSS_SELECTOR, "#file-list li")) == 3)
+    check("the emptied input lists nothing; the drop lists the three files", listed == 0, str(listed))
     driver.find_element(By.ID, "start").click()
     end = wait_for_end(driver, 60)
     check("a .gltf with its .bin and texture is done", end == "Done", f"{end}: {text(driver, 'error')}")
