@@ -45,6 +45,7 @@ std::string viewsJson(const engine::ViewResult& r) {
               {"up", vec(r.up)},          {"views", views},
               {"up_estimate", upEstimateJson(r.upEstimate)},
               {"front", r.hasFront ? vec(r.front) : json(nullptr)},
+              {"front_lean", r.frontLean},
               {"covered_interest", r.coveredInterest}, {"symmetry_planes", planes},
               {"timings_ms", r.timingsMs}};
     return j.dump(2, ' ', false, json::error_handler_t::replace) + "\n";

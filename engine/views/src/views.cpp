@@ -260,7 +260,8 @@ void validate(const ViewOptions& o) {
 /// vertical; the end of its horizontal axis that the interest leans to. None without a
 /// vertical plane or a clear lean.
 bool interestFront(const std::vector<Vec3f>& points, const std::vector<float>& interest, Vec3f center,
-                   const std::vector<SymmetryPlane>& planes, Vec3f up, float radius, float lean, Vec3f& front) {
+                   const std::vector<SymmetryPlane>& planes, Vec3f up, float radius, float lean, Vec3f& front,
+                   float& measured) {
     for (const auto& p : planes) {
         if (std::fabs(dot(p.normal, up)) > std::sin(10 * kDegree)) continue;
         const Vec3f axis = normalizedOr(cross(p.normal, up), {});
@@ -272,6 +273,7 @@ bool interestFront(const std::vector<Vec3f>& points, const std::vector<float>& i
         }
         if (!(weights > 0) || points.empty()) return false;
         const double shift = weighted / weights - plain / double(points.size());
+        measured = float(std::fabs(shift) / radius);
         if (std::fabs(shift) < lean * radius) return false;
         front = shift > 0 ? axis : axis * -1.f;
         return true;
@@ -374,7 +376,7 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
     }
     sel.interest = &interest;  // the selection's own interest from here on
     r.hasFront = interestFront(samples.positions, interest, r.center, r.symmetryPlanes, frame.up, r.radius,
-                               o.frontLean, r.front);
+                               o.frontLean, r.front, r.frontLean);
 
     auto allowed = [&](Vec3f d) {
         float e = elevationDeg(frame, d);

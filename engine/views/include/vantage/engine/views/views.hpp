@@ -82,6 +82,7 @@ struct ViewResult {
     UpEstimate upEstimate;     // where `up` came from; its candidates when estimated
     bool hasFront = false;     // a front was found (symmetry plane + interest)
     Vec3f front;               // unit, horizontal: towards a viewer facing the model's front
+    float frontLean = 0;       // how far (× radius) the interest leans along the vertical symmetry plane
     std::vector<View> views;  // in rank order
     float coveredInterest = 0;  // Σ of the views' interest gains
     std::vector<SymmetryPlane> symmetryPlanes;
