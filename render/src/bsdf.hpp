@@ -43,6 +43,11 @@ class EnergyTables {
     /// The density per solid angle with which sampleMultiple draws a direction of this cos θ.
     float multiplePdf(float cosTheta, Row) const;
 
+    /// The perceptual roughness of a row: 0 to 1 with both ends on rows, so that roughness 1
+    /// (glTF's default) is a row's own value, not the clamped 0.98 of a grid of cell centres,
+    /// which lost 1.5 % of a white rough metal's energy.
+    static float rowRoughness(int row);
+
   private:
     /// Column position of cosTheta: the lower column and the fraction towards the next.
     static int column(float cosTheta, float& t);

@@ -17,6 +17,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 
 using namespace vantage;
@@ -151,27 +152,98 @@ render::FloatImage decodePng(const std::vector<uint8_t>& bytes) {
 
 }  // namespace
 
-TEST(RenderFurnace, WhiteDiffuseAndRoughMetalSpheresAreOneUnderAWhiteSky) {
-    const engine::TriangleMesh sphere = test::icosphere(4);
+// White furnace: a closed convex polyhedron (an icosphere with flat facets: no shading normal
+// differs from its facet's) under a constant environment L. Every direction a facet reflects
+// into leaves the object (convex), so a pixel's radiance is L × R(ω_o), R the BSDF's directional
+// albedo, after one bounce: a path of two segments (camera ray + the bounce that escapes, with
+// the shadow ray at the hit) is already exact and longer ones add nothing. For a white base colour every
+// glTF material here must have R = 1 (energy conserved, none created): the diffuse base takes
+// what the specular lobe leaves, Kulla-Conty returns what single scattering loses. Raw linear
+// radiance: RenderResult::image is linear before encodeImage applies a tone curve, and the
+// denoiser is off. 1024 Sobol samples per pixel; the 1 % bound is on every fully covered pixel.
+struct FurnaceCase {
+    const char* name;
+    float metallic, roughness;
+    int samplesPerPixel;  // to bring each pixel's noise (σ) under 0.25 %
+};
+// Rough metal's estimates vary most (σ ≈ 1.3 % per pixel at 1,024 samples against 0.3 % for
+// diffuse): f·cos ∝ 1 / cos θo at grazing views with α = 1, whichever strategy samples it.
+const FurnaceCase kFurnaceCases[] = {{"white diffuse", 0, 1, 4096},         {"white dielectric 0.05", 0, 0.05f, 4096},
+                                     {"white dielectric 1", 0, 1, 4096},    {"white metal 0.05", 1, 0.05f, 1024},
+                                     {"white metal 0.3", 1, 0.3f, 4096},     {"white metal 1", 1, 1, 32768}};
+
+render::RenderOptions furnaceOptions(float environment, int samplesPerPixel) {
     render::RenderOptions o;
-    o.width = o.height = 48;
-    o.samplesPerPixel = 256;
+    o.width = o.height = 12;
+    o.samplesPerPixel = samplesPerPixel;
+    o.maxPathLength = 64;
     o.denoise = false;
     o.lighting = render::Lighting::Uniform;
-    for (float metallic : {0.f, 1.f})
-        for (float roughness : {0.3f, 0.7f, 1.f}) {
-            SCOPED_TRACE("metallic " + std::to_string(metallic) + " roughness " + std::to_string(roughness));
-            engine::Material m;
-            m.baseColorFactor = {1, 1, 1, 1};
-            m.metallicFactor = metallic, m.roughnessFactor = roughness;
-            render::RenderResult r = renderFrom(sceneOf(sphere, m), {0.3f, 0.4f, 1}, o);
-            for (int c = 0; c < 3; ++c) {
-                Stats s = coveredStats(r.image, c, 1);
-                ASSERT_GT(s.pixels, 500u);
-                EXPECT_NEAR(s.mean, 1.0, 0.02);
-                EXPECT_LT(s.maxDeviation, 0.25);  // 256 samples of a near-constant integrand
-            }
-        }
+    o.uniformRadiance = {environment, environment, environment};
+    return o;
+}
+
+/// Fully covered pixels' channel values of a furnace render, with the largest |v / expected − 1|.
+struct FurnaceStats {
+    size_t pixels = 0;
+    double worst = 0;
+};
+FurnaceStats furnaceStats(const render::FloatImage& img, const std::function<double(size_t pixel, int c)>& expected) {
+    FurnaceStats s;
+    for (size_t i = 0; i < size_t(img.width) * size_t(img.height); ++i) {
+        if (img.rgba[4 * i + 3] < 1) continue;
+        ++s.pixels;
+        for (int c = 0; c < 3; ++c) s.worst = std::max(s.worst, std::fabs(double(img.rgba[4 * i + size_t(c)]) / expected(i, c) - 1));
+    }
+    return s;
+}
+
+TEST(RenderFurnace, WhiteMaterialsReflectExactlyTheConstantEnvironmentAtEveryPixel) {
+    const engine::TriangleMesh sphere = test::icosphere(3);
+    const float environment = 0.5f;
+    for (const FurnaceCase& fc : kFurnaceCases) {
+        const render::RenderOptions o = furnaceOptions(environment, fc.samplesPerPixel);
+        SCOPED_TRACE(fc.name);
+        engine::Material m;
+        m.baseColorFactor = {1, 1, 1, 1};
+        m.metallicFactor = fc.metallic, m.roughnessFactor = fc.roughness;
+        const render::RenderResult r = renderFrom(sceneOf(sphere, m, false), {0.3f, 0.4f, 1}, o);
+        const FurnaceStats s = furnaceStats(r.image, [&](size_t, int) { return double(environment); });
+        ASSERT_GT(s.pixels, 60u);
+        EXPECT_LT(s.worst, 0.01) << fc.name;
+    }
+}
+
+// Grey diffuse furnace on the same convex polyhedron: R is again all there is, and for a glTF
+// dielectric of base colour a it is R(ω_o) = S(ω_o) + a (1 − S(ω_o)), S the specular lobe's
+// albedo (F0 = 0.04, its Fresnel share reflected whatever the base), the base taking what S leaves.
+// A Lambert surface (S = 0) gives a L; on a non-convex object the bounces between its parts
+// would add a geometric series (a + a² + …), which convexity rules out. S is measured, not
+// assumed: the black base (a = 0) renders L S, at the same samples, so L_a = L_0 + a (L − L_0)
+// per pixel. Each side of that relation is a separate render; the diffuse normalisation, the
+// lobe selection and their MIS weights all enter it.
+TEST(RenderFurnace, AGreyDiffuseSphereReflectsItsAlbedosShareOfTheEnvironment) {
+    const engine::TriangleMesh sphere = test::icosphere(3);
+    const float environment = 0.5f, a = 0.5f;
+    const render::RenderOptions o = furnaceOptions(environment, 4096);
+    auto renderBase = [&](float base) {
+        engine::Material m;
+        m.baseColorFactor = {base, base, base, 1};
+        m.metallicFactor = 0, m.roughnessFactor = 1;
+        return renderFrom(sceneOf(sphere, m, false), {0.3f, 0.4f, 1}, o).image;
+    };
+    const render::FloatImage black = renderBase(0), grey = renderBase(a);
+    const FurnaceStats s = furnaceStats(grey, [&](size_t i, int c) {
+        const double specular = black.rgba[4 * i + size_t(c)];
+        return specular + a * (environment - specular);
+    });
+    ASSERT_GT(s.pixels, 60u);
+    EXPECT_LT(s.worst, 0.01);
+    // and S is the small share it should be at roughness 1: F0 = 0.04 times what masking and
+    // shadowing let through (0.31 head-on), plus Fresnel's rise towards grazing views.
+    const Stats specular = coveredStats(black, 1, 0);
+    EXPECT_GT(specular.mean, 0.01 * environment);
+    EXPECT_LT(specular.mean, 0.05 * environment);
 }
 
 TEST(RenderBsdf, SamplesAgreeWithEvalAndPdfAverageTheAlbedoAndWeighNearIt) {
@@ -905,4 +977,32 @@ TEST(RenderCulling, ASmallObjectInAWideFrameLeavesMostCellsEmpty) {
     // ... and the sphere is still there (which rays may be skipped: the test above).
     for (size_t i = 0; i < size_t(o.width) * size_t(o.height); ++i) covered += image.image.rgba[4 * i + 3] > 0;
     EXPECT_GT(covered, 40u);
+}
+TEST(RenderBsdf, EvalIntegratesToTheAlbedoItReports) {
+    // Brute-force quadrature of f·cos over the hemisphere (a 1,024² midpoint grid in cos θ and
+    // φ, independent of the BSDF's sampling and of its tables' quadrature) for white metal,
+    // where the Kulla-Conty lobe must return exactly what single scattering loses: with the
+    // tables' rows at cell centres roughness 1 read the row of 0.98 and lost 1.7 %, and a uniform
+    // grid over GGX's long tail lost 1 % at 0.3. (Roughness 0.05 is too narrow for this grid.)
+    const render::EnergyTables& tables = render::EnergyTables::shared();
+    for (float roughness : {0.3f, 0.6f, 1.f}) {
+        render::Material m;
+        m.metallic = 1, m.roughness = roughness, m.baseColor = {1, 1, 1};
+        const render::MaterialTerms terms(m, tables);
+        for (float c : {0.1f, 0.5f, 0.8f, 0.99f}) {
+            SCOPED_TRACE(testing::Message() << "roughness " << roughness << ", cos θo " << c);
+            const render::Bsdf bsdf(terms, render::Frame({0, 0, 1}), {std::sqrt(1 - c * c), 0, c}, tables);
+            constexpr int n = 1024;
+            double total = 0;
+            for (int i = 0; i < n; ++i)
+                for (int j = 0; j < n; ++j) {
+                    const double mu = (i + 0.5) / n, s = std::sqrt(1 - mu * mu);
+                    const engine::Vec2f cs = render::cosSin2Pi(float((j + 0.5) / n));
+                    total += double(render::luminance(bsdf.eval({float(s) * cs.x, float(s) * cs.y, float(mu)})));
+                }
+            total *= 2 * M_PI / (double(n) * n);
+            EXPECT_NEAR(total, render::luminance(bsdf.albedo()), 0.005);
+            EXPECT_NEAR(total, 1.0, 0.005);
+        }
+    }
 }
