@@ -35,15 +35,18 @@ inline float expNegative(float x) {
 /// floats: guides (normal, albedo, depth, coverage) and, per pass, irradiance, its luminance
 /// and variance.
 struct Planes {
-    explicit Planes(size_t n) : storage(13 * n) {
+    explicit Planes(size_t n) : storage(16 * n) {
         float* at = storage.data();
-        for (float** plane : {&nx, &ny, &nz, &ax, &ay, &az, &depth, &covered, &r, &g, &b, &lum, &var}) *plane = at, at += n;
+        for (float** plane : {&nx, &ny, &nz, &ax, &ay, &az, &sr, &sm, &so, &depth, &covered, &r, &g, &b, &lum, &var}) *plane = at, at += n;
     }
-    engine::LargeVector<float> storage;  // one block: thirteen small ones each faulted in 4 KB pages
-    float *nx, *ny, *nz, *ax, *ay, *az, *depth, *covered, *r, *g, *b, *lum, *var;
+    engine::LargeVector<float> storage;  // one block: sixteen small ones each faulted in 4 KB pages
+    float *nx, *ny, *nz, *ax, *ay, *az, *sr, *sm, *so, *depth, *covered, *r, *g, *b, *lum, *var;
 };
 
 constexpr float kKernel[2] = {1.f / 2, 1.f / 4};  // linear B-spline: 3 × 3 taps
+// Edge stops per squared difference: albedo's and the surface guide's (roughness, metallic,
+// occlusion). A tap 0.1 away in albedo weighs e^−1; in roughness, e^−kSurfaceStop / 100.
+constexpr float kAlbedoStop = 100.f, kSurfaceStop = 100.f;
 
 /// One pixel of one pass. filterEight does the same arithmetic in the same order on eight
 /// pixels at once, so both give the same bits.
@@ -70,9 +73,10 @@ void filterPixel(const Planes& P, int w, int h, int x, int y, int step, engine::
             if (wn < 1e-4f) continue;  // a crease: the tap would weigh nothing
             const float k = kKernel[std::abs(dx)] * kKernel[std::abs(dy)];
             const float dax = P.ax[p] - P.ax[q], day = P.ay[p] - P.ay[q], daz = P.az[p] - P.az[q];
-            // depth, albedo and luminance stops in one exponential
-            const float e = std::fabs(P.depth[p] - P.depth[q]) * depthScale + (dax * dax + day * day + daz * daz) * 100.f +
-                            std::fabs(P.lum[p] - P.lum[q]) * lumScale;
+            const float dsr = P.sr[p] - P.sr[q], dsm = P.sm[p] - P.sm[q], dso = P.so[p] - P.so[q];
+            // depth, albedo, surface and luminance stops in one exponential
+            const float e = std::fabs(P.depth[p] - P.depth[q]) * depthScale + (dax * dax + day * day + daz * daz) * kAlbedoStop +
+                            (dsr * dsr + dsm * dsm + dso * dso) * kSurfaceStop + std::fabs(P.lum[p] - P.lum[q]) * lumScale;
             const float wt = k * wn * expNegative(e);
             sr += P.r[q] * wt, sg += P.g[q] * wt, sb += P.b[q] * wt;
             wsum += wt;
@@ -114,6 +118,7 @@ __attribute__((target("avx2"))) void filterEight(const Planes& P, int w, int h, 
     }
     const __m256 nxp = _mm256_loadu_ps(P.nx + p), nyp = _mm256_loadu_ps(P.ny + p), nzp = _mm256_loadu_ps(P.nz + p);
     const __m256 axp = _mm256_loadu_ps(P.ax + p), ayp = _mm256_loadu_ps(P.ay + p), azp = _mm256_loadu_ps(P.az + p);
+    const __m256 srp = _mm256_loadu_ps(P.sr + p), smp = _mm256_loadu_ps(P.sm + p), sop = _mm256_loadu_ps(P.so + p);
     const __m256 dp = _mm256_loadu_ps(P.depth + p), lp = _mm256_loadu_ps(P.lum + p), vp = _mm256_loadu_ps(P.var + p);
     const __m256 lumScale = _mm256_div_ps(_mm256_set1_ps(1.f), _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(4.f), _mm256_sqrt_ps(_mm256_max_ps(vp, zero))), _mm256_set1_ps(1e-3f)));
     const __m256 depthScale = _mm256_div_ps(_mm256_set1_ps(1.f), _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(_mm256_set1_ps(0.02f), dp), _mm256_set1_ps(float(step))), _mm256_set1_ps(1e-6f)));
@@ -131,8 +136,12 @@ __attribute__((target("avx2"))) void filterEight(const Planes& P, int w, int h, 
             const __m256 k = _mm256_set1_ps(kKernel[std::abs(dx)] * kKernel[std::abs(dy)]);
             const __m256 dax = _mm256_sub_ps(axp, _mm256_loadu_ps(P.ax + q)), day = _mm256_sub_ps(ayp, _mm256_loadu_ps(P.ay + q)), daz = _mm256_sub_ps(azp, _mm256_loadu_ps(P.az + q));
             const __m256 da2 = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dax, dax), _mm256_mul_ps(day, day)), _mm256_mul_ps(daz, daz));
-            const __m256 e = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_and_ps(absMask, _mm256_sub_ps(dp, _mm256_loadu_ps(P.depth + q))), depthScale),
-                                                         _mm256_mul_ps(da2, _mm256_set1_ps(100.f))),
+            const __m256 dsr = _mm256_sub_ps(srp, _mm256_loadu_ps(P.sr + q)), dsm = _mm256_sub_ps(smp, _mm256_loadu_ps(P.sm + q)), dso = _mm256_sub_ps(sop, _mm256_loadu_ps(P.so + q));
+            const __m256 ds2 = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dsr, dsr), _mm256_mul_ps(dsm, dsm)), _mm256_mul_ps(dso, dso));
+            // the scalar path's order: ((depth + albedo) + surface) + luminance
+            const __m256 e = _mm256_add_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_and_ps(absMask, _mm256_sub_ps(dp, _mm256_loadu_ps(P.depth + q))), depthScale),
+                                                                       _mm256_mul_ps(da2, _mm256_set1_ps(kAlbedoStop))),
+                                                         _mm256_mul_ps(ds2, _mm256_set1_ps(kSurfaceStop))),
                                            _mm256_mul_ps(_mm256_and_ps(absMask, _mm256_sub_ps(lp, _mm256_loadu_ps(P.lum + q))), lumScale));
             const __m256 wt = _mm256_and_ps(use, _mm256_mul_ps(_mm256_mul_ps(k, wn), expNegative8(e)));
             sr = _mm256_add_ps(sr, _mm256_mul_ps(_mm256_loadu_ps(P.r + q), wt));
@@ -180,6 +189,8 @@ void denoise(GuideBuffers& g, int iterations) {
     for (size_t i = 0; i < n; ++i) {
         planes.nx[i] = g.normal[i].x, planes.ny[i] = g.normal[i].y, planes.nz[i] = g.normal[i].z;
         planes.ax[i] = g.albedo[i].x, planes.ay[i] = g.albedo[i].y, planes.az[i] = g.albedo[i].z;
+        const Vec3f surface = g.surface.size() == n ? g.surface[i] : Vec3f{};
+        planes.sr[i] = surface.x, planes.sm[i] = surface.y, planes.so[i] = surface.z;
         planes.depth[i] = g.depth[i], planes.covered[i] = g.coverage[i] > 0 ? 1.f : 0.f;
     }
     for (int it = 0, step = 1; it < iterations; ++it, step *= 2) {

@@ -1,6 +1,9 @@
 // An edge-avoiding à-trous wavelet filter (Dammertz et al. 2010) guided by the first hit's
-// albedo, normal and depth, with a colour weight scaled by each pixel's own sample variance
-// (as SVGF does), on demodulated irradiance so that texture detail is kept. Open Image Denoise
+// albedo, normal, depth and surface (roughness, metallic, occlusion), with a colour weight
+// scaled by each pixel's own sample variance (as SVGF does), on irradiance demodulated by the
+// albedo (base colour and texture, through the BSDF's directional albedo) and multiplied back,
+// so that texture detail is kept: what albedo holds by the demodulation, what roughness and
+// occlusion maps hold (a worn metal's scratches and grime) by their edge stop. Open Image Denoise
 // would do better; it is not in Debian. Each pass is 3 × 3 taps (linear B-spline) at a doubling
 // step: on the bunny at 16 spp the error against a 1,024-spp reference is 0.0090 against 0.0085
 // with 5 × 5 taps (bench_render --quality), for 9 taps instead of 25 per pixel and pass.
@@ -21,6 +24,10 @@ struct GuideBuffers {
     engine::LargeVector<Vec3f> color;  // radiance per pixel (straight, over the pixel's hits)
     engine::LargeVector<Vec3f> emission;  // the part of color the first hits emit (not filtered)
     engine::LargeVector<Vec3f> albedo, normal;
+    // The first hits' roughness, metallic and occlusion: texture detail that is not albedo (a
+    // metal's scratches are rougher, its grime occluded) and that demodulation cannot remove,
+    // so the filter must not average across it. Empty: not a guide.
+    engine::LargeVector<Vec3f> surface;
     engine::LargeVector<float> depth, coverage, variance;  // variance of the pixel mean's luminance
 };
 

@@ -106,6 +106,7 @@ struct PathResult {
     bool hit = false;
     Vec3f emitted;  // the first hit's own emission, part of radiance
     Vec3f albedo, normal;
+    Vec3f surface;  // the first hit's roughness, metallic and occlusion: the denoiser's texture guide
     float depth = 0;
     uint32_t rays = 0;
 };
@@ -152,6 +153,7 @@ struct Tracer {
                 r.depth = rh.ray.tfar * length(dir);
                 r.emitted = sp.emission;
                 occlusion = sp.occlusion;
+                r.surface = {sp.material.roughness, sp.material.metallic, sp.occlusion};
             }
             r.radiance += mul(throughput, sp.emission);
 
@@ -200,7 +202,7 @@ struct Tracer {
 };
 
 struct PixelSums {
-    Vec3f radiance, emitted, albedo, normal;
+    Vec3f radiance, emitted, albedo, normal, surface;
     float hits = 0, depth = 0, lum = 0, lum2 = 0;
 };
 
@@ -321,7 +323,7 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
                             if (!r.hit) continue;
                             Vec3f l = r.radiance, e = r.emitted;
                             if (!std::isfinite(l.x + l.y + l.z)) l = {}, e = {};
-                            px.radiance += l, px.emitted += e, px.albedo += r.albedo, px.normal += r.normal;
+                            px.radiance += l, px.emitted += e, px.albedo += r.albedo, px.normal += r.normal, px.surface += r.surface;
                             px.hits += 1, px.depth += r.depth;
                             float lum = luminance(l);
                             px.lum += lum, px.lum2 += lum * lum;
@@ -339,11 +341,11 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
     GuideBuffers g;
     g.width = w, g.height = h;
     const size_t n = sums.size();
-    g.color.resize(n), g.emission.resize(n), g.albedo.resize(n), g.normal.resize(n), g.depth.resize(n), g.coverage.resize(n), g.variance.resize(n);
+    g.color.resize(n), g.emission.resize(n), g.albedo.resize(n), g.surface.resize(n), g.normal.resize(n), g.depth.resize(n), g.coverage.resize(n), g.variance.resize(n);
     for (size_t i = 0; i < n; ++i) {
         const PixelSums& p = sums[i];
         float inv = p.hits > 0 ? 1 / p.hits : 0;
-        g.color[i] = p.radiance * inv, g.emission[i] = p.emitted * inv, g.albedo[i] = p.albedo * inv;
+        g.color[i] = p.radiance * inv, g.emission[i] = p.emitted * inv, g.albedo[i] = p.albedo * inv, g.surface[i] = p.surface * inv;
         g.normal[i] = normalizedOr(p.normal, {0, 0, 1});
         g.depth[i] = p.depth * inv;
         g.coverage[i] = p.hits / float(done);

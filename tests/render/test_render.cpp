@@ -3,6 +3,7 @@
 #include "mesh_builders.hpp"
 
 #include "vantage/engine/core/error.hpp"
+#include "vantage/engine/core/sample_stream.hpp"
 #include "vantage/engine/load/load.hpp"
 #include "vantage/render/render.hpp"
 
@@ -1005,4 +1006,105 @@ TEST(RenderBsdf, EvalIntegratesToTheAlbedoItReports) {
             EXPECT_NEAR(total, 1.0, 0.005);
         }
     }
+}
+
+/// Texture 0 of the scene: n × n texels of uniform noise (a fixed stream), RGBA, each texel
+/// `texel(v)` for its noise value v in [0, 1); nearest-filtered, so each texel is a sharp square.
+void addNoiseTexture(engine::Scene& s, int n, const std::function<std::array<uint8_t, 4>(float)>& texel) {
+    engine::Image img;
+    img.width = img.height = n, img.channels = 4;
+    engine::SampleStream noise{2026};
+    for (int i = 0; i < n * n; ++i) {
+        const auto c = texel(noise.next());
+        img.pixels.insert(img.pixels.end(), c.begin(), c.end());
+    }
+    s.images.push_back(img);
+    engine::Texture t;
+    t.image = int(s.images.size() - 1);
+    t.sampler.magFilter = engine::Filter::Nearest;
+    t.sampler.wrapS = t.sampler.wrapT = engine::Wrap::ClampToEdge;
+    s.textures.push_back(t);
+}
+
+struct DenoiseErrors {
+    double raw = 0, denoised = 0;  // RMSE of linear radiance against the reference
+    double detailKept = 0;         // correlation of the denoised image's detail with the reference's
+};
+
+/// A quad filling the frame under the studio lights, at 16 samples raw and denoised, against
+/// 1,024 raw samples. Detail: each pixel minus its 5 × 5 mean, so the texture's fine structure
+/// is compared, not the lighting's slow gradient.
+DenoiseErrors denoiseErrors(const engine::Scene& s) {
+    render::RenderOptions o;
+    o.width = o.height = 48;
+    o.margin = 0;
+    o.samplesPerPixel = 1024;
+    o.denoise = false;
+    render::Renderer renderer(s);
+    const render::CameraView cam = renderer.frame({0.25f, 0.2f, 1}, o);
+    const render::FloatImage reference = renderer.render(cam, o).image;
+    o.samplesPerPixel = 16;
+    const render::FloatImage raw = renderer.render(cam, o).image;
+    o.denoise = true;
+    const render::FloatImage denoised = renderer.render(cam, o).image;
+    const int w = o.width, h = o.height;
+    auto lum = [&](const render::FloatImage& img, int x, int y) {
+        const float* p = &img.rgba[4 * size_t(y * w + x)];
+        return double(render::luminance({p[0], p[1], p[2]}));
+    };
+    auto detail = [&](const render::FloatImage& img, int x, int y) {
+        double mean = 0;
+        for (int dy = -2; dy <= 2; ++dy)
+            for (int dx = -2; dx <= 2; ++dx) mean += lum(img, x + dx, y + dy) / 25;
+        return lum(img, x, y) - mean;
+    };
+    DenoiseErrors e;
+    std::vector<double> want, got;
+    size_t n = 0;
+    for (int y = 2; y < h - 2; ++y)
+        for (int x = 2; x < w - 2; ++x, ++n) {
+            const double r = lum(reference, x, y);
+            e.raw += (lum(raw, x, y) - r) * (lum(raw, x, y) - r);
+            e.denoised += (lum(denoised, x, y) - r) * (lum(denoised, x, y) - r);
+            want.push_back(detail(reference, x, y)), got.push_back(detail(denoised, x, y));
+        }
+    e.raw = std::sqrt(e.raw / double(n)), e.denoised = std::sqrt(e.denoised / double(n));
+    std::vector<float> a(want.begin(), want.end()), b(got.begin(), got.end());
+    e.detailKept = test::pearson(a, b);
+    return e;
+}
+
+TEST(RenderDenoiser, KeepsAFineBaseColourTextureThatTheLightDoesNotHave) {
+    // A dielectric quad whose base colour is faint noise between 0.4 and 0.6 (24² texels, 2
+    // pixels each: too faint for the albedo's edge stop to hold the filter back): the denoiser
+    // filters the light divided by the first hit's albedo and multiplies it back, so the texture
+    // comes through at its contrast instead of being averaged with its neighbours. Measured:
+    // 16 spp raw 0.0335 RMSE against 1,024 spp, denoised 0.0108, detail correlation 0.970;
+    // without the demodulation 0.0186 and 0.924.
+    engine::Scene s = quadScene({});
+    addNoiseTexture(s, 24, [](float v) {
+        const uint8_t c = uint8_t(std::lround(255 * render::linearToSrgb(0.4f + 0.2f * v)));
+        return std::array<uint8_t, 4>{c, c, c, 255};
+    });
+    s.materials[0].baseColorTexture.texture = 0;
+    s.materials[0].metallicFactor = 0, s.materials[0].roughnessFactor = 0.6f;
+    const DenoiseErrors e = denoiseErrors(s);
+    EXPECT_LT(e.denoised, 0.45 * e.raw);
+    EXPECT_GT(e.detailKept, 0.95);
+}
+
+TEST(RenderDenoiser, KeepsAFineRoughnessTextureOnMetal) {
+    // A gold-coloured metal quad whose roughness is noise between 0.25 and 0.75: the key light's
+    // highlight is sharper or softer texel by texel (a worn metal's scratches), detail the albedo
+    // does not hold, so demodulation cannot keep it; the roughness guide stops the filter there.
+    // Measured: raw 0.0431, denoised 0.0227, detail 0.962; without the surface guide the
+    // denoised image was worse than the raw one (0.0531) and its detail 0.793.
+    engine::Scene s = quadScene({});
+    addNoiseTexture(s, 24, [](float v) { return std::array<uint8_t, 4>{255, uint8_t(std::lround(255 * (0.25f + 0.5f * v))), 255, 255}; });
+    s.materials[0].metallicRoughnessTexture.texture = 0;
+    s.materials[0].baseColorFactor = {1, 0.78f, 0.34f, 1};
+    s.materials[0].metallicFactor = 1, s.materials[0].roughnessFactor = 1;
+    const DenoiseErrors e = denoiseErrors(s);
+    EXPECT_LT(e.denoised, 0.6 * e.raw);
+    EXPECT_GT(e.detailKept, 0.93);
 }
