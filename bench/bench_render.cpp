@@ -1,11 +1,20 @@
 // Path tracing speed: our renderer on the shared OBJ scans at 256² and 512² with the default
 // options (rays/s, samples/s), and the peer, Embree's own `pathtracer` (embree-tools), on the
 // same OBJ with the same camera, resolution, samples per pixel and path length, in the same run.
-// bench_render [--spp N] [--path-length N] [--quality] [MODEL_NAME...]
+// bench_render [--spp N] [--path-length N] [--quality [--reference-spp N]] [MODEL_NAME...]
 // --quality: error of 4-64 spp, with and without the denoiser, against a 1024-spp reference at
-// 256², in display values (tone-mapped sRGB, alpha-weighted), for a scan (stanford-bunny,
-// armadillo), a textured metal-and-glass glTF with normal maps (DamagedHelmet) and a glTF of
-// many coloured parts (2CylinderEngine); MODEL_NAME picks among them.
+// 256², in display values (tone-mapped sRGB, alpha-weighted): RMSE, and SSIM (the detail
+// measure: local means, contrasts and structure, Wang et al. 2004) over the model's pixels,
+// for a scan (stanford-bunny, armadillo), a textured metal-and-glass glTF with normal maps
+// (DamagedHelmet) and a glTF of many coloured parts (2CylinderEngine); MODEL_NAME picks among
+// them. The file uses only the public render API, so it builds against an older tree too
+// (a side-by-side of two versions).
+// bench_render --cycles-side MODEL_FILE X,Y,Z SIZE SPP OUT_PREFIX [--base V]: ours for
+// bench/cycles_compare.py: the view framed from direction X,Y,Z, raw (no denoiser) under a
+// uniform white environment of radiance 1, written as OUT_PREFIX-ours.exr (linear), and the
+// camera as OUT_PREFIX-camera.json for Cycles. --base V: every base colour a flat V (no
+// texture, no vertex colour): 0.5 tells texture decoding from the BSDF, 0 leaves the specular
+// lobe alone.
 #include "shared_models.hpp"
 
 #include "vantage/render/render.hpp"
@@ -15,6 +24,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -42,20 +52,66 @@ double peerMilliseconds(const fs::path& obj, const render::CameraView& cam, int 
     return fps > 0 ? 1000 / fps : -1;
 }
 
-/// Root-mean-square difference of the displayed images (PBR Neutral, sRGB, premultiplied).
+/// A pixel as displayed: PBR Neutral, sRGB, premultiplied by its alpha (over black).
+engine::Vec3f shown(const render::FloatImage& img, size_t i) {
+    engine::Vec3f c = render::toneMap({img.rgba[4 * i], img.rgba[4 * i + 1], img.rgba[4 * i + 2]}, render::ToneMap::PbrNeutral);
+    float alpha = img.rgba[4 * i + 3];
+    return engine::Vec3f{render::linearToSrgb(c.x) * alpha, render::linearToSrgb(c.y) * alpha, render::linearToSrgb(c.z) * alpha};
+}
+
+/// Root-mean-square difference of the displayed images.
 double displayRmse(const render::FloatImage& a, const render::FloatImage& b) {
     double sum = 0;
     const size_t n = size_t(a.width) * size_t(a.height);
     for (size_t i = 0; i < n; ++i) {
-        auto shown = [](const render::FloatImage& img, size_t i) {
-            engine::Vec3f c = render::toneMap({img.rgba[4 * i], img.rgba[4 * i + 1], img.rgba[4 * i + 2]}, render::ToneMap::PbrNeutral);
-            float alpha = img.rgba[4 * i + 3];
-            return engine::Vec3f{render::linearToSrgb(c.x) * alpha, render::linearToSrgb(c.y) * alpha, render::linearToSrgb(c.z) * alpha};
-        };
         engine::Vec3f d = shown(a, i) - shown(b, i);
         sum += double(dot(d, d)) / 3;
     }
     return std::sqrt(sum / double(n));
+}
+
+/// Mean SSIM (Wang, Bovik, Sheikh and Simoncelli 2004: an 11 × 11 Gaussian window of σ = 1.5,
+/// K1 = 0.01, K2 = 0.03, dynamic range 1) of the displayed luminance, over the pixels the
+/// reference `a` covers (the empty background would count as perfect). Written here: OpenImageIO
+/// has no SSIM, and the formula is a few lines of separable blurs.
+double displaySsim(const render::FloatImage& a, const render::FloatImage& b) {
+    const int w = a.width, h = a.height;
+    const size_t n = size_t(w) * size_t(h);
+    std::vector<double> x(n), y(n);
+    auto luma = [](engine::Vec3f c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; };
+    for (size_t i = 0; i < n; ++i) x[i] = luma(shown(a, i)), y[i] = luma(shown(b, i));
+    double kernel[11], ksum = 0;
+    for (int k = -5; k <= 5; ++k) ksum += kernel[k + 5] = std::exp(-k * k / (2 * 1.5 * 1.5));
+    for (double& k : kernel) k /= ksum;
+    auto blur = [&](const std::vector<double>& in) {  // separable, clamped at the borders
+        std::vector<double> tmp(n), out(n);
+        for (int r = 0; r < h; ++r)
+            for (int c = 0; c < w; ++c) {
+                double s = 0;
+                for (int k = -5; k <= 5; ++k) s += kernel[k + 5] * in[size_t(r) * size_t(w) + size_t(std::clamp(c + k, 0, w - 1))];
+                tmp[size_t(r) * size_t(w) + size_t(c)] = s;
+            }
+        for (int r = 0; r < h; ++r)
+            for (int c = 0; c < w; ++c) {
+                double s = 0;
+                for (int k = -5; k <= 5; ++k) s += kernel[k + 5] * tmp[size_t(std::clamp(r + k, 0, h - 1)) * size_t(w) + size_t(c)];
+                out[size_t(r) * size_t(w) + size_t(c)] = s;
+            }
+        return out;
+    };
+    std::vector<double> xx(n), yy(n), xy(n);
+    for (size_t i = 0; i < n; ++i) xx[i] = x[i] * x[i], yy[i] = y[i] * y[i], xy[i] = x[i] * y[i];
+    const std::vector<double> mx = blur(x), my = blur(y), sxx = blur(xx), syy = blur(yy), sxy = blur(xy);
+    const double c1 = 0.01 * 0.01, c2 = 0.03 * 0.03;
+    double sum = 0;
+    size_t counted = 0;
+    for (size_t i = 0; i < n; ++i) {
+        if (a.rgba[4 * i + 3] <= 0) continue;
+        const double vx = sxx[i] - mx[i] * mx[i], vy = syy[i] - my[i] * my[i], cov = sxy[i] - mx[i] * my[i];
+        sum += (2 * mx[i] * my[i] + c1) * (2 * cov + c2) / ((mx[i] * mx[i] + my[i] * my[i] + c1) * (vx + vy + c2));
+        ++counted;
+    }
+    return counted ? sum / double(counted) : 1;
 }
 
 struct NamedModel {
@@ -88,9 +144,10 @@ bool knownNames(const std::vector<std::string>& only, const std::vector<NamedMod
     return ok;
 }
 
-void qualityTable(const fs::path& root, const std::vector<std::string>& only, const std::vector<NamedModel>& models) {
-    std::printf("256², RMSE of the displayed 8-bit-range values (0..1) against 1024 spp without the denoiser\n");
-    std::printf("%-16s %5s %12s %12s %9s\n", "model", "spp", "raw", "denoised", "ms");
+void qualityTable(const fs::path& root, const std::vector<std::string>& only, const std::vector<NamedModel>& models, int referenceSpp) {
+    std::printf("256², RMSE of the displayed 8-bit-range values (0..1) and SSIM of their luminance against %d spp without the denoiser\n",
+                referenceSpp);
+    std::printf("%-16s %5s %10s %10s %9s %9s %9s\n", "model", "spp", "raw RMSE", "den. RMSE", "raw SSIM", "den. SSIM", "ms");
     for (const auto& [name, rel] : models) {
         if (!wanted(only, name)) continue;
         if (!fs::exists(root / rel)) {
@@ -102,40 +159,82 @@ void qualityTable(const fs::path& root, const std::vector<std::string>& only, co
         render::RenderOptions o;
         o.width = o.height = 256;
         render::CameraView cam = renderer.frame(engine::Vec3f{0.3f, 0.35f, 1}, o);
-        o.samplesPerPixel = 1024;
+        o.samplesPerPixel = referenceSpp;
         o.denoise = false;
         render::RenderResult reference = renderer.render(cam, o);
-        std::printf("%-16s %5s %25s %9.0f\n", name.c_str(), "1024", "(reference)", reference.stats.milliseconds);
+        std::printf("%-16s %5d %41s %9.0f\n", name.c_str(), referenceSpp, "(reference)", reference.stats.milliseconds);
         for (int spp : {4, 8, 16, 32, 64}) {
             o.samplesPerPixel = spp;
             o.denoise = false;
             render::RenderResult raw = renderer.render(cam, o);
             o.denoise = true;
             render::RenderResult den = renderer.render(cam, o);
-            std::printf("%-16s %5d %12.4f %12.4f %9.0f\n", name.c_str(), spp, displayRmse(raw.image, reference.image),
-                        displayRmse(den.image, reference.image), den.stats.milliseconds);
+            std::printf("%-16s %5d %10.4f %10.4f %9.4f %9.4f %9.0f\n", name.c_str(), spp, displayRmse(raw.image, reference.image),
+                        displayRmse(den.image, reference.image), displaySsim(reference.image, raw.image),
+                        displaySsim(reference.image, den.image), den.stats.milliseconds);
         }
         std::fflush(stdout);
     }
     std::printf("%s\n", vantage::bench::machine().c_str());
 }
 
+/// The --cycles-side mode (see the file's header).
+int cyclesSide(int argc, char** argv) {
+    if (argc < 7) {
+        std::fprintf(stderr, "bench_render --cycles-side MODEL_FILE X,Y,Z SIZE SPP OUT_PREFIX [--base V]\n");
+        return 2;
+    }
+    engine::Vec3f dir;
+    if (std::sscanf(argv[3], "%f,%f,%f", &dir.x, &dir.y, &dir.z) != 3) return 2;
+    const int size = std::atoi(argv[4]), spp = std::atoi(argv[5]);
+    const std::string prefix = argv[6];
+    const bool flat = argc > 8 && !std::strcmp(argv[7], "--base");
+    const float base = flat ? float(std::atof(argv[8])) : 0;
+    engine::Scene scene = vantage::bench::loadScene(argv[2]);
+    if (flat) {
+        for (auto& m : scene.materials) m.baseColorFactor = {base, base, base, m.baseColorFactor.w}, m.baseColorTexture = {};
+        for (auto& mesh : scene.meshes)
+            for (auto& p : mesh.primitives) p.colors.clear();
+    }
+    render::Renderer renderer(scene);
+    render::RenderOptions o;
+    o.width = o.height = size;
+    o.samplesPerPixel = spp;
+    o.denoise = false;
+    o.lighting = render::Lighting::Uniform;
+    o.uniformRadiance = {1, 1, 1};
+    const render::CameraView cam = renderer.frame(dir, o);
+    const render::RenderResult r = renderer.render(cam, o);
+    const std::vector<uint8_t> exr = render::encodeImage(r.image, render::ImageFormat::Exr);
+    std::ofstream(prefix + "-ours.exr", std::ios::binary).write(reinterpret_cast<const char*>(exr.data()), std::streamsize(exr.size()));
+    std::ofstream json(prefix + "-camera.json");
+    char text[512];
+    std::snprintf(text, sizeof text, "{\"eye\": [%.9g, %.9g, %.9g], \"target\": [%.9g, %.9g, %.9g], \"up\": [%.9g, %.9g, %.9g], \"vertical_fov_deg\": %.9g, \"size\": %d, \"spp\": %d, \"path_length\": %d, \"ms\": %.0f}\n",
+                  cam.eye.x, cam.eye.y, cam.eye.z, cam.target.x, cam.target.y, cam.target.z, cam.up.x, cam.up.y, cam.up.z, cam.verticalFovDeg,
+                  size, spp, o.maxPathLength, r.stats.milliseconds);
+    json << text;
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+    if (argc > 1 && !std::strcmp(argv[1], "--cycles-side")) return cyclesSide(argc, argv);
     render::RenderOptions defaults;
     int spp = defaults.samplesPerPixel, pathLength = defaults.maxPathLength;
     std::vector<std::string> only;
     bool quality = false;
+    int referenceSpp = 1024;
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--quality")) quality = true;
         else if (!std::strcmp(argv[i], "--spp") && i + 1 < argc) spp = std::atoi(argv[++i]);
         else if (!std::strcmp(argv[i], "--path-length") && i + 1 < argc) pathLength = std::atoi(argv[++i]);
+        else if (!std::strcmp(argv[i], "--reference-spp") && i + 1 < argc) referenceSpp = std::max(1, std::atoi(argv[++i]));
         else only.push_back(argv[i]);
     }
     if (!knownNames(only, quality ? kQualityModels : kSpeedModels)) return 2;
     if (quality) {
-        qualityTable(vantage::bench::sharedModels(), only, kQualityModels);
+        qualityTable(vantage::bench::sharedModels(), only, kQualityModels, referenceSpp);
         return 0;
     }
     const bool peer = std::system("command -v pathtracer > /dev/null 2>&1") == 0;
