@@ -19,7 +19,7 @@ MODELS = {
     "Duck": "gltf-sample-assets/Duck/glTF-Binary/Duck.glb",
     "DamagedHelmet": "gltf-sample-assets/DamagedHelmet/glTF-Binary/DamagedHelmet.glb",
     "CesiumMilkTruck": "gltf-sample-assets/CesiumMilkTruck/glTF-Binary/CesiumMilkTruck.glb",
-    "Avocado": "gltf-sample-assets/Avocado/glTF-Binary/Avocado.glb",
+    "Avocado": "gltf-sample-assets/Avocado/glTF/Avocado.gltf",
 }
 
 
