@@ -200,6 +200,10 @@ FurnaceStats furnaceStats(const render::FloatImage& img, const std::function<dou
 }
 
 TEST(RenderFurnace, WhiteMaterialsReflectExactlyTheConstantEnvironmentAtEveryPixel) {
+#ifdef __SANITIZE_ADDRESS__
+    GTEST_SKIP() << "the furnace's figures are the Release build's: millions of paths take minutes under ASan, "
+                    "and the other render tests run the same BSDF code there";
+#endif
     const engine::TriangleMesh sphere = test::icosphere(3);
     const float environment = 0.5f;
     for (const FurnaceCase& fc : kFurnaceCases) {
@@ -224,6 +228,10 @@ TEST(RenderFurnace, WhiteMaterialsReflectExactlyTheConstantEnvironmentAtEveryPix
 // per pixel. Each side of that relation is a separate render; the diffuse normalisation, the
 // lobe selection and their MIS weights all enter it.
 TEST(RenderFurnace, AGreyDiffuseSphereReflectsItsAlbedosShareOfTheEnvironment) {
+#ifdef __SANITIZE_ADDRESS__
+    GTEST_SKIP() << "the furnace's figures are the Release build's: millions of paths take minutes under ASan, "
+                    "and the other render tests run the same BSDF code there";
+#endif
     const engine::TriangleMesh sphere = test::icosphere(3);
     const float environment = 0.5f, a = 0.5f;
     const render::RenderOptions o = furnaceOptions(environment, 4096);
