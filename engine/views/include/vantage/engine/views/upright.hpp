@@ -37,7 +37,7 @@ struct UprightOptions {
     float axisFacetShare = 0.02f;    // hull area on facets within 1° of a file axis that makes the file axis-aligned
     float symmetryAngleDeg = 10.f;   // up lies in a symmetry plane to within this
     float bandMinDeg = 10.f, bandMaxDeg = 50.f;  // the photographer's band
-    float marginScale = 0.1f;        // × radius: a margin this large counts as fully stable
+    float marginScale = 0.1f;        // × radius: each this much margin adds what the band sees once more to the score (a cap at 1 cost bench_upright 20 axis-aligned and 52 random estimates)
     // A model whose centre of mass projects far outside the lowest points along the file's up
     // rocks onto the hull face below its centre (a file whose wheels or feet are not level):
     // when that face is within this tilt of the up and holds the centre, it does not topple.
