@@ -1,7 +1,10 @@
 # Vantage on Debian 12. The build stage uses the same scripts as the README's quick start
 # (scripts/setup installs the Debian packages, scripts/build configures and compiles), so what
-# the test command exercises is what the image runs. Build from the repository root:
+# the test command exercises is what the image runs. The runtime stage installs only the
+# runtime libraries (scripts/setup --runtime, a list kept beside the build's) and checks that
+# every library the binary needs resolves and that it starts. Build from the repository root:
 #   docker build -f docker/Dockerfile -t vantage .
+# or, without a Docker daemon: buildah bud --isolation chroot --network host -f docker/Dockerfile -t vantage .
 FROM debian:12 AS build
 ENV DEBIAN_FRONTEND=noninteractive
 WORKDIR /src
@@ -14,12 +17,15 @@ RUN rm -rf build && scripts/build build -DCMAKE_BUILD_TYPE=Release -DVANTAGE_BEN
 FROM debian:12 AS runtime
 ENV DEBIAN_FRONTEND=noninteractive
 WORKDIR /opt/vantage
-# The same package list as the build: one script owns the dependencies.
+# Runtime libraries only: one script owns both package lists.
 COPY scripts/setup scripts/setup
-RUN scripts/setup && rm -rf /var/lib/apt/lists/* \
+RUN scripts/setup --runtime && rm -rf /var/lib/apt/lists/* scripts \
  && useradd --system --home /opt/vantage --shell /usr/sbin/nologin vantage
 COPY --from=build /src/build/vantage /opt/vantage/vantage
 COPY config/vantage.json /opt/vantage/config/vantage.json
+# A library missing from the runtime list fails the build here, not the first request.
+RUN if ldd /opt/vantage/vantage | grep "not found"; then exit 1; fi \
+ && /opt/vantage/vantage config > /dev/null
 USER vantage
 EXPOSE 8080
 HEALTHCHECK --interval=10s --timeout=3s --start-period=5s --retries=3 \

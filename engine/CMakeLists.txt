@@ -26,7 +26,7 @@ vantage_engine_stage(core
 
 vantage_engine_stage(mesh
   SOURCES mesh/src/embree_scene.cpp mesh/src/mesh.cpp mesh/src/polygon.cpp mesh/src/prepare.cpp
-          mesh/src/simplify.cpp
+          mesh/src/point_spacing.cpp mesh/src/simplify.cpp
   PUBLIC_DEPS vantage_core embree
   PRIVATE_DEPS meshoptimizer::meshoptimizer)
 

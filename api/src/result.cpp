@@ -39,6 +39,7 @@ std::string resultJson(const ThumbnailResult& r) {
               {"up_estimate", {{"source", r.upEstimate.source},
                                {"confidence", r.upEstimate.confidence},
                                {"runner_up", {r.upEstimate.runnerUp.x, r.upEstimate.runnerUp.y, r.upEstimate.runnerUp.z}}}},
+              {"warnings", r.warnings},
               {"timings_ms", timings}};
     if (r.heatmap) j["heatmap"] = imageJson(*r.heatmap);
     return j.dump(-1, ' ', false, json::error_handler_t::replace);

@@ -2,6 +2,7 @@
 
 #include "vantage/engine/core/error.hpp"
 #include "vantage/engine/mesh/mesh.hpp"
+#include "vantage/engine/mesh/point_spacing.hpp"
 #include "vantage/engine/mesh/prepare.hpp"
 #include "vantage/render/render.hpp"
 
@@ -161,6 +162,41 @@ RTCGeometry RenderScene::triangleGeometry(const engine::Primitive& prim, const e
     return geom;
 }
 
+/// The uniform scale of a transform (the cube root of its determinant's size): what a point's
+/// radius is multiplied by in the world.
+float uniformScale(const engine::Mat4f& t) {
+    const Vec3f c0{t(0, 0), t(1, 0), t(2, 0)}, c1{t(0, 1), t(1, 1), t(2, 1)}, c2{t(0, 2), t(1, 2), t(2, 2)};
+    return std::cbrt(std::fabs(dot(c0, cross(c1, c2))));
+}
+
+/// Sphere radius / the point cloud's spacing (the median distance to the 4th nearest point,
+/// pointSpacing): above 1/√2 the spheres of a square grid cover it without gaps, so a scanned
+/// surface reads as a surface; at 0.75 a sparse cloud still shows its points as points.
+constexpr float kPointRadiusPerSpacing = 0.75f;
+
+RTCGeometry RenderScene::pointGeometry(const engine::Primitive& prim, const engine::Mat4f* toWorld, GeometryData& data) {
+    // Embree's spheres: (x, y, z, radius) per point, the radius in the space of the positions.
+    const float radius = data.pointRadius * (toWorld ? uniformScale(*toWorld) : 1.f);
+    RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_SPHERE_POINT);
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
+                                                          4 * sizeof(float), prim.positions.size()));
+    if (!v) {
+        rtcReleaseGeometry(geom);
+        throw Error(ErrorCode::Internal, "Embree: cannot allocate geometry buffers");
+    }
+    for (size_t k = 0; k < prim.positions.size(); ++k) {
+        Vec3f p = toWorld ? transformPoint(*toWorld, prim.positions[k]) : prim.positions[k];
+        v[4 * k] = p.x, v[4 * k + 1] = p.y, v[4 * k + 2] = p.z, v[4 * k + 3] = radius;
+    }
+    rtcSetGeometryUserData(geom, &data);
+    rtcCommitGeometry(geom);
+    return geom;
+}
+
+RTCGeometry RenderScene::geometry(const engine::Primitive& prim, const engine::Mat4f* toWorld, GeometryData& data) {
+    return prim.points ? pointGeometry(prim, toWorld, data) : triangleGeometry(prim, toWorld, data);
+}
+
 RenderScene::RenderScene(const engine::Scene& scene) : scene_(scene) {
     for (int i = 0; i < 256; ++i) srgbToLinear_[size_t(i)] = srgbToLinear(float(i) / 255);
     // Which images hold colour (sRGB) and which data (normals, roughness), for their mip levels.
@@ -203,15 +239,23 @@ RenderScene::RenderScene(const engine::Scene& scene) : scene_(scene) {
             geoms.back().textured = mat->baseColorTexture.present() || mat->metallicRoughnessTexture.present() || mat->normalTexture.present() ||
                                     mat->occlusionTexture.present() || mat->emissiveTexture.present() || mat->roughnessTexture.present() ||
                                     mat->metallicTexture.present();
-            if (prim.normals.empty() && scene.format == engine::ModelFormat::Obj) geoms.back().smoothNormals = smoothNormals(prim);
+            if (prim.points) {
+                const float spacing = engine::pointSpacing(prim.positions);
+                if (!(spacing > 0))
+                    throw Error(ErrorCode::Unprocessable, "every point of the point cloud is at the same place: nothing to frame");
+                geoms.back().pointRadius = kPointRadiusPerSpacing * spacing;
+                hasPoints_ = true;
+            } else if (prim.normals.empty() && scene.format == engine::ModelFormat::Obj) {
+                geoms.back().smoothNormals = smoothNormals(prim);
+            }
         }
         if (uses[m] < 2) continue;  // placed once: flattened into the top scene below
         RTCScene ms = nullptr;
         for (size_t p = 0; p < geoms.size(); ++p) {
             const auto& prim = *geoms[p].primitive;
-            if (prim.triangles.empty() || prim.positions.empty()) continue;
+            if (!drawable(prim)) continue;
             if (!ms) ms = rtcNewScene(device_), rtcSetSceneBuildQuality(ms, quality);
-            RTCGeometry geom = triangleGeometry(prim, nullptr, geoms[p]);
+            RTCGeometry geom = geometry(prim, nullptr, geoms[p]);
             rtcAttachGeometryByID(ms, geom, unsigned(p));
             rtcReleaseGeometry(geom);
         }
@@ -253,9 +297,9 @@ RenderScene::RenderScene(const engine::Scene& scene) : scene_(scene) {
         } else if (uses[m] == 1) {  // placed once: its triangles in world space, one level less to traverse
             for (size_t p = 0; p < geometries_[m].size(); ++p) {
                 const auto& prim = *geometries_[m][p].primitive;
-                if (prim.triangles.empty() || prim.positions.empty()) continue;
+                if (!drawable(prim)) continue;
                 if (!top_) top_ = rtcNewScene(device_), rtcSetSceneBuildQuality(top_, quality);
-                RTCGeometry geom = triangleGeometry(prim, &inst.transform, geometries_[m][p]);
+                RTCGeometry geom = geometry(prim, &inst.transform, geometries_[m][p]);
                 rtcAttachGeometryByID(top_, geom, unsigned(topGeometries_.size()));
                 rtcReleaseGeometry(geom);
                 topGeometries_.push_back({instance, int(p)});
@@ -264,9 +308,18 @@ RenderScene::RenderScene(const engine::Scene& scene) : scene_(scene) {
         }
         if (!attached) continue;
         instances_.push_back(d);
-        for (const auto& prim : scene.meshes[m].primitives)
-            for (const auto& p : prim.positions)
-                if (counter++ % stride == 0) framingPoints_.push_back(transformPoint(inst.transform, p));
+        const float scale = uniformScale(inst.transform);
+        for (const GeometryData& g : geometries_[m])
+            for (const auto& p : g.primitive->positions) {
+                if (counter++ % stride != 0) continue;
+                const Vec3f w = transformPoint(inst.transform, p);
+                framingPoints_.push_back(w);
+                if (!g.primitive->points) continue;
+                // A point's sphere reaches past its centre: its six poles frame it.
+                const float r = g.pointRadius * scale;
+                for (Vec3f axis : {Vec3f{r, 0, 0}, Vec3f{0, r, 0}, Vec3f{0, 0, r}})
+                    framingPoints_.push_back(w + axis), framingPoints_.push_back(w - axis);
+            }
     }
     if (top_) rtcCommitScene(top_);
 }
@@ -358,6 +411,7 @@ std::vector<uint8_t> RenderScene::coveredCells(const PixelProjection& camera, in
     // Beyond 160° across, a pixel's angle near the frame's edges is finer than the rounding of
     // the camera's rays and of this projection: no culling.
     if (!(std::max(camera.tx, camera.ty) < kMaxCullingTangent)) return std::vector<uint8_t>(cells, 1);
+    if (hasPoints_) return std::vector<uint8_t>(cells, 1);  // only triangles are projected here
     std::vector<uint8_t> covered(cells, 0);
     // Bounded work: beyond a few passes over the grid (many large triangles), mark everything.
     // The total is the same whatever the order, so the outcome does not depend on threads.
@@ -495,11 +549,41 @@ float RenderScene::alphaAt(const GeometryData& g, uint32_t triangle, float u, fl
     return a;
 }
 
+ShadingPoint RenderScene::shadePoint(const RTCRayHit& rh, const GeometryData& g, const InstanceData& inst, bool instanced,
+                                     Vec3f org, Vec3f dir) const {
+    // A sphere: its normal is the hit's, its colour the point's; a point set has no texture
+    // coordinates, so only the material's factors and the vertex colour apply.
+    const auto& p = *g.primitive;
+    const auto& m = *g.material;
+    ShadingPoint sp;
+    sp.position = org + dir * rh.ray.tfar;
+    const Vec3f hitNormal{rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
+    Vec3f ng = normalizedOr(instanced && !inst.identity ? Vec3f{dot(inst.normalRows[0], hitNormal), dot(inst.normalRows[1], hitNormal),
+                                                               dot(inst.normalRows[2], hitNormal)}
+                                                        : hitNormal,
+                            dir * -1.f);
+    if (dot(ng, dir) > 0) ng = ng * -1.f;  // from inside an overlapping sphere: the side the ray sees
+    sp.geometricNormal = ng;
+    sp.shading = Frame(ng);
+    Vec3f color{m.baseColorFactor.x, m.baseColorFactor.y, m.baseColorFactor.z};
+    if (rh.hit.primID < p.colors.size()) {
+        const Vec4f c = p.colors[rh.hit.primID];
+        color = mul(color, Vec3f{c.x, c.y, c.z});
+    }
+    auto unit = [](float x) { return std::isfinite(x) ? std::clamp(x, 0.f, 1.f) : 0.f; };
+    sp.material.baseColor = {unit(color.x), unit(color.y), unit(color.z)};
+    sp.material.metallic = unit(m.metallicFactor);
+    sp.material.roughness = unit(m.roughnessFactor);
+    sp.emission = m.emissiveFactor * m.emissiveStrength;
+    return sp;
+}
+
 ShadingPoint RenderScene::shade(const RTCRayHit& rh, Vec3f org, Vec3f dir, float footprint) const {
     const bool instanced = rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID;
     const TopGeometry& top = topGeometries_[instanced ? rh.hit.instID[0] : rh.hit.geomID];
     const InstanceData& inst = instances_[top.instance];
     const GeometryData& g = geometries_[size_t(inst.mesh)][instanced ? rh.hit.geomID : unsigned(top.primitive)];
+    if (g.primitive->points) return shadePoint(rh, g, inst, instanced, org, dir);
     const auto& p = *g.primitive;
     const auto& m = *g.material;
     const auto& t = p.triangles[rh.hit.primID];

@@ -1,6 +1,7 @@
-// The engine's scene on Embree for rendering: one scene per mesh (a geometry per primitive),
-// placed by instances; alpha-masked and blended materials through intersection filters; and
-// what a hit looks like: its shading frame and material inputs from textures and factors.
+// The engine's scene on Embree for rendering: one scene per mesh (a geometry per primitive:
+// triangles, or spheres for a point set), placed by instances; alpha-masked and blended
+// materials through intersection filters; and what a hit looks like: its shading frame and
+// material inputs from textures and factors.
 #pragma once
 
 #include "bsdf.hpp"
@@ -64,8 +65,8 @@ class RenderScene {
     /// triangle marks the cells of its corners' bounding rectangle, widened by a pixel. A camera
     /// ray through an unmarked cell meets nothing. Triangles wholly behind the eye mark nothing;
     /// every cell is marked when a triangle crosses the eye's plane, when the frame is wider
-    /// than 160°, or when large triangles would make the marking cost more than a few passes
-    /// over the grid.
+    /// than 160°, when the scene has point sets, or when large triangles would make the marking
+    /// cost more than a few passes over the grid.
     std::vector<uint8_t> coveredCells(const PixelProjection&, int cell) const;
 
     struct InstanceData {
@@ -81,6 +82,7 @@ class RenderScene {
         const engine::Material* material;
         std::vector<Vec3f> smoothNormals;  // OBJ without normals: computed, as OBJ viewers do
         bool textured = false;             // shading samples a texture: it needs the triangle's corners
+        float pointRadius = 0;             // a point set's sphere radius, in the primitive's units
         const std::vector<Vec3f>& normals() const { return primitive->normals.empty() ? smoothNormals : primitive->normals; }
     };
 
@@ -88,6 +90,10 @@ class RenderScene {
     float alphaAt(const GeometryData&, uint32_t triangle, float u, float v) const;
 
   private:
+    static bool drawable(const engine::Primitive& p) { return !p.positions.empty() && (p.points || !p.triangles.empty()); }
+    RTCGeometry geometry(const engine::Primitive&, const engine::Mat4f* toWorld, GeometryData&);
+    RTCGeometry pointGeometry(const engine::Primitive&, const engine::Mat4f* toWorld, GeometryData&);
+    ShadingPoint shadePoint(const RTCRayHit&, const GeometryData&, const InstanceData&, bool instanced, Vec3f org, Vec3f dir) const;
     RTCGeometry triangleGeometry(const engine::Primitive&, const engine::Mat4f* toWorld, GeometryData&);
     /// Trilinear between mip levels when `footprint` (world units) and `worldArea` (of the
     /// triangle) are given, bilinear on level 0 otherwise.
@@ -117,6 +123,7 @@ class RenderScene {
     std::vector<TopGeometry> topGeometries_;
     std::vector<std::vector<GeometryData>> geometries_;  // per mesh, per primitive; addresses fixed once built
     std::vector<Vec3f> framingPoints_;
+    bool hasPoints_ = false;
     // Per scene image: levels 1, 2, … halved by a 2 × 2 box (level 0 is the image itself).
     std::vector<std::vector<engine::Image>> mips_;
     std::array<float, 256> srgbToLinear_{};

@@ -133,14 +133,17 @@ Row runModel(const fs::path& path, const fs::path& root, const fs::path& out, co
         engine::Surface surface = engine::prepare(scene);
         row.timings.emplace_back("prepare", msSince(t));
         t = Clock::now();
-        engine::RoiResult roi = engine::computeRoi(surface, engine::samplePaint(scene));
+        const bool points = surface.isPointCloud();  // no surface: no regions of interest, the camera prior's views
+        engine::RoiResult roi = points ? engine::RoiResult{} : engine::computeRoi(surface, engine::samplePaint(scene));
         row.timings.emplace_back("roi", msSince(t));
         t = Clock::now();
         engine::ViewOptions viewOptions;
         engine::applyUpPolicy(viewOptions, scene.format, std::nullopt);
-        engine::ViewResult views = engine::selectViews(surface, roi, viewOptions);
+        engine::ViewResult views =
+            points ? engine::cameraPriorViews(surface.boundingSphere, viewOptions) : engine::selectViews(surface, roi, viewOptions);
         row.timings.emplace_back("views", msSince(t));
-        row.facts = std::to_string(surface.mesh.triangles.size()) + " triangles, " + std::to_string(surface.components.count) +
+        row.facts = (points ? std::to_string(surface.mesh.positions.size()) + " points (a point cloud), " : std::string()) +
+                    std::to_string(surface.mesh.triangles.size()) + " triangles, " + std::to_string(surface.components.count) +
                     " components, " + (roi.limbLike ? "limb-like" : "not limb-like") + ", " +
                     std::to_string(views.symmetryPlanes.size()) + " symmetry plane(s), covered " + fmt("%.0f%%", 100 * views.coveredInterest) +
                     ", up " + fmt("(%.2f, ", views.up.x) + fmt("%.2f, ", views.up.y) + fmt("%.2f)", views.up.z) + " " +
@@ -151,7 +154,7 @@ Row runModel(const fs::path& path, const fs::path& root, const fs::path& out, co
         ro.width = ro.height = o.size;
         ro.samplesPerPixel = o.samplesPerPixel;
         t = Clock::now();
-        {
+        if (!points) {
             engine::Scene painted = render::heatmapScene(surface, roi.interest);
             render::Renderer heat(painted);
             row.tiles.push_back({"interest", heat.render(heat.frame(views.views.at(0).direction, ro), ro).image, ""});

@@ -35,6 +35,7 @@ std::string inspectJson(const engine::Scene& scene, const engine::Surface& surfa
         {"triangles", scene.worldTriangleCount()},
         {"stored_triangles", scene.storedTriangleCount()},
         {"vertices", scene.storedVertexCount()},
+        {"points", scene.worldPointCount()},
         {"welded_vertices", surface.mesh.positions.size()},
         {"surface_triangles", surface.mesh.triangles.size()},
         {"components", surface.components.count},

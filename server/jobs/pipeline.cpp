@@ -1,5 +1,6 @@
 #include "pipeline.hpp"
 
+#include "vantage/api/error_response.hpp"
 #include "vantage/engine/core/error.hpp"
 #include "vantage/engine/load/load.hpp"
 #include "vantage/engine/mesh/prepare.hpp"
@@ -33,6 +34,16 @@ api::EncodedImage encode(const render::FloatImage& img, const api::ThumbnailOpti
     out.mime = render::mimeType(o.format);
     out.width = img.width, out.height = img.height;
     out.bytes = render::encodeImage(img, o.format, e);
+    return out;
+}
+
+/// What the loader repaired or ignored, as the result's warnings: each printable (file names and
+/// text from the upload) and at most kMaxWarnings of them, the rest counted.
+std::vector<std::string> loadWarnings(const std::vector<std::string>& warnings) {
+    constexpr size_t kMaxWarnings = 32;
+    std::vector<std::string> out;
+    for (size_t i = 0; i < warnings.size() && i < kMaxWarnings; ++i) out.push_back(api::printable(warnings[i]));
+    if (warnings.size() > kMaxWarnings) out.push_back("... and " + std::to_string(warnings.size() - kMaxWarnings) + " more warnings");
     return out;
 }
 
@@ -86,6 +97,7 @@ api::ThumbnailResult runPipeline(const engine::FileSet& files, const std::string
     engine::Scene scene = engine::loadScene(files, entry, settings.load);
     engine::normalizeScale(scene);  // a model at 1e-38 or 1e30 units is framed like any other
     result.format = engine::modelFormatName(scene.format);
+    result.warnings = loadWarnings(scene.warnings);
     result.timingsMs.emplace_back("load", msSince(t));
     checkCancel(cancel, "prepare");
 
@@ -98,12 +110,19 @@ api::ThumbnailResult runPipeline(const engine::FileSet& files, const std::string
     result.timingsMs.emplace_back("prepare", msSince(t));
     checkCancel(cancel, "roi");
 
+    // A point cloud has no surface for the regions of interest: they are skipped, and the
+    // views come from the camera prior alone.
+    const bool points = surface.isPointCloud();
+    if (points)
+        result.warnings.push_back("point cloud: " + std::to_string(surface.mesh.positions.size()) +
+                                  " points and no surface, so no regions of interest; views from the camera prior");
     report("roi", 0.15f);
     t = Clock::now();
     engine::RoiOptions roiOptions;
     roiOptions.maxWorkingVertices = settings.roiMaxVertices;
     roiOptions.cancel = cancel;
-    engine::RoiResult roi = engine::computeRoi(surface, engine::samplePaint(scene, roiOptions.appearance), roiOptions);
+    engine::RoiResult roi =
+        points ? engine::RoiResult{} : engine::computeRoi(surface, engine::samplePaint(scene, roiOptions.appearance), roiOptions);
     result.timingsMs.emplace_back("roi", msSince(t));
     checkCancel(cancel, "views");
 
@@ -113,7 +132,8 @@ api::ThumbnailResult runPipeline(const engine::FileSet& files, const std::string
     viewOptions.maxViews = o.maxViews;
     viewOptions.minElevationDeg = o.minElevationDeg;
     engine::applyUpPolicy(viewOptions, scene.format, engine::parseUpAxis(o.up));
-    engine::ViewResult views = engine::selectViews(surface, roi, viewOptions);
+    engine::ViewResult views =
+        points ? engine::cameraPriorViews(surface.boundingSphere, viewOptions) : engine::selectViews(surface, roi, viewOptions);
     result.coveredInterest = views.coveredInterest;
     result.up = views.up;
     result.upEstimate = {engine::upSourceName(views.upEstimate.source), views.upEstimate.confidence,
@@ -131,7 +151,9 @@ api::ThumbnailResult runPipeline(const engine::FileSet& files, const std::string
     if (settings.environmentMap) ro.lighting = render::Lighting::Map, ro.environmentMap = settings.environmentMap;
     ro.shadowCatcher = settings.shadowCatcher;
     double renderMs = 0, encodeMs = 0;
-    const int renders = int(views.views.size()) + (o.heatmap ? 1 : 0);
+    const bool heatmap = o.heatmap && !points;
+    if (o.heatmap && points) result.warnings.push_back("heatmap: a point cloud has no regions of interest to paint; none returned");
+    const int renders = int(views.views.size()) + (heatmap ? 1 : 0);
     {
         render::Renderer renderer(scene);
         for (size_t i = 0; i < views.views.size(); ++i) {
@@ -151,7 +173,7 @@ api::ThumbnailResult runPipeline(const engine::FileSet& files, const std::string
             result.views.push_back(std::move(vi));
         }
     }
-    if (o.heatmap && !views.views.empty()) {
+    if (heatmap && !views.views.empty()) {
         report("render", 0.6f + 0.38f * float(renders - 1) / float(renders));
         t = Clock::now();
         engine::Scene painted = render::heatmapScene(surface, roi.interest);

@@ -39,8 +39,16 @@ check "inspect JSON written" grep -q '"triangles": 1' "$work/tri.json"
 
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\n' > "$work/points.obj"
 "$vantage" roi "$work/points.obj" --json "$work/roi.json" > /dev/null 2> "$work/err"; rc=$?
-check "no triangles is unprocessable" one_error_line unprocessable "$work/err"
+check "a point cloud has no regions of interest" one_error_line unprocessable "$work/err"
 check "roi exits non-zero without triangles" test $rc -ne 0
+"$vantage" thumbnail "$work/points.obj" -o "$work/points" --size 16 --spp 1 2> "$work/err"; rc=$?
+check "a point cloud is thumbnailed" test $rc -eq 0
+check "its result warns that it is a point cloud" grep -q '"warnings":\["point cloud: 3 points' "$work/points/result.json"
+check "its views are written" test -s "$work/points/view-0.png"
+printf 'v 1 1 1\nv 1 1 1\n' > "$work/one-place.obj"
+"$vantage" thumbnail "$work/one-place.obj" -o "$work/one-place" --size 16 --spp 1 2> "$work/err"; rc=$?
+check "points at one place exit non-zero" test $rc -ne 0
+check "points at one place: one error line" one_error_line unprocessable "$work/err"
 
 "$vantage" roi "$work/tri.obj" --working-vertices 10 > /dev/null 2> "$work/err"; rc=$?
 check "bad option exits non-zero" test $rc -ne 0

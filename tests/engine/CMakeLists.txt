@@ -7,6 +7,7 @@ add_executable(engine_tests
   test_gltf_compression.cpp
   test_gltf_loader.cpp
   test_obj_loader.cpp
+  test_point_clouds.cpp
   mesh_builders.cpp
   test_prepare.cpp
   test_roi.cpp

@@ -154,7 +154,7 @@ TEST(Formats, OffFaceColoursAndGluedCountsAndNgons) {
     EXPECT_FLOAT_EQ(c.meshes[0].primitives[0].colors[1].y, 1.f);
 }
 
-TEST(Formats, UnusedVerticesAreDroppedWithAWarningAndFacelessFilesSaySo) {
+TEST(Formats, UnusedVerticesAreDroppedWithAWarningAndFacelessFilesArePointClouds) {
     Scene s = loadNamed("m.off", "OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n5 5 5\n3 0 1 2\n");
     EXPECT_EQ(s.storedVertexCount(), 3u);
     ASSERT_EQ(s.warnings.size(), 1u);
@@ -162,12 +162,14 @@ TEST(Formats, UnusedVerticesAreDroppedWithAWarningAndFacelessFilesSaySo) {
     Scene points = loadNamed("m.ply", "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
                                       "property float z\nend_header\n0 0 0\n1 1 1\n");
     EXPECT_EQ(points.storedTriangleCount(), 0u);
-    ASSERT_FALSE(points.warnings.empty());
-    EXPECT_NE(points.warnings[0].find("point cloud"), std::string::npos);
+    EXPECT_EQ(points.worldPointCount(), 2u);
+    EXPECT_TRUE(points.warnings.empty());
+    EXPECT_TRUE(prepare(points).isPointCloud());
     std::string message;
     EXPECT_EQ(errorOf("m.ply", "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
-                               "property float z\nend_header\n0 0 0\n1 1 1\n", &message),
+                               "property float z\nend_header\n1 1 1\n1 1 1\n", &message),
               ErrorCode::Unprocessable);
+    EXPECT_NE(message.find("same place"), std::string::npos) << message;
 }
 
 TEST(Formats, ThreeMfBuildItemsComponentsAndTransforms) {

@@ -58,13 +58,14 @@ Scene loadFile(const fs::path& p) {
     return loadScene(files, p.filename().string());
 }
 
-/// Vertices the loader dropped, from its warnings ("N vertices that no face uses", "N vertices: a point cloud").
+/// Vertices the loader dropped, from its warnings ("N vertices that no face uses"); a point
+/// cloud keeps every vertex as a point.
 size_t droppedVertices(const Scene& s) {
-    std::regex unused(R"((\d+) vertices that no face uses)"), cloud(R"(\((\d+) vertices: a point cloud)");
+    std::regex unused(R"((\d+) vertices that no face uses)");
     size_t n = 0;
     for (const auto& w : s.warnings) {
         std::smatch m;
-        if (std::regex_search(w, m, unused) || std::regex_search(w, m, cloud)) n += std::stoul(m[1]);
+        if (std::regex_search(w, m, unused)) n += std::stoul(m[1]);
     }
     return n;
 }
@@ -139,7 +140,7 @@ TEST_F(FormatsSharedModels, EveryFileLoadsAsDeclaredOrFailsClearly) {
         std::optional<Error> error;
         try {
             s = loadFile(modelsDir() / row.path);
-            if (s.storedTriangleCount() > 0) prepare(s);
+            if (s.storedTriangleCount() > 0 || s.worldPointCount() > 1) prepare(s);
         } catch (const Error& e) {
             error = e;
         }

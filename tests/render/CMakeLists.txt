@@ -1,6 +1,7 @@
 add_executable(render_tests
   test_render.cpp
   test_render_formats.cpp
+  test_render_points.cpp
   ${PROJECT_SOURCE_DIR}/tests/engine/format_writers.cpp
   ${PROJECT_SOURCE_DIR}/tests/engine/mesh_builders.cpp
 )

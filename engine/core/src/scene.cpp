@@ -43,4 +43,12 @@ size_t Scene::worldTriangleCount() const {
     return n;
 }
 
+size_t Scene::worldPointCount() const {
+    size_t n = 0;
+    for (const auto& inst : instances)
+        for (const auto& p : meshes[size_t(inst.mesh)].primitives)
+            if (p.points) n += p.positions.size();
+    return n;
+}
+
 }  // namespace vantage::engine

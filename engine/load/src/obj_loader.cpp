@@ -162,7 +162,10 @@ class ObjConverter {
 
         std::vector<Vec3f> corners;
         std::vector<uint32_t> cornerVertex;
+        std::vector<char> used(nPositions, 0);
+        size_t nFaces = 0;
         for (const auto& shape : shapes) {
+            nFaces += shape.mesh.num_face_vertices.size();
             size_t offset = 0;
             const auto& idx = shape.mesh.indices;
             for (size_t f = 0; f < shape.mesh.num_face_vertices.size(); ++f) {
@@ -183,6 +186,7 @@ class ObjConverter {
                 for (size_t k = 0; k < arity; ++k) {
                     const auto& c = idx[offset + k];
                     size_t v = checked(c.vertex_index, nPositions, "vertex");
+                    used[v] = 1;
                     int vt = c.texcoord_index >= 0 ? int(checked(c.texcoord_index, nTexcoords, "texture coordinate")) : -1;
                     int vn = c.normal_index >= 0 ? int(checked(c.normal_index, nNormals, "normal")) : -1;
                     Key key{int(v), vt, vn};
@@ -208,7 +212,13 @@ class ObjConverter {
         counter_.addStoredTriangles(nTriangles, "OBJ");
         counter_.addWorldTriangles(nTriangles, "OBJ");
         std::erase_if(mesh.primitives, [](const Primitive& p) { return p.triangles.empty(); });
-        if (nTriangles == 0) scene_.warnings.push_back("OBJ: no faces");
+        if (nFaces == 0 && nPositions > 0) {
+            mesh.primitives.push_back(pointSet(attrib, hasColors));
+        } else if (nTriangles == 0) {
+            scene_.warnings.push_back("OBJ: no faces");
+        } else if (const size_t unused = size_t(std::count(used.begin(), used.end(), 0)); unused > 0) {
+            scene_.warnings.push_back("OBJ: " + std::to_string(unused) + " vertices that no face uses were dropped");
+        }
         scene_.meshes.push_back(std::move(mesh));
         scene_.instances.push_back({0, Mat4f::identity(), false});
     }
@@ -233,6 +243,17 @@ class ObjConverter {
 
   private:
     static float clamp01(double v) { return std::isfinite(v) ? float(std::clamp(v, 0.0, 1.0)) : 0.f; }
+
+    /// An OBJ of vertices and no faces: every vertex a point (with its colour), one point set.
+    Primitive pointSet(const tinyobj::attrib_t& a, bool hasColors) {
+        Primitive prim;
+        prim.points = true;
+        prim.material = defaultMaterial_.index(scene_);
+        const size_t n = a.vertices.size() / 3;
+        prim.positions.reserve(n);
+        for (size_t v = 0; v < n; ++v) addVertex(prim, a, int(v), -1, -1, hasColors);
+        return prim;
+    }
 
     void addVertex(Primitive& prim, const tinyobj::attrib_t& a, int v, int vt, int vn, bool hasColors) {
         size_t iv = size_t(v);

@@ -93,6 +93,23 @@ void unshareForFaceColors(PolygonSoup& soup) {
 
 }  // namespace
 
+Scene pointCloudScene(PolygonSoup&& soup, ModelFormat format, const std::string& what) {
+    Scene scene;
+    scene.format = format;
+    if (soup.positions.empty()) return scene;  // nothing at all: prepare says so
+    Primitive prim;
+    prim.points = true;
+    prim.positions = std::move(soup.positions);
+    prim.colors = std::move(soup.colors);
+    prim.material = 0;
+    scene.materials.push_back(plainMaterial(!prim.colors.empty()));
+    Mesh mesh;
+    mesh.primitives.push_back(std::move(prim));
+    scene.meshes.push_back(std::move(mesh));
+    scene.instances.push_back({0, Mat4f::identity(), false});
+    return scene;
+}
+
 Scene sceneFromSoup(PolygonSoup&& soup, ModelFormat format, const std::string& what, const LoadLimits& limits) {
     SceneCounter counter(limits);
     counter.addVertices(soup.positions.size(), what);
@@ -121,11 +138,7 @@ Scene sceneFromSoup(PolygonSoup&& soup, ModelFormat format, const std::string& w
     counter.addStoredTriangles(nTriangles, what);
     counter.addWorldTriangles(nTriangles, what);
 
-    if (soup.faceEnd.empty()) {
-        scene.warnings.push_back(what + ": no faces (" + std::to_string(nVertices) +
-                                 " vertices: a point cloud, which has no surface to thumbnail)");
-        return scene;
-    }
+    if (soup.faceEnd.empty()) return pointCloudScene(std::move(soup), format, what);
     size_t dropped = 0;
     compactUsed(soup, dropped);
     if (dropped > 0) scene.warnings.push_back(what + ": " + std::to_string(dropped) + " vertices that no face uses were dropped");

@@ -27,11 +27,15 @@ Material plainMaterial(bool vertexColors);
 
 /// Turns a soup into one mesh placed once. Faces of more than three corners go through
 /// triangulatePolygon; faces of fewer, or naming a vertex out of range, are errors naming the
-/// face. Vertices no face uses are dropped (with a warning); a soup without faces leaves the
-/// scene without triangles (a warning). Per-face colours become vertex colours where each
+/// face. Vertices no face uses are dropped (with a warning); a soup without faces is a point
+/// cloud (pointCloudScene). Per-face colours become vertex colours where each
 /// vertex's faces agree; otherwise every face gets vertices of its own.
 /// `what` prefixes messages ("PLY", "OFF"). Triangle counts are checked against the limits as
 /// they grow.
+/// A soup's vertices as one point set placed once, with their colours (normals are not used:
+/// points are drawn as spheres). No vertices: an empty scene.
+Scene pointCloudScene(PolygonSoup&& soup, ModelFormat format, const std::string& what);
+
 Scene sceneFromSoup(PolygonSoup&& soup, ModelFormat format, const std::string& what, const LoadLimits& limits);
 
 }  // namespace vantage::engine

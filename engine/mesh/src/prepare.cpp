@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <string>
 
 namespace vantage::engine {
 namespace {
@@ -132,6 +133,36 @@ double normalizeScale(Scene& scene, double minDiagonal, double maxDiagonal) {
     return factor;
 }
 
+namespace {
+
+/// A scene of point sets: the distinct world points, their bounds and bounding sphere.
+Surface preparePoints(const Scene& scene, const PrepareOptions& options) {
+    Surface s;
+    std::vector<Vec3f> world;
+    world.reserve(scene.worldPointCount());
+    Bounds3f inputBounds;
+    for (const auto& inst : scene.instances)
+        for (const auto& prim : scene.meshes[size_t(inst.mesh)].primitives) {
+            if (!prim.points) continue;
+            for (const auto& p : prim.positions) {
+                Vec3f w = transformPoint(inst.transform, p);
+                if (!isFinite(w)) throw Error(ErrorCode::InvalidInput, "a point is not finite in world space");
+                world.push_back(w);
+                inputBounds.add(w);
+            }
+        }
+    s.inputVertices = world.size();
+    s.weldedOf = weldPositions(world, options.weldTolerance * length(inputBounds.diagonal()), s.mesh.positions);
+    if (s.mesh.positions.size() < 2)
+        throw Error(ErrorCode::Unprocessable, "every point of the point cloud is at the same place (" +
+                                                  std::to_string(world.size()) + " points): nothing to frame");
+    for (const auto& p : s.mesh.positions) s.bounds.add(p);
+    s.boundingSphere = minimalBoundingSphere(s.mesh.positions);
+    return s;
+}
+
+}  // namespace
+
 Surface prepare(const Scene& scene, const PrepareOptions& options) {
     Surface s;
     std::vector<Vec3f> world;
@@ -142,6 +173,7 @@ Surface prepare(const Scene& scene, const PrepareOptions& options) {
             nVertices += prim.positions.size();
             nTriangles += prim.triangles.size();
         }
+    if (nTriangles == 0 && scene.worldPointCount() > 0) return preparePoints(scene, options);
     if (nTriangles == 0) throw Error(ErrorCode::Unprocessable, "the model has no triangles");
     world.reserve(nVertices);
     triangles.reserve(nTriangles);

@@ -317,6 +317,8 @@ RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& o) {
 RoiResult computeRoi(const Surface& surface, const RoiOptions& o) { return computeRoi(surface, PaintSamples{}, o); }
 
 RoiResult computeRoi(const Surface& surface, const PaintSamples& paint, const RoiOptions& o) {
+    if (surface.isPointCloud())
+        throw Error(ErrorCode::Unprocessable, "a point cloud has no surface for the regions of interest");
     auto start = std::chrono::steady_clock::now();
     Simplified working = simplify(surface.mesh, o.maxWorkingVertices);
     double simplifyMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

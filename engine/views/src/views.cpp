@@ -480,6 +480,35 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
     return r;
 }
 
+ViewResult cameraPriorViews(const Sphere& bound, const ViewOptions& o) {
+    validate(o);
+    ViewResult r;
+    r.center = bound.center;
+    r.radius = bound.radius > 0 ? bound.radius : 1;
+    const Frame frame = makeFrame(o.up, o.front);
+    r.up = frame.up;
+    r.upEstimate.up = frame.up;
+    r.upEstimate.runnerUp = frame.up;
+    r.upEstimate.source = o.upFromRequest ? UpSource::Request : UpSource::Format;
+    float lo = o.minElevationDeg, hi = o.maxElevationDeg;
+    if (o.cameraPrior && std::max(lo, o.priorMinElevationDeg) <= std::min(hi, o.priorMaxElevationDeg))
+        lo = std::max(lo, o.priorMinElevationDeg), hi = std::min(hi, o.priorMaxElevationDeg);
+    const float elevation = std::clamp(o.priorPreferredElevationDeg, lo, hi) * kDegree;
+    const float azimuth = (o.cameraPrior ? o.priorFrontConeDeg : 0.f) * kDegree;
+    for (int i = 0; i < std::min(o.maxViews, 2); ++i) {
+        const float a = azimuth + float(i) * kPi;
+        View v;
+        v.direction = normalizedOr((frame.front * std::cos(a) + frame.right * std::sin(a)) * std::cos(elevation) +
+                                       frame.up * std::sin(elevation),
+                                   frame.front);
+        v.position = r.center + v.direction * (o.distanceFactor * r.radius);
+        v.azimuthDeg = azimuthDeg(frame, v.direction);
+        v.elevationDeg = elevationDeg(frame, v.direction);
+        r.views.push_back(v);
+    }
+    return r;
+}
+
 ViewResult selectViews(const Surface& surface, const RoiResult& roi, const ViewOptions& o) {
     if (!roi.working.mesh.positions.empty())
         return selectViews(surface.mesh, surface.boundingSphere, roi.working.mesh, roi.working.interest, o);

@@ -45,6 +45,7 @@ struct ThumbnailResult {
         engine::Vec3f runnerUp{0, 1, 0};
     } upEstimate;
     std::optional<EncodedImage> heatmap;
+    std::vector<std::string> warnings;  // what the loader repaired or ignored, and stages skipped (a point cloud's regions of interest)
     std::vector<std::pair<std::string, double>> timingsMs;  // load, prepare, roi, views, render, encode, total
     uint64_t raysTraced = 0;  // for metrics; not in the JSON
 };

@@ -83,7 +83,8 @@ struct Material {
     bool doubleSided = false;
 };
 
-/// One drawable piece: triangles sharing a material. Attribute arrays are empty or #V long.
+/// One drawable piece: triangles sharing a material, or (`points`) a point set: a point cloud,
+/// every position a point, `triangles` empty. Attribute arrays are empty or #V long.
 struct Primitive {
     std::vector<Vec3f> positions;                    // #V
     std::vector<Vec3f> normals;                      // #V or empty
@@ -92,6 +93,7 @@ struct Primitive {
     std::vector<Vec4f> colors;                       // #V or empty; linear RGBA
     std::vector<std::array<uint32_t, 3>> triangles;  // #F, indices into positions
     int material = -1;                               // index into Scene::materials
+    bool points = false;                             // a point set: drawn as points, no triangles
 };
 
 struct Mesh {
@@ -130,6 +132,8 @@ struct Scene {
     /// Triangles in the world, every instance expanded.
     size_t worldTriangleCount() const;
     size_t storedVertexCount() const;
+    /// Points of the point-set primitives in the world, every instance expanded.
+    size_t worldPointCount() const;
 };
 
 }  // namespace vantage::engine

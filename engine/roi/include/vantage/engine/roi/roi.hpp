@@ -99,6 +99,7 @@ RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& = {});
 
 /// Interest for every vertex of the prepared surface: computed on the working mesh (at most
 /// maxWorkingVertices) and carried to each surface vertex by its closest working-mesh point.
+/// Unprocessable for a point cloud (no surface: cameraPriorViews instead).
 RoiResult computeRoi(const Surface&, const RoiOptions& = {});
 /// The same with the appearance term from `paint` (samplePaint of the surface's scene).
 RoiResult computeRoi(const Surface&, const PaintSamples& paint, const RoiOptions& = {});

@@ -132,4 +132,12 @@ ViewResult selectViews(const TriangleMesh& occluder, const Sphere& bound, const 
 /// The same on a prepared surface and its regions of interest (their working mesh).
 ViewResult selectViews(const Surface&, const RoiResult&, const ViewOptions& = {});
 
+/// Views from the camera prior alone, for what has no regions of interest (a point cloud: no
+/// surface to find them on). The first from the three-quarter front (priorFrontConeDeg from
+/// `front`) at the photographer's preferred elevation (priorPreferredElevationDeg, within the
+/// band and the floor); the second, when maxViews allows, from the opposite three-quarter back
+/// at the same height, so that the two show every side. `up` is o.up as set (the convention or
+/// the request: nothing to estimate it from); interest gains and covered interest are 0.
+ViewResult cameraPriorViews(const Sphere& bound, const ViewOptions& = {});
+
 }  // namespace vantage::engine
