@@ -315,10 +315,11 @@ RenderScene::RenderScene(const engine::Scene& scene) : scene_(scene) {
                 const Vec3f w = transformPoint(inst.transform, p);
                 framingPoints_.push_back(w);
                 if (!g.primitive->points) continue;
-                // A point's sphere reaches past its centre: its six poles frame it.
+                // A point's sphere reaches past its centre: the corners of its bounding cube
+                // frame it from any side (the cube's image holds the sphere's).
                 const float r = g.pointRadius * scale;
-                for (Vec3f axis : {Vec3f{r, 0, 0}, Vec3f{0, r, 0}, Vec3f{0, 0, r}})
-                    framingPoints_.push_back(w + axis), framingPoints_.push_back(w - axis);
+                for (int c = 0; c < 8; ++c)
+                    framingPoints_.push_back(w + Vec3f{c & 1 ? r : -r, c & 2 ? r : -r, c & 4 ? r : -r});
             }
     }
     if (top_) rtcCommitScene(top_);

@@ -124,7 +124,7 @@ TEST(PointClouds, PrepareGivesTheDistinctPointsAndRefusesOnePlace) {
     }
     // Not finite: the loader says which vertex.
     for (const auto& [name, text] : std::vector<std::pair<std::string, std::string>>{
-             {"m.ply", plyPoints({{0, 0, 0}, {NAN, 0, 0}}, false)}, {"m.obj", "v 0 0 0\nv nan 0 0\n"}}) {
+             {"m.ply", plyPoints({{0, 0, 0}, {NAN, 0, 0}}, false)}, {"m.obj", "v 0 0 0\nv 1e999 0 0\n"}}) {  // tinyobjloader reads "nan" as 0, 1e999 as infinity
         try {
             loadText(name, text);
             ADD_FAILURE() << name << ": a NaN point was loaded";
