@@ -1,9 +1,11 @@
 // Load and load + prepare time for every model in ../shared/models (or the folder given by
 // VANTAGE_SHARED_MODELS), one row each, and for generated large files of the mesh formats
-// (a 1 M-triangle binary STL, a 1 M-vertex binary PLY grid, a 1 M-point binary PLY cloud):
+// (a 1 M-triangle binary STL, a 1 M-vertex binary PLY grid, a 1 M-point binary PLY cloud, and
+// the cloud's spacing, which the renderer measures for its points' radius):
 // bench_load [--benchmark_* flags].
 #include "vantage/engine/core/error.hpp"
 #include "vantage/engine/load/load.hpp"
+#include "vantage/engine/mesh/point_spacing.hpp"
 #include "vantage/engine/mesh/prepare.hpp"
 
 #include <benchmark/benchmark.h>
@@ -86,7 +88,15 @@ void registerGenerated() {
     };
     one("generated/1M-triangles.binary.stl", "m.stl", generatedStl(1'000'000));
     one("generated/1M-vertices-grid.binary.ply", "m.ply", generatedPly(1000, true));
-    one("generated/1M-points.binary.ply", "m.ply", generatedPly(1000, false));  // no faces: load only
+    one("generated/1M-points.binary.ply", "m.ply", generatedPly(1000, false));  // no faces: a point cloud
+    MemoryFileSet cloudFile;
+    cloudFile.add("m.ply", generatedPly(1000, false));
+    auto cloud = std::make_shared<std::vector<Vec3f>>(loadScene(cloudFile, "m.ply").meshes.at(0).primitives.at(0).positions);
+    benchmark::RegisterBenchmark("spacing/generated/1M-points.binary.ply", [cloud](benchmark::State& state) {
+        float spacing = 0;
+        for (auto _ : state) spacing = pointSpacing(*cloud);
+        state.counters["spacing"] = double(spacing);
+    })->Unit(benchmark::kMillisecond);
 }
 
 void registerModel(const fs::path& root, const fs::path& model) {
@@ -124,7 +134,7 @@ void registerFiles(const std::string& name, std::shared_ptr<MemoryFileSet> files
                 Scene s = loadScene(*files, file);
                 Surface surf = prepare(s);
                 welded = surf.mesh.positions.size();
-            } catch (const Error& e) {  // no triangles (a point cloud), or a must-fail file
+            } catch (const Error& e) {  // a must-fail file
                 state.SkipWithError(e.what());
                 break;
             }

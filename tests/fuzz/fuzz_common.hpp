@@ -4,6 +4,7 @@
 
 #include "vantage/engine/core/error.hpp"
 #include "vantage/engine/load/load.hpp"
+#include "vantage/engine/mesh/point_spacing.hpp"
 #include "vantage/engine/mesh/prepare.hpp"
 
 #include <cstdint>
@@ -25,7 +26,8 @@ inline engine::LoadLimits fuzzLimits() {
 }
 
 /// Loads `name` from a file set holding the input (split at "\n#--file NAME\n" markers into
-/// further files), then prepares it. Library errors are expected; anything else is a bug.
+/// further files), then prepares it (and measures a point cloud's spacing, as the renderer
+/// does). Library errors are expected; anything else is a bug.
 inline void loadAndPrepare(const char* name, const uint8_t* data, size_t size) {
     std::string all(reinterpret_cast<const char*>(data), size);
     engine::MemoryFileSet files;
@@ -45,7 +47,8 @@ inline void loadAndPrepare(const char* name, const uint8_t* data, size_t size) {
     }
     try {
         engine::Scene scene = engine::loadScene(files, name, fuzzLimits());
-        engine::prepare(scene);
+        engine::Surface surface = engine::prepare(scene);
+        if (surface.isPointCloud()) (void)engine::pointSpacing(surface.mesh.positions);
     } catch (const engine::Error&) {
     }
 }
