@@ -1,6 +1,7 @@
 # Vantage on Debian 12. The build stage uses the same scripts as the README's quick start
-# (scripts/setup installs the Debian packages, scripts/build configures and compiles), so what
-# the test command exercises is what the image runs. The runtime stage installs only the
+# (scripts/setup --build installs the Debian packages but not the npm OpenAPI validator,
+# scripts/build configures and compiles), so what the test command exercises is what the image
+# runs. The runtime stage installs only the
 # runtime libraries (scripts/setup --runtime, a list kept beside the build's) and checks that
 # every library the binary needs resolves and that it starts. Build from the repository root:
 #   docker build -f docker/Dockerfile -t vantage .
@@ -9,7 +10,7 @@ FROM debian:12 AS build
 ENV DEBIAN_FRONTEND=noninteractive
 WORKDIR /src
 COPY scripts/ scripts/
-RUN scripts/setup
+RUN scripts/setup --build
 COPY . .
 RUN rm -rf build && scripts/build build -DCMAKE_BUILD_TYPE=Release -DVANTAGE_BENCH=OFF \
  && cmake --build build --target vantage
