@@ -12,7 +12,8 @@ WORKDIR /src
 COPY scripts/ scripts/
 RUN scripts/setup --build
 COPY . .
-RUN rm -rf build && scripts/build build -DCMAKE_BUILD_TYPE=Release -DVANTAGE_BENCH=OFF \
+# The executable only: the tests and benchmarks run outside the image (scripts/test).
+RUN rm -rf build && cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DVANTAGE_BENCH=OFF > /dev/null \
  && cmake --build build --target vantage
 
 FROM debian:12 AS runtime
