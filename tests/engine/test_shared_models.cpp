@@ -131,14 +131,11 @@ TEST_F(SharedModels, EveryManifestModelLoadsAsStated) {
             }
         }
         if (row.faces == 0) {
-            // point_cloud.obj: loads (a warning), but has no surface to thumbnail.
-            EXPECT_FALSE(s.warnings.empty());
-            try {
-                prepare(s);
-                ADD_FAILURE() << "prepare accepted a model without triangles";
-            } catch (const Error& e) {
-                EXPECT_EQ(e.code(), ErrorCode::Unprocessable);
-            }
+            // point_cloud.obj: a point cloud, each vertex a point; prepare keeps them, no surface.
+            EXPECT_EQ(s.worldPointCount(), row.vertices);
+            Surface points = prepare(s);
+            EXPECT_TRUE(points.isPointCloud());
+            EXPECT_EQ(points.mesh.positions.size(), row.vertices);
             continue;
         }
         Surface surf = prepare(s);

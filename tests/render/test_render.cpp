@@ -442,7 +442,7 @@ TEST(RenderSharedModels, EveryModelRendersFilledToTheMargin) {
     for (const auto& path : models) {
         SCOPED_TRACE(path.string());
         engine::Scene scene = loadShared(path);
-        if (scene.worldTriangleCount() == 0) {
+        if (scene.worldTriangleCount() == 0 && scene.worldPointCount() == 0) {
             render::Renderer r(scene);
             EXPECT_THROW(r.frame({0, 0, 1}, o), engine::Error);  // nothing to show: a clear error
             continue;

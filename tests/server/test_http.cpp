@@ -146,15 +146,8 @@ TEST(Http, EverySharedSampleRawAndMultipartGivesImagesOfTheAskedSize) {
     for (const auto& m : models) {
         SCOPED_TRACE(m.string());
         const std::string ext = m.extension().string();
-        const bool noTriangles = m.filename() == "point_cloud.obj";
         if (ext == ".glb" || ext == ".obj") {
             auto r = c.Post("/v1/thumbnails?size=48", readFile(m), ext == ".glb" ? "model/gltf-binary" : "model/obj");
-            if (noTriangles) {
-                ASSERT_TRUE(r);
-                EXPECT_EQ(r->status, 422);
-                EXPECT_EQ(errorOf(r)["code"], "unprocessable");
-                continue;
-            }
             if (ext == ".glb") expectImages(r, 48, "image/png", ".png");
             else if (r && r->status == 200) expectImages(r, 48, "image/png", ".png");
             else ADD_FAILURE() << (r ? r->body : "no response");  // an OBJ alone (its MTL missing) still renders
@@ -215,7 +208,7 @@ TEST(Http, EveryErrorPathHasItsStatusAndJson) {
     expect(c.Post("/v1/thumbnails?format=gif", tri, "model/obj"), 400, "bad_option", "format");
     expect(c.Post("/v1/thumbnails", tri, "image/png"), 415, "unsupported");
     expect(c.Post("/v1/thumbnails", std::string(2 << 20, 'x'), "model/obj"), 413, "too_large");
-    expect(c.Post("/v1/thumbnails", "v 0 0 0\nv 1 0 0\n", "model/obj"), 422, "unprocessable");
+    expect(c.Post("/v1/thumbnails", "v 0 0 0\nv 0 0 0\n", "model/obj"), 422, "unprocessable", "same place");
     expect(c.Post("/v1/thumbnails", "glTF\x02\0\0\0garbage", "model/gltf-binary"), 400, "invalid_input");
     // A multipart glTF whose buffer was not uploaded, and one that reaches outside the upload.
     const std::string gltf = R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":36,"uri":"data.bin"}]})";
