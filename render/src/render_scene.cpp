@@ -312,14 +312,8 @@ RenderScene::RenderScene(const engine::Scene& scene) : scene_(scene) {
         for (const GeometryData& g : geometries_[m])
             for (const auto& p : g.primitive->positions) {
                 if (counter++ % stride != 0) continue;
-                const Vec3f w = transformPoint(inst.transform, p);
-                framingPoints_.push_back(w);
-                if (!g.primitive->points) continue;
-                // A point's sphere reaches past its centre: the corners of its bounding cube
-                // frame it from any side (the cube's image holds the sphere's).
-                const float r = g.pointRadius * scale;
-                for (int c = 0; c < 8; ++c)
-                    framingPoints_.push_back(w + Vec3f{c & 1 ? r : -r, c & 2 ? r : -r, c & 4 ? r : -r});
+                framingPoints_.push_back(transformPoint(inst.transform, p));
+                if (g.primitive->points) framingRadius_ = std::max(framingRadius_, g.pointRadius * scale);
             }
     }
     if (top_) rtcCommitScene(top_);

@@ -60,6 +60,8 @@ class RenderScene {
 
     /// World-space vertices (every instance), for framing; at most about 250k, evenly strided.
     const std::vector<Vec3f>& framingPoints() const { return framingPoints_; }
+    /// The largest sphere drawn at a framing point (a point set's), world units; 0 without point sets.
+    float framingRadius() const { return framingRadius_; }
     bool empty() const { return top_ == nullptr; }
     /// Which cells (cell × cell pixels, row by row) of the image some triangle may cover: each
     /// triangle marks the cells of its corners' bounding rectangle, widened by a pixel. A camera
@@ -124,6 +126,7 @@ class RenderScene {
     std::vector<std::vector<GeometryData>> geometries_;  // per mesh, per primitive; addresses fixed once built
     std::vector<Vec3f> framingPoints_;
     bool hasPoints_ = false;
+    float framingRadius_ = 0;
     // Per scene image: levels 1, 2, … halved by a 2 × 2 box (level 0 is the image itself).
     std::vector<std::vector<engine::Image>> mips_;
     std::array<float, 256> srgbToLinear_{};

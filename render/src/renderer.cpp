@@ -76,12 +76,21 @@ CameraView Renderer::frame(Vec3f direction, const RenderOptions& o) const {
         Vec3f eye = target - b.forward * dist;
         float minX = INFINITY, maxX = -INFINITY, minY = INFINITY, maxY = -INFINITY;
         bool behind = false;
+        const float sphere = impl_->scene.framingRadius();  // points are spheres: their silhouettes are framed
         for (Vec3f p : pts) {
             Vec3f q = p - eye;
             float z = dot(q, b.forward);
-            if (z <= 1e-3f * radius) {
+            if (z <= 1e-3f * radius + sphere) {
                 behind = true;
                 break;
+            }
+            if (sphere > 0) {  // the eye's tangents to the sphere's outline in the (right, forward) and (up, forward) planes
+                const float sx = dot(q, b.right), sy = dot(q, b.up);
+                const float hx = std::asin(std::min(1.f, sphere / std::sqrt(sx * sx + z * z))), ax = std::atan2(sx, z);
+                const float hy = std::asin(std::min(1.f, sphere / std::sqrt(sy * sy + z * z))), ay = std::atan2(sy, z);
+                minX = std::min(minX, std::tan(ax - hx)), maxX = std::max(maxX, std::tan(ax + hx));
+                minY = std::min(minY, std::tan(ay - hy)), maxY = std::max(maxY, std::tan(ay + hy));
+                continue;
             }
             float x = dot(q, b.right) / z, y = dot(q, b.up) / z;
             minX = std::min(minX, x), maxX = std::max(maxX, x), minY = std::min(minY, y), maxY = std::max(maxY, y);
@@ -269,6 +278,7 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
         ground.up = normalizedOr(o.up, {0, 1, 0});
         ground.height = INFINITY;
         for (Vec3f p : impl_->scene.framingPoints()) ground.height = std::min(ground.height, dot(p, ground.up));
+        ground.height -= impl_->scene.framingRadius();  // under the points' spheres
     }
     const int w = o.width, h = o.height, tile = 16;
     const int tilesX = (w + tile - 1) / tile, tilesY = (h + tile - 1) / tile;

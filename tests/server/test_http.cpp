@@ -153,7 +153,6 @@ TEST(Http, EverySharedSampleRawAndMultipartGivesImagesOfTheAskedSize) {
             else ADD_FAILURE() << (r ? r->body : "no response");  // an OBJ alone (its MTL missing) still renders
         }
         if (ext == ".gltf" || ext == ".obj") {
-            if (noTriangles) continue;
             auto r = c.Post("/v1/thumbnails?size=40", folderParts(m.parent_path()));
             // A folder with several models (Box/glTF has one; misc-obj has two) is refused clearly.
             size_t modelsInFolder = 0;
