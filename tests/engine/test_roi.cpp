@@ -12,6 +12,7 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <map>
 #include <numeric>
 #include <random>
 
@@ -245,6 +246,72 @@ TEST(RoiSimplify, ReachesTheWorkingSizeAndKeepsPositions) {
     EXPECT_LE(s.mesh.positions.size(), 2500u);
     EXPECT_GE(s.mesh.positions.size(), 1000u);
     for (size_t v = 0; v < s.mesh.positions.size(); ++v) ASSERT_EQ(s.mesh.positions[v], m.positions[s.sourceVertex[v]]);
+}
+
+TEST(RoiSimplify, LongEdgesAreSplitOnTheSameSurface) {
+    // The 8-vertex cube refined to edges of at most 0.2: the same closed, consistently wound
+    // surface (every directed edge once, its reverse once), the same area and volume, every new
+    // vertex on a face of the cube, every edge within the bound.
+    Simplified in = simplify(cube(1), 100);
+    ASSERT_EQ(in.mesh.positions.size(), 8u);
+    const Simplified r = refineLongEdges(in, 0.2f, 100000);
+    EXPECT_GT(r.mesh.positions.size(), 100u);
+    ASSERT_EQ(r.sourceVertex.size(), r.mesh.positions.size());
+    double area = 0, volume = 0;
+    std::map<std::pair<uint32_t, uint32_t>, int> directed;
+    for (const auto& t : r.mesh.triangles) {
+        const Vec3f a = r.mesh.positions[t[0]], b = r.mesh.positions[t[1]], c = r.mesh.positions[t[2]];
+        area += 0.5 * double(length(cross(b - a, c - a)));
+        volume += double(dot(a, cross(b, c))) / 6;
+        for (int k = 0; k < 3; ++k) {
+            ++directed[{t[size_t(k)], t[size_t((k + 1) % 3)]}];
+            EXPECT_LE(length(r.mesh.positions[t[size_t(k)]] - r.mesh.positions[t[size_t((k + 1) % 3)]]), 0.2f + 1e-6f);
+        }
+    }
+    EXPECT_NEAR(area, 6.0, 1e-4);
+    EXPECT_NEAR(volume, 1.0, 1e-4);
+    for (const auto& [e, count] : directed) {
+        EXPECT_EQ(count, 1);
+        EXPECT_EQ(directed.count({e.second, e.first}), 1u);
+    }
+    for (Vec3f p : r.mesh.positions)
+        EXPECT_NEAR(std::max({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)}), 0.5f, 1e-6f);
+    // A budget stops it at the vertex count; a mesh already fine enough is left as it is.
+    EXPECT_EQ(refineLongEdges(in, 0.01f, 50).mesh.positions.size(), 50u);
+    EXPECT_EQ(refineLongEdges(in, 2.f, 100000).mesh.triangles, in.mesh.triangles);
+    EXPECT_NEAR(evenEdgeLength(cube(1), 1000), std::sqrt(12 / (std::sqrt(3.0) * 1000)), 1e-6);
+}
+
+TEST(RoiInterest, TheSameSurfaceTriangulatedTwiceGetsTheSameInterest) {
+    // A cube's eight corners are alike: whether the file has 8 vertices or a 16 × 16 grid on
+    // each face, their interest is the same within a small spread (it was 0.03 to 1.0 on the
+    // 8-vertex cube before the working mesh's long edges were split).
+    auto cornerInterest = [](const TriangleMesh& m) {
+        Primitive prim;
+        prim.positions = m.positions;
+        prim.triangles = m.triangles;
+        Scene scene;
+        scene.format = ModelFormat::Obj;
+        scene.materials.emplace_back();
+        scene.meshes.push_back({"cube", {prim}});
+        scene.instances.push_back({0, Mat4f{}, false});
+        const Surface surface = prepare(scene);
+        const RoiResult r = computeRoi(surface);
+        std::vector<float> corners;
+        for (size_t v = 0; v < surface.mesh.positions.size(); ++v) {
+            const Vec3f p = surface.mesh.positions[v];
+            if (std::fabs(p.x) > 0.499f && std::fabs(p.y) > 0.499f && std::fabs(p.z) > 0.499f) corners.push_back(r.interest[v]);
+        }
+        return corners;
+    };
+    const std::vector<float> coarse = cornerInterest(cube(1)), fine = cornerInterest(cube(16));
+    ASSERT_EQ(coarse.size(), 8u);
+    ASSERT_EQ(fine.size(), 8u);
+    const auto [lo, hi] = std::minmax_element(coarse.begin(), coarse.end());
+    EXPECT_LT(*hi - *lo, 0.25f) << "corners of the 8-vertex cube";
+    float meanCoarse = 0, meanFine = 0;
+    for (size_t i = 0; i < 8; ++i) meanCoarse += coarse[i] / 8, meanFine += fine[i] / 8;
+    EXPECT_NEAR(meanCoarse, meanFine, 0.25f);
 }
 
 TEST(RoiSurfaceMap, ClosestPointIsBarycentricOnTheSurface) {

@@ -5,6 +5,8 @@
 
 #include <sys/mman.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <mutex>
 
@@ -92,6 +94,103 @@ Simplified simplify(const TriangleMesh& mesh, size_t targetVertices) {
         out.resize(n);
         Simplified sloppy = compact(mesh, out);
         if (!sloppy.mesh.triangles.empty()) s = std::move(sloppy);
+    }
+    return s;
+}
+
+namespace {
+
+uint64_t edgeKey(uint32_t a, uint32_t b) { return a < b ? uint64_t(a) << 32 | b : uint64_t(b) << 32 | a; }
+
+double squaredLength(const std::vector<Vec3f>& p, uint64_t key) {
+    const Vec3f d = p[size_t(key >> 32)] - p[size_t(key & 0xffffffffu)];
+    return double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z;
+}
+
+/// The triangles of `t` once the edges with a midpoint (mid[k] for edge t[k]–t[k+1], or
+/// UINT32_MAX) are split; appended to `out` in t's winding.
+void splitTriangle(const std::vector<Vec3f>& p, std::array<uint32_t, 3> t, const uint32_t mid[3],
+                   std::vector<std::array<uint32_t, 3>>& out) {
+    const int split = (mid[0] != UINT32_MAX) + (mid[1] != UINT32_MAX) + (mid[2] != UINT32_MAX);
+    if (split == 0) {
+        out.push_back(t);
+    } else if (split == 3) {
+        out.push_back({t[0], mid[0], mid[2]});
+        out.push_back({mid[0], t[1], mid[1]});
+        out.push_back({mid[2], mid[1], t[2]});
+        out.push_back({mid[0], mid[1], mid[2]});
+    } else if (split == 1) {
+        const int k = mid[0] != UINT32_MAX ? 0 : mid[1] != UINT32_MAX ? 1 : 2;
+        const uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)], c = t[size_t((k + 2) % 3)], m = mid[k];
+        out.push_back({a, m, c});
+        out.push_back({m, b, c});
+    } else {
+        // Edges k (a–b) and k + 1 (b–c) split, c–a not: the corner at b, and the quad
+        // a, mab, mbc, c cut along its shorter diagonal.
+        const int k = mid[0] == UINT32_MAX ? 1 : mid[1] == UINT32_MAX ? 2 : 0;
+        const uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)], c = t[size_t((k + 2) % 3)];
+        const uint32_t mab = mid[k], mbc = mid[(k + 1) % 3];
+        out.push_back({mab, b, mbc});
+        if (squaredLength(p, edgeKey(a, mbc)) <= squaredLength(p, edgeKey(mab, c))) {
+            out.push_back({a, mab, mbc});
+            out.push_back({a, mbc, c});
+        } else {
+            out.push_back({a, mab, c});
+            out.push_back({mab, mbc, c});
+        }
+    }
+}
+
+}  // namespace
+
+float evenEdgeLength(const TriangleMesh& mesh, size_t vertices) {
+    double area = 0;
+    for (const auto& t : mesh.triangles)
+        area += 0.5 * double(length(cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]])));
+    if (vertices == 0 || !(area > 0)) return 0;
+    return float(std::sqrt(2 * area / (std::sqrt(3.0) * double(vertices))));
+}
+
+Simplified refineLongEdges(Simplified s, float maxEdge, size_t maxVertices) {
+    if (!(maxEdge > 0)) return s;
+    const double limit = double(maxEdge) * maxEdge;
+    auto& p = s.mesh.positions;
+    for (int pass = 0; pass < 32; ++pass) {
+        std::vector<uint64_t> edges;
+        for (const auto& t : s.mesh.triangles)
+            for (int k = 0; k < 3; ++k) {
+                const uint64_t e = edgeKey(t[size_t(k)], t[size_t((k + 1) % 3)]);
+                if (squaredLength(p, e) > limit) edges.push_back(e);
+            }
+        std::sort(edges.begin(), edges.end());
+        edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+        if (edges.empty() || p.size() >= maxVertices) break;
+        const bool last = p.size() + edges.size() > maxVertices;
+        if (last) {  // the budget's worth of the longest (ties by key), then in key order again
+            std::stable_sort(edges.begin(), edges.end(),
+                             [&](uint64_t a, uint64_t b) { return squaredLength(p, a) > squaredLength(p, b); });
+            edges.resize(maxVertices - p.size());
+            std::sort(edges.begin(), edges.end());
+        }
+        std::vector<uint32_t> midpoint(edges.size());
+        for (size_t i = 0; i < edges.size(); ++i) {
+            const auto a = uint32_t(edges[i] >> 32), b = uint32_t(edges[i] & 0xffffffffu);
+            midpoint[i] = uint32_t(p.size());
+            p.push_back((p[a] + p[b]) * 0.5f);
+            s.sourceVertex.push_back(s.sourceVertex[a]);
+        }
+        auto midOf = [&](uint32_t a, uint32_t b) {
+            const auto it = std::lower_bound(edges.begin(), edges.end(), edgeKey(a, b));
+            return it != edges.end() && *it == edgeKey(a, b) ? midpoint[size_t(it - edges.begin())] : UINT32_MAX;
+        };
+        std::vector<std::array<uint32_t, 3>> triangles;
+        triangles.reserve(s.mesh.triangles.size() * 2);
+        for (const auto& t : s.mesh.triangles) {
+            const uint32_t mid[3] = {midOf(t[0], t[1]), midOf(t[1], t[2]), midOf(t[2], t[0])};
+            splitTriangle(p, t, mid, triangles);
+        }
+        s.mesh.triangles = std::move(triangles);
+        if (last) break;
     }
     return s;
 }

@@ -321,6 +321,9 @@ RoiResult computeRoi(const Surface& surface, const PaintSamples& paint, const Ro
         throw Error(ErrorCode::Unprocessable, "a point cloud has no surface for the regions of interest");
     auto start = std::chrono::steady_clock::now();
     Simplified working = simplify(surface.mesh, o.maxWorkingVertices);
+    if (o.longEdgeFactor > 0 && working.mesh.positions.size() < o.maxWorkingVertices / 4)
+        working = refineLongEdges(std::move(working), o.longEdgeFactor * evenEdgeLength(working.mesh, o.maxWorkingVertices),
+                                  o.maxWorkingVertices);
     double simplifyMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     if (o.cancel && o.cancel->load()) throw Error(ErrorCode::Cancelled, "cancelled after simplification");
     RoiResult w = computeRoiOnMesh(working.mesh, o);

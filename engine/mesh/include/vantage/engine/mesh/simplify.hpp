@@ -21,4 +21,16 @@ struct Simplified {
 /// A mesh already small enough is returned as it is.
 Simplified simplify(const TriangleMesh&, size_t targetVertices);
 
+/// The same surface sampled about evenly: every edge longer than `maxEdge` is split at its
+/// midpoint, pass after pass (each triangle into 2, 3 or 4 by how many of its edges split, its
+/// winding kept), the longest first when the next pass would pass `maxVertices`. A new vertex's
+/// sourceVertex is its edge's first endpoint's. A cube of 8 vertices has 8 samples, all on its
+/// corners; what is computed over the vertices (spin images, geodesic neighbourhoods) then
+/// describes the triangulation rather than the surface.
+Simplified refineLongEdges(Simplified, float maxEdge, size_t maxVertices);
+
+/// The edge of an even (equilateral) triangulation of `mesh`'s area with `vertices` vertices:
+/// about 2 triangles per vertex, so sqrt(2 · area / (√3 · vertices)).
+float evenEdgeLength(const TriangleMesh& mesh, size_t vertices);
+
 }  // namespace vantage::engine

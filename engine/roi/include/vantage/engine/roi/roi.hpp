@@ -42,6 +42,13 @@ struct RoiOptions {
     // distinct, 1 at the most); a negative value keeps Eq. 3's values.
     float distinctnessRange = 0.02f;
     size_t maxWorkingVertices = 4000;  // the finest scale; the others are F/2 and F/4
+    // Interest is the surface's, not its triangulation's: on a mesh coarser than the coarsest
+    // scale (fewer than maxWorkingVertices / 4 vertices: a box, a low-poly part), every edge
+    // longer than this × the edge of an even triangulation with maxWorkingVertices is split
+    // (refineLongEdges), so a cube's eight alike corners get alike interest and its faces are
+    // sampled. Finer meshes keep their own vertices (splitting their few long edges moved the
+    // first view of two shared scans off their informative views). 0: never.
+    float longEdgeFactor = 2.f;
     // Spin-image bins are the median edge of each scale's mesh (§2.1) as long as the finest mesh
     // has at most this many vertices; a finer working mesh keeps the bins of this resolution
     // (median edge × sqrt(#V / this)), so more vertices sample the same features instead of
