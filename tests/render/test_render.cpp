@@ -70,6 +70,16 @@ engine::Scene quadScene(const engine::Material& material) {
     return s;
 }
 
+/// `img` as the scene's next texture, nearest-filtered and clamped to its edges.
+void addNearestTexture(engine::Scene& s, engine::Image img) {
+    s.images.push_back(std::move(img));
+    engine::Texture t;
+    t.image = int(s.images.size() - 1);
+    t.sampler.magFilter = engine::Filter::Nearest;
+    t.sampler.wrapS = t.sampler.wrapT = engine::Wrap::ClampToEdge;
+    s.textures.push_back(t);
+}
+
 /// Texture 0 of the scene: a 4 × 4 RGBA image whose left half (u < 0.5) is `left` and right
 /// half `right`, nearest-filtered and clamped, so texels map to the quad's halves exactly.
 void addHalvesTexture(engine::Scene& s, std::array<uint8_t, 4> left, std::array<uint8_t, 4> right) {
@@ -80,12 +90,7 @@ void addHalvesTexture(engine::Scene& s, std::array<uint8_t, 4> left, std::array<
             const auto& c = x < 2 ? left : right;
             img.pixels.insert(img.pixels.end(), c.begin(), c.end());
         }
-    s.images.push_back(img);
-    engine::Texture t;
-    t.image = int(s.images.size() - 1);
-    t.sampler.magFilter = engine::Filter::Nearest;
-    t.sampler.wrapS = t.sampler.wrapT = engine::Wrap::ClampToEdge;
-    s.textures.push_back(t);
+    addNearestTexture(s, std::move(img));
 }
 
 /// A quad lit only by its own emission, image `img` as its emissive texture (texture 0),
@@ -1026,12 +1031,7 @@ void addNoiseTexture(engine::Scene& s, int n, const std::function<std::array<uin
         const auto c = texel(noise.next());
         img.pixels.insert(img.pixels.end(), c.begin(), c.end());
     }
-    s.images.push_back(img);
-    engine::Texture t;
-    t.image = int(s.images.size() - 1);
-    t.sampler.magFilter = engine::Filter::Nearest;
-    t.sampler.wrapS = t.sampler.wrapT = engine::Wrap::ClampToEdge;
-    s.textures.push_back(t);
+    addNearestTexture(s, std::move(img));
 }
 
 struct DenoiseErrors {

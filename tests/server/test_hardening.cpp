@@ -5,6 +5,7 @@
 // synchronous floods.
 #include "config.hpp"
 #include "http_service.hpp"
+#include "test_server.hpp"
 
 #include <gtest/gtest.h>
 #include <httplib.h>
@@ -27,6 +28,8 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
+using vantage::test::TestServer;
+
 const std::string kTriangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
 
 server::Config smallConfig() {
@@ -42,32 +45,6 @@ server::Config smallConfig() {
     c.warmUp = false;
     return c;
 }
-
-class Server {
-  public:
-    explicit Server(server::Config c = smallConfig()) : service_(c) {
-        port_ = service_.bind();
-        thread_ = std::thread([this] { service_.run(); });
-        httplib::Client probe("127.0.0.1", port_);
-        for (int i = 0; i < 100 && !probe.Get("/healthz"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    ~Server() {
-        service_.shutdown();
-        thread_.join();
-    }
-    httplib::Client client(int timeoutSeconds = 60) const {
-        httplib::Client c("127.0.0.1", port_);
-        c.set_read_timeout(timeoutSeconds);
-        c.set_connection_timeout(timeoutSeconds);
-        return c;
-    }
-    int port() const { return port_; }
-
-  private:
-    server::HttpService service_;
-    int port_ = 0;
-    std::thread thread_;
-};
 
 /// A client socket that sends raw bytes and reads what comes back.
 class Raw {
@@ -152,7 +129,7 @@ std::string chunk(const std::string& data) {
 TEST(Hardening, AChunkedBodyPastTheLimitIs413AndTheConnectionClosedEarly) {
     server::Config config = smallConfig();
     config.maxUploadBytes = 2 << 20;
-    Server s(config);
+    TestServer s(config);
     Raw raw(s.port(), 64 << 10);
     ASSERT_TRUE(raw.connected());
     ASSERT_TRUE(raw.send("POST /v1/thumbnails HTTP/1.1\r\nHost: x\r\nContent-Type: model/obj\r\nTransfer-Encoding: chunked\r\n\r\n"));
@@ -172,7 +149,7 @@ TEST(Hardening, UploadsPastTheInflightBudgetAre503WithRetryAfter) {
     server::Config config = smallConfig();
     config.maxUploadBytes = 2 << 20;
     config.maxInflightBodyBytes = 3 << 20;
-    Server s(config);
+    TestServer s(config);
     const std::string head = "POST /v1/thumbnails HTTP/1.1\r\nHost: x\r\nContent-Type: model/obj\r\nTransfer-Encoding: chunked\r\n\r\n";
     Raw first(s.port()), second(s.port());
     ASSERT_TRUE(first.send(head + chunk(std::string(1900 << 10, '0'))));  // held: its body is not finished
@@ -195,7 +172,7 @@ TEST(Hardening, UploadsPastTheInflightBudgetAre503WithRetryAfter) {
 TEST(Hardening, TricklingHeadsAreCutAtTheHeadDeadlineAndHealthStaysAnswerable) {
     server::Config config = smallConfig();
     config.headTimeoutSeconds = 2;
-    Server s(config);
+    TestServer s(config);
     std::vector<std::unique_ptr<Raw>> slow;
     for (int i = 0; i < 24; ++i) {
         slow.push_back(std::make_unique<Raw>(s.port()));
@@ -230,7 +207,7 @@ TEST(Hardening, AStalledBodyIsCutByItsProgressDeadline) {
     server::Config config = smallConfig();
     config.bodyTimeoutSeconds = 1;
     config.bodyMinBytesPerSecond = 1000;
-    Server s(config);
+    TestServer s(config);
     Raw raw(s.port());
     ASSERT_TRUE(raw.send("POST /v1/thumbnails HTTP/1.1\r\nHost: x\r\nContent-Type: model/obj\r\nContent-Length: 100000\r\n\r\nv 0 0 0\n"));
     for (int i = 0; i < 30 && !raw.readable(); ++i) {  // 10 bytes/s: far below 1000 after the first second
@@ -247,7 +224,7 @@ TEST(Hardening, AStalledBodyIsCutByItsProgressDeadline) {
 TEST(Hardening, ConnectionsPastThePerClientBoundAre503ButHealthIsAnswered) {
     server::Config config = smallConfig();
     config.maxConnectionsPerClient = 4;
-    Server s(config);
+    TestServer s(config);
     std::vector<std::unique_ptr<Raw>> held;
     for (int i = 0; i < 4; ++i) held.push_back(std::make_unique<Raw>(s.port()));
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
@@ -274,7 +251,7 @@ TEST(Hardening, BehindATrustedProxyRequestsAreCountedPerForwardedClient) {
     server::Config config = smallConfig();
     config.maxConnectionsPerClient = 1;
     config.trustedProxies = {"10.9.9.9", "127.0.0.0/8"};
-    Server s(config);
+    TestServer s(config);
     // Two connections from the proxy: more than one per client, but two clients.
     Raw a(s.port()), b(s.port());
     ASSERT_TRUE(a.send("GET /healthz HTTP/1.1\r\nHost: x\r\nX-Forwarded-For: 10.0.0.1\r\n\r\n"));
@@ -294,7 +271,7 @@ TEST(Hardening, FinishedAsyncJobsOutliveSynchronousFloods) {
     server::Config config = smallConfig();
     config.keepFinishedJobs = 20;
     config.cacheMaxBytes = 0;  // every request a job
-    Server s(config);
+    TestServer s(config);
     auto c = s.client();
     std::vector<std::string> ids;
     for (int i = 0; i < 10; ++i) {
@@ -328,7 +305,7 @@ TEST(Hardening, FinishedAsyncJobsOutliveSynchronousFloods) {
 TEST(Hardening, InvalidUtf8AnywhereInARequestGivesItsOwnErrorNotA500) {
     server::Config config = smallConfig();
     config.logJson = true;
-    Server s(config);
+    TestServer s(config);
     auto c = s.client();
     auto expect = [](const httplib::Result& r, int status, const std::string& code) {
         ASSERT_TRUE(r);
@@ -379,7 +356,7 @@ TEST(Hardening, InvalidUtf8AnywhereInARequestGivesItsOwnErrorNotA500) {
 
 // Finding 5: two requests in one write get two answers, in order.
 TEST(Hardening, PipelinedRequestsAreAnsweredInOrder) {
-    Server s;
+    TestServer s(smallConfig());
     Raw raw(s.port());
     ASSERT_TRUE(raw.send("GET /healthz HTTP/1.1\r\nHost: x\r\nX-Request-Id: first\r\n\r\n"
                          "GET /readyz HTTP/1.1\r\nHost: x\r\nX-Request-Id: second\r\n\r\n"));
@@ -394,7 +371,7 @@ TEST(Hardening, PipelinedRequestsAreAnsweredInOrder) {
 
 // Finding 6: an HTTP/1.0 client that shuts down its sending side still gets its answer.
 TEST(Hardening, AHalfClosedHttp10ClientGetsItsAnswer) {
-    Server s;
+    TestServer s(smallConfig());
     for (int i = 0; i < 5; ++i) {
         Raw raw(s.port());
         ASSERT_TRUE(raw.send("GET /healthz HTTP/1.0\r\n\r\n"));
@@ -407,7 +384,7 @@ TEST(Hardening, AHalfClosedHttp10ClientGetsItsAnswer) {
 
 // Finding 7 and 9: ambiguous or invalid framing is 400 and the connection is closed.
 TEST(Hardening, AmbiguousFramingIs400AndClosesTheConnection) {
-    Server s;
+    TestServer s(smallConfig());
     const std::vector<std::string> heads = {
         "POST /v1/jobs HTTP/1.1\r\nHost: x\r\nContent-Type: model/obj\r\nContent-Length: 5\r\nContent-Length: 6\r\n\r\n",
         "POST /v1/jobs HTTP/1.1\r\nHost: x\r\nContent-Type: model/obj\r\nContent-Length: 5\r\nTransfer-Encoding: chunked\r\n\r\n",
@@ -427,7 +404,7 @@ TEST(Hardening, AmbiguousFramingIs400AndClosesTheConnection) {
 
 // Finding 9: a method a route does not have is 405 with Allow, with a body or without.
 TEST(Hardening, OtherMethodsOnExistingRoutesAre405WithAllow) {
-    Server s;
+    TestServer s(smallConfig());
     auto c = s.client();
     auto expect405 = [](const httplib::Result& r, const std::string& allow) {
         ASSERT_TRUE(r);
@@ -451,7 +428,7 @@ TEST(Hardening, AnAbandonedSynchronousJobIsCancelled) {
     config.timeLimitSeconds = 600;
     config.maxSize = 4096;
     config.maxSamplesPerPixel = 4096;
-    Server s(config);
+    TestServer s(config);
     {
         Raw raw(s.port());
         const std::string head = "POST /v1/thumbnails?size=4096&spp=4096&views=4 HTTP/1.1\r\nHost: x\r\nContent-Type: model/obj\r\nContent-Length: " +
@@ -470,7 +447,7 @@ TEST(Hardening, AnAbandonedSynchronousJobIsCancelled) {
 
 // Finding 9: a model whose triangles all have zero area is 422, like one without triangles.
 TEST(Hardening, AModelOfOnlyZeroAreaTrianglesIs422) {
-    Server s;
+    TestServer s(smallConfig());
     auto r = s.client().Post("/v1/thumbnails", "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 0 0\nf 1 2 3\nf 1 4 2\n", "model/obj");
     ASSERT_TRUE(r);
     EXPECT_EQ(r->status, 422) << r->body;
@@ -491,7 +468,7 @@ TEST(Hardening, AModelScaledTo1e38IsRenderedLikeAnyOther) {
         }
         return obj + faces;
     };
-    Server s;
+    TestServer s(smallConfig());
     auto c = s.client();
     auto unit = c.Post("/v1/thumbnails?views=2", model(1), "model/obj");
     auto tiny = c.Post("/v1/thumbnails?views=2", model(1e-38), "model/obj");
@@ -512,7 +489,7 @@ TEST(Hardening, AModelScaledTo1e38IsRenderedLikeAnyOther) {
 // Finding 10: model.files lists each uploaded file with its own SHA-256; model.sha256 stays the
 // digest of the upload set.
 TEST(Hardening, TheResultListsEachUploadedFileWithItsOwnDigest) {
-    Server s;
+    TestServer s(smallConfig());
     const std::string mtl = "newmtl red\nKd 1 0 0\n";
     const std::string obj = "mtllib m.mtl\nusemtl red\n" + kTriangle;
     auto r = s.client().Post("/v1/thumbnails", httplib::MultipartFormDataItems{{"a", obj, "m.obj", "model/obj"}, {"b", mtl, "m.mtl", "text/plain"}});

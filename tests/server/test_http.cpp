@@ -3,6 +3,7 @@
 // the time limit, the cache and the metrics.
 #include "config.hpp"
 #include "http_service.hpp"
+#include "test_server.hpp"
 #include "pipeline.hpp"
 
 #include "vantage/engine/core/error.hpp"
@@ -34,6 +35,8 @@ using nlohmann::json;
 
 namespace {
 
+using vantage::test::TestServer;
+
 fs::path sharedModels() {
     if (const char* env = std::getenv("VANTAGE_SHARED_MODELS")) return env;
     return fs::path(VANTAGE_SOURCE_DIR) / ".." / "shared" / "models";
@@ -57,32 +60,6 @@ server::Config testConfig() {
     c.shutdownGraceSeconds = 2;
     return c;
 }
-
-class TestServer {
-  public:
-    explicit TestServer(server::Config c = testConfig()) : service_(c) {
-        port_ = service_.bind();
-        thread_ = std::thread([this] { service_.run(); });
-        httplib::Client probe("127.0.0.1", port_);
-        for (int i = 0; i < 100 && !probe.Get("/healthz"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    ~TestServer() {
-        service_.shutdown();
-        thread_.join();
-    }
-    httplib::Client client() const {
-        httplib::Client c("127.0.0.1", port_);
-        c.set_read_timeout(120);
-        c.set_write_timeout(120);
-        return c;
-    }
-    int port() const { return port_; }
-
-  private:
-    server::HttpService service_;
-    int port_ = 0;
-    std::thread thread_;
-};
 
 std::vector<uint8_t> fromBase64(const std::string& s) {
     std::vector<uint8_t> out(s.size() / 4 * 3 + 3);
@@ -136,7 +113,7 @@ httplib::MultipartFormDataItems folderParts(const fs::path& dir) {
 
 TEST(Http, EverySharedSampleRawAndMultipartGivesImagesOfTheAskedSize) {
     if (!fs::exists(sharedModels())) GTEST_SKIP() << "../shared/models is absent: shared samples skipped";
-    TestServer s;
+    TestServer s(testConfig());
     auto c = s.client();
     std::vector<fs::path> models;
     for (const auto& e : fs::recursive_directory_iterator(sharedModels()))
@@ -172,7 +149,7 @@ TEST(Http, EverySharedSampleRawAndMultipartGivesImagesOfTheAskedSize) {
 TEST(Http, FormatsAndSizesAreAsAsked) {
     const fs::path duck = sharedModels() / "gltf-sample-assets/Duck/glTF-Binary/Duck.glb";
     if (!fs::exists(duck)) GTEST_SKIP() << "../shared/models is absent";
-    TestServer s;
+    TestServer s(testConfig());
     auto c = s.client();
     const std::string body = readFile(duck);
     expectImages(c.Post("/v1/thumbnails?format=jpeg&size=56&views=1", body, "model/gltf-binary"), 56, "image/jpeg", ".jpg");
@@ -426,7 +403,7 @@ TEST(Http, AJobPastItsTimeLimitFailsWithTimeout) {
 }
 
 TEST(Http, ACacheHitGivesIdenticalBytesAnEtagAnd304) {
-    TestServer s;
+    TestServer s(testConfig());
     auto c = s.client();
     const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 3 4\nf 1 4 2\nf 2 4 3\n";
     auto a = c.Post("/v1/thumbnails?size=32", tri, "model/obj");
@@ -485,7 +462,7 @@ TEST(Config, EnvironmentThenFlagsOverrideTheFile) {
 }
 
 TEST(Http, IdenticalRequestsInFlightShareOneJob) {
-    TestServer s;
+    TestServer s(testConfig());
     const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 3 4\nf 1 4 2\nf 2 4 3\n";
     std::vector<std::string> bodies(6);
     std::vector<std::thread> clients;

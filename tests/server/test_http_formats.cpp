@@ -3,6 +3,7 @@
 // the hostile inputs' statuses.
 #include "config.hpp"
 #include "http_service.hpp"
+#include "test_server.hpp"
 
 #include "format_writers.hpp"
 
@@ -19,6 +20,8 @@ using nlohmann::json;
 
 namespace {
 
+using vantage::test::TestServer;
+
 server::Config smallConfig() {
     server::Config c;
     c.host = "127.0.0.1";
@@ -32,30 +35,6 @@ server::Config smallConfig() {
     c.warmUp = false;
     return c;
 }
-
-class FormatServer {
-  public:
-    explicit FormatServer(server::Config c = smallConfig()) : service_(c) {
-        port_ = service_.bind();
-        thread_ = std::thread([this] { service_.run(); });
-        httplib::Client probe("127.0.0.1", port_);
-        for (int i = 0; i < 100 && !probe.Get("/healthz"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    ~FormatServer() {
-        service_.shutdown();
-        thread_.join();
-    }
-    httplib::Client client() const {
-        httplib::Client c("127.0.0.1", port_);
-        c.set_read_timeout(120);
-        return c;
-    }
-
-  private:
-    server::HttpService service_;
-    int port_ = 0;
-    std::thread thread_;
-};
 
 /// The model's format in a 200 result, or the status and body when it is not one.
 std::string formatOf(const httplib::Result& r) {
@@ -103,7 +82,7 @@ bool mentions(const json& warnings, const std::string& what) {
 }  // namespace
 
 TEST(HttpFormats, APointCloudPlyIsThumbnailedWithAWarning) {
-    FormatServer s;
+    TestServer s(smallConfig());
     auto c = s.client();
     auto r = c.Post("/v1/thumbnails?views=2&size=24", plySpherePoints(24), "application/octet-stream");
     ASSERT_TRUE(r);
@@ -143,7 +122,7 @@ TEST(HttpFormats, APointCloudPlyIsThumbnailedWithAWarning) {
 }
 
 TEST(HttpFormats, EveryFormatArrivesRawByItsContent) {
-    FormatServer s;
+    TestServer s(smallConfig());
     auto c = s.client();
     using namespace vantage::test;
     EXPECT_EQ(formatOf(c.Post("/v1/thumbnails", binaryStlCube(), "application/octet-stream")), "stl");
@@ -163,7 +142,7 @@ TEST(HttpFormats, EveryFormatArrivesRawByItsContent) {
 TEST(HttpFormats, HostileFilesGetTheirStatus) {
     server::Config config = smallConfig();
     config.maxInflatedBytes = 1 << 20;
-    FormatServer s(config);
+    TestServer s(config);
     auto c = s.client();
     using namespace vantage::test;
     std::string claim = binaryStlCube();

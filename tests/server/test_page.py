@@ -150,6 +150,15 @@ def set_field(driver, element_id, value):
         e.send_keys(value)
 
 
+def start_job(driver, files, size=None, views=None, spp=None):
+    """Sets the options given, picks `files` (paths, one per line) and clicks Make thumbnails."""
+    for element_id, value in (("opt-size", size), ("opt-views", views), ("opt-spp", spp)):
+        if value is not None:
+            set_field(driver, element_id, value)
+    driver.find_element(By.ID, "files").send_keys(files)
+    driver.find_element(By.ID, "start").click()
+
+
 def screenshot(driver, width, path, dark=False):
     """The whole page at `width` CSS pixels (its full height), light or dark."""
     driver.execute_cdp_cmd("Emulation.setEmulatedMedia", {"features": [{"name": "prefers-color-scheme", "value": "dark" if dark else "light"}]})
@@ -284,8 +293,7 @@ def test_errors(driver, server, work):
     with open(truncated, "wb") as f:
         f.write(data[: len(data) // 3])
     driver.get(server.url + "/")
-    driver.find_element(By.ID, "files").send_keys(truncated)
-    driver.find_element(By.ID, "start").click()
+    start_job(driver, truncated)
     end = wait_for_end(driver, 60)
     check("a truncated GLB fails", end == "Failed", end)
     check("its error is shown", visible(driver, "error-section"))
@@ -302,8 +310,7 @@ def test_errors(driver, server, work):
     with open(hostile, "w") as f:
         json.dump({"asset": {"version": "2.0"}, "buffers": [{"byteLength": 36, "uri": f"{markup}.bin"}]}, f)
     driver.get(server.url + "/")
-    driver.find_element(By.ID, "files").send_keys(hostile)
-    driver.find_element(By.ID, "start").click()
+    start_job(driver, hostile)
     end = wait_for_end(driver, 60)
     message = text(driver, "error-message")
     check("markup in a file name is shown as text", markup in text(driver, "file-list"), text(driver, "file-list"))
@@ -315,8 +322,7 @@ def test_errors(driver, server, work):
     with open(big, "wb") as f:
         f.write(b"\0" * (UPLOAD_LIMIT + (1 << 20)))
     driver.get(server.url + "/")  # Chromedriver adds to a multiple file input's files; a person's pick replaces them
-    driver.find_element(By.ID, "files").send_keys(big)
-    driver.find_element(By.ID, "start").click()
+    start_job(driver, big)
     end = wait_for_end(driver, 60)
     code, detail = text(driver, "error-code"), text(driver, "error-detail")
     check("an upload over the limit fails", end == "Failed", end)
@@ -357,11 +363,7 @@ def test_gltf_files(driver, server):
 
 def test_cancel(driver, server):
     driver.get(server.url + "/")
-    set_field(driver, "opt-size", "1024")
-    set_field(driver, "opt-spp", "1024")
-    set_field(driver, "opt-views", "4")
-    driver.find_element(By.ID, "files").send_keys(SLOW)
-    driver.find_element(By.ID, "start").click()
+    start_job(driver, SLOW, size="1024", views="4", spp="1024")
     # Cancel once the job runs, from the keyboard (the button focused, Enter).
     WebDriverWait(driver, 60, 0.05).until(lambda d: re.match(r"(prepare|roi|views|render):", text(d, "progress-label")))
     running = text(driver, "progress-label")
@@ -396,11 +398,7 @@ def test_key(driver, work):
         screenshot(driver, 1280, os.path.join(ARTIFACTS, "key.png"))
         driver.get(server.url + "/")  # the key stays in local storage
         WebDriverWait(driver, 10).until(lambda d: "accepts" in text(d, "key-reason"))
-        set_field(driver, "opt-size", "32")
-        set_field(driver, "opt-views", "1")
-        set_field(driver, "opt-spp", "1")
-        driver.find_element(By.ID, "files").send_keys(DUCK)
-        driver.find_element(By.ID, "start").click()
+        start_job(driver, DUCK, size="32", views="1", spp="1")
         end = wait_for_end(driver, 60)
         check("a job with the stored key is done", end == "Done", f"{end}: {text(driver, 'error')}")
         driver.find_element(By.ID, "key-forget").click()
@@ -427,11 +425,7 @@ def test_busy(driver, work):
         running = submit(server.url, "size=512&spp=1024&views=4", SLOW)
         queued = submit(server.url, "size=500&spp=1024&views=4", SLOW)
         driver.get(server.url + "/")
-        set_field(driver, "opt-size", "32")
-        set_field(driver, "opt-views", "1")
-        set_field(driver, "opt-spp", "1")
-        driver.find_element(By.ID, "files").send_keys(DUCK)
-        driver.find_element(By.ID, "start").click()
+        start_job(driver, DUCK, size="32", views="1", spp="1")
         WebDriverWait(driver, 30, 0.1).until(lambda d: "Retrying in" in text(d, "status"))
         status = text(driver, "status")
         check("a 429 says when the page retries", re.search(r"\b429 busy: .*Retrying in [1-5] s", status) is not None, status)
@@ -450,11 +444,7 @@ def test_forgotten(driver, work):
     server = Server(work, "serve-forgetful", "--queue.keep_finished", "0")
     try:
         driver.get(server.url + "/")
-        set_field(driver, "opt-size", "32")
-        set_field(driver, "opt-views", "1")
-        set_field(driver, "opt-spp", "1")
-        driver.find_element(By.ID, "files").send_keys(DUCK)
-        driver.find_element(By.ID, "start").click()
+        start_job(driver, DUCK, size="32", views="1", spp="1")
         end = wait_for_end(driver, 60)
         code, detail = text(driver, "error-code"), text(driver, "error-detail")
         check("a forgotten job fails as not_found, saying it is no longer kept", end == "Failed" and code == "not_found"

@@ -2,6 +2,7 @@
 // loopback port). Skips with a message when redis-server is not installed.
 #include "config.hpp"
 #include "http_service.hpp"
+#include "test_server.hpp"
 
 #include <gtest/gtest.h>
 #include <httplib.h>
@@ -88,29 +89,8 @@ server::Config replicaConfig(int redisPort) {
     return c;
 }
 
-class Replica {
-  public:
-    explicit Replica(server::Config c) : service_(c) {
-        port_ = service_.bind();
-        thread_ = std::thread([this] { service_.run(); });
-        httplib::Client probe("127.0.0.1", port_);
-        for (int i = 0; i < 100 && !probe.Get("/healthz"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    ~Replica() {
-        service_.shutdown();
-        thread_.join();
-    }
-    httplib::Client client() const {
-        httplib::Client c("127.0.0.1", port_);
-        c.set_read_timeout(60);
-        return c;
-    }
-
-  private:
-    server::HttpService service_;
-    int port_ = 0;
-    std::thread thread_;
-};
+/// One service of the cluster, in this process.
+using Replica = vantage::test::TestServer;
 
 const std::string kTetra = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 3 4\nf 1 4 2\nf 2 4 3\n";
 

@@ -91,6 +91,18 @@ void unshareForFaceColors(PolygonSoup& soup) {
     soup = std::move(out);
 }
 
+/// `scene` holding `prim` alone: material 0 plain (vertex colours when it has them), one mesh,
+/// placed once.
+Scene withOnlyPrimitive(Scene scene, Primitive prim) {
+    prim.material = 0;
+    scene.materials.push_back(plainMaterial(!prim.colors.empty()));
+    Mesh mesh;
+    mesh.primitives.push_back(std::move(prim));
+    scene.meshes.push_back(std::move(mesh));
+    scene.instances.push_back({0, Mat4f::identity(), false});
+    return scene;
+}
+
 }  // namespace
 
 Scene pointCloudScene(PolygonSoup&& soup, ModelFormat format, const std::string& what) {
@@ -101,13 +113,7 @@ Scene pointCloudScene(PolygonSoup&& soup, ModelFormat format, const std::string&
     prim.points = true;
     prim.positions = std::move(soup.positions);
     prim.colors = std::move(soup.colors);
-    prim.material = 0;
-    scene.materials.push_back(plainMaterial(!prim.colors.empty()));
-    Mesh mesh;
-    mesh.primitives.push_back(std::move(prim));
-    scene.meshes.push_back(std::move(mesh));
-    scene.instances.push_back({0, Mat4f::identity(), false});
-    return scene;
+    return withOnlyPrimitive(std::move(scene), std::move(prim));
 }
 
 Scene sceneFromSoup(PolygonSoup&& soup, ModelFormat format, const std::string& what, const LoadLimits& limits) {
@@ -172,13 +178,7 @@ Scene sceneFromSoup(PolygonSoup&& soup, ModelFormat format, const std::string& w
     } else if (!soup.normals.empty()) {
         scene.warnings.push_back(what + ": some vertex normals are zero or not finite; all were recomputed");
     }
-    prim.material = 0;
-    scene.materials.push_back(plainMaterial(!prim.colors.empty()));
-    Mesh mesh;
-    mesh.primitives.push_back(std::move(prim));
-    scene.meshes.push_back(std::move(mesh));
-    scene.instances.push_back({0, Mat4f::identity(), false});
-    return scene;
+    return withOnlyPrimitive(std::move(scene), std::move(prim));
 }
 
 }  // namespace vantage::engine
