@@ -68,13 +68,13 @@ int main(int argc, char** argv) {
             if (!v.upEstimate.candidates.empty()) {
                 const engine::UpCandidate& best = v.upEstimate.candidates[0];
                 const Vec3f convention = r.applyTransposed({0, 1, 0});
-                bool conventionStands = false, conventionTopples = false;
+                bool conventionStands = false, conventionTopples = false, conventionCut = false;
                 for (const auto& c : v.upEstimate.candidates)
                     if (engine::dot(r.applyTransposed(c.up), convention) > 0.9999f)
-                        conventionStands = c.valid(), conventionTopples = c.topples;
+                        conventionStands = c.valid(), conventionTopples = c.topples, conventionCut = c.cut;
                 for (int t = 0; t < 6; ++t) {
-                    const bool overturn = !conventionStands && best.valid() &&
-                                          (v.upEstimate.confidence >= thresholds[t] || conventionTopples);
+                    const bool overturn = (!conventionStands || (best.cut && !conventionCut)) && best.valid() &&
+                                          (v.upEstimate.confidence >= thresholds[t] || conventionTopples || best.cut);
                     const bool right = degreesBetween(overturn ? r.applyTransposed(best.up) : convention, up) <= 10;
                     (axis ? atAxis : atRandom)[t] += right;
                     if (k == 0 && !right) ++atFlips[t];

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
 
 using namespace vantage::engine;
@@ -441,6 +442,94 @@ TEST(Views, AConventionThatWouldToppleIsOverturnedWhateverTheConfidence) {
             EXPECT_NEAR(c.tiltDeg, std::atan(0.1f / 3.6f) / kDeg, 0.2f);
         }
     EXPECT_EQ(conventions, 1);
+}
+
+namespace {
+
+/// A surface of revolution about +Y through the profile's (radius, height) points, `segments`
+/// around; a profile point of radius 0 is one apex vertex, so an end with r > 0 stays open.
+TriangleMesh lathe(const std::vector<std::pair<float, float>>& profile, int segments = 32) {
+    TriangleMesh m;
+    std::vector<std::vector<uint32_t>> rings;
+    for (auto [r, y] : profile) {
+        std::vector<uint32_t> ring;
+        const int n = r > 0 ? segments : 1;
+        for (int k = 0; k < n; ++k) {
+            const float a = 2 * 3.14159265f * float(k) / float(segments);
+            ring.push_back(uint32_t(m.positions.size()));
+            m.positions.push_back({r * std::cos(a), y, r * std::sin(a)});
+        }
+        rings.push_back(ring);
+    }
+    for (size_t i = 0; i + 1 < rings.size(); ++i) {
+        const auto &lo = rings[i], &hi = rings[i + 1];
+        for (int k = 0; k < segments; ++k) {
+            const int k1 = (k + 1) % segments;
+            auto at = [&](const std::vector<uint32_t>& ring, int j) { return ring[ring.size() == 1 ? 0 : size_t(j)]; };
+            if (lo.size() > 1) m.triangles.push_back({at(lo, k), at(hi, k), at(lo, k1)});
+            if (hi.size() > 1) m.triangles.push_back({at(lo, k1), at(hi, k), at(hi, k1)});
+        }
+    }
+    return m;
+}
+
+/// A head on a neck, cut flat at the neck's foot (y = 0) and open there: a bust's shape.
+TriangleMesh cutNeckHead() {
+    std::vector<std::pair<float, float>> profile{{0.3f, 0}, {0.3f, 0.3f}, {0.3f, 0.55f}};
+    for (int k = 1; k <= 12; ++k) {  // the head: a circle of radius 0.8 about (0, 1.3), from its neck side over the top
+        const float a = -1.18f + (3.14159265f / 2 + 1.18f) * float(k) / 12;
+        profile.push_back({k == 12 ? 0.f : 0.8f * std::cos(a), 1.3f + 0.8f * std::sin(a)});
+    }
+    return lathe(profile);
+}
+
+UpEstimate upOf(const TriangleMesh& m, Vec3f convention) {
+    ViewOptions o;
+    o.up = convention;
+    o.estimateUp = true;
+    return viewsOf(m, std::vector<float>(m.positions.size(), 1.f), o).upEstimate;
+}
+
+}  // namespace
+
+TEST(Views, AModelCutFlatStandsOnItsCut) {
+    // The head on its neck, its cut open at y = 0. Stored Z-up and told OBJ's +Y (lying on its
+    // back), it is stood on its cut; turned off the file's axes, too.
+    TriangleMesh bust = cutNeckHead();
+    for (Vec3f& p : bust.positions) p = {p.x, -p.z, p.y};  // Y up → Z up
+    UpEstimate zUp = upOf(bust, {0, 1, 0});
+    EXPECT_EQ(zUp.source, UpSource::Estimated);
+    EXPECT_GT(zUp.up.z, 0.999f) << zUp.up.x << " " << zUp.up.y << " " << zUp.up.z;
+    ASSERT_FALSE(zUp.candidates.empty());
+    EXPECT_TRUE(zUp.candidates[0].cut);
+    const float c = std::cos(35 * kDeg), s = std::sin(35 * kDeg);
+    TriangleMesh turned = cutNeckHead();
+    for (Vec3f& p : turned.positions) p = {c * p.x - s * p.y, s * p.x + c * p.y, p.z};  // about Z
+    const UpEstimate off = upOf(turned, {0, 1, 0});
+    EXPECT_GT(dot(off.up, Vec3f{-s, c, 0}), std::cos(2 * kDeg));
+    // Stored as it stands, it keeps its up; the same head closed (no cut) has no cut candidate.
+    EXPECT_GT(upOf(cutNeckHead(), {0, 1, 0}).up.y, 0.999f);
+    std::vector<std::pair<float, float>> closed{{0, 0}, {0.3f, 0}, {0.3f, 0.55f}, {0.8f, 1.3f}, {0, 2.1f}};
+    for (const UpCandidate& k : upOf(lathe(closed), {0, 1, 0}).candidates) EXPECT_FALSE(k.cut);
+}
+
+TEST(Views, ARimIsNoCutBase) {
+    // Open at the top and standing as they should: a bowl (its centre lower below the rim than
+    // the rim is wide), a cup (the rim is its widest), a vase with a narrow mouth (a flat foot
+    // opposite). None is turned over onto its opening.
+    std::vector<std::pair<float, float>> bowl;
+    for (int k = 0; k <= 8; ++k) {
+        const float a = 3.14159265f / 2 * float(k) / 8;  // from the rim down to the bottom
+        bowl.push_back({k == 8 ? 0.f : std::cos(a), -std::sin(a)});
+    }
+    std::reverse(bowl.begin(), bowl.end());
+    const std::vector<std::pair<float, float>> cup{{0, 0}, {0.5f, 0}, {0.5f, 0.7f}, {0.5f, 1.4f}};
+    const std::vector<std::pair<float, float>> vase{{0, 0}, {0.5f, 0}, {0.7f, 0.6f}, {0.5f, 1.2f}, {0.3f, 1.6f}, {0.3f, 1.9f}};
+    for (const auto& profile : {bowl, cup, vase}) {
+        const UpEstimate e = upOf(lathe(profile), {0, 1, 0});
+        EXPECT_GT(e.up.y, 0.999f) << e.up.x << " " << e.up.y << " " << e.up.z;
+        for (const UpCandidate& k : e.candidates) EXPECT_FALSE(k.cut);
+    }
 }
 
 TEST(Views, UpAxesParse) {

@@ -47,6 +47,51 @@ Components connectedComponents(const TriangleMesh& mesh) {
     return out;
 }
 
+std::vector<BoundaryLoop> boundaryLoops(const TriangleMesh& mesh) {
+    // Undirected edges as sorted 64-bit keys: an edge that occurs once is on the boundary. A
+    // sort is a few times faster than a map over a large mesh's millions of edges.
+    std::vector<uint64_t> keys;
+    keys.reserve(mesh.triangles.size() * 3);
+    for (const auto& t : mesh.triangles)
+        for (int k = 0; k < 3; ++k) {
+            const uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
+            keys.push_back(uint64_t(std::min(a, b)) << 32 | std::max(a, b));
+        }
+    std::sort(keys.begin(), keys.end());
+    std::vector<std::array<uint32_t, 2>> boundary;
+    for (size_t i = 0; i < keys.size();) {
+        size_t j = i;
+        while (j < keys.size() && keys[j] == keys[i]) ++j;
+        if (j - i == 1) boundary.push_back({uint32_t(keys[i] >> 32), uint32_t(keys[i])});
+        i = j;
+    }
+    std::vector<uint32_t> parent(mesh.positions.size());
+    std::iota(parent.begin(), parent.end(), 0u);
+    auto find = [&](uint32_t v) {
+        while (parent[v] != v) v = parent[v] = parent[parent[v]];
+        return v;
+    };
+    for (const auto& [a, b] : boundary) {
+        const uint32_t ra = find(a), rb = find(b);
+        if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+    }
+    std::vector<BoundaryLoop> loops;
+    std::vector<uint32_t> loopOfRoot(mesh.positions.size(), UINT32_MAX);
+    for (const auto& e : boundary) {  // sorted by smaller vertex, so loops come in that order
+        uint32_t& l = loopOfRoot[find(e[0])];
+        if (l == UINT32_MAX) l = uint32_t(loops.size()), loops.emplace_back();
+        BoundaryLoop& loop = loops[l];
+        loop.edges.push_back(e);
+        loop.vertices.insert(loop.vertices.end(), e.begin(), e.end());
+        loop.length += double(length(mesh.positions[e[0]] - mesh.positions[e[1]]));
+    }
+    for (auto& loop : loops) {
+        std::sort(loop.vertices.begin(), loop.vertices.end());
+        loop.vertices.erase(std::unique(loop.vertices.begin(), loop.vertices.end()), loop.vertices.end());
+    }
+    return loops;
+}
+
 namespace {
 
 struct Ball {

@@ -83,37 +83,13 @@ std::pair<TriangleMesh, std::vector<uint32_t>> canonicalMesh(const TriangleMesh&
     return {std::move(out), std::move(order)};
 }
 
-/// Maps values linearly so that `tail` of them lie at or below 0 and as many at or above 1,
-/// clamped (tail 0: min–max); leaves them as they are for a negative tail or a flat field.
 /// The vertices on cuts: open boundary loops at least `minLength` long (a mask's rim, the cut
 /// base of a bust, a plinth), not the small holes of a scan or a mask's eyes.
 std::vector<uint32_t> cutVertices(const TriangleMesh& m, float minLength) {
-    std::map<std::pair<uint32_t, uint32_t>, int> uses;
-    for (const auto& t : m.triangles)
-        for (int k = 0; k < 3; ++k) {
-            uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
-            ++uses[{std::min(a, b), std::max(a, b)}];
-        }
-    std::vector<uint32_t> parent(m.positions.size());
-    for (uint32_t v = 0; v < parent.size(); ++v) parent[v] = v;
-    auto find = [&](uint32_t v) {
-        while (parent[v] != v) v = parent[v] = parent[parent[v]];
-        return v;
-    };
-    std::vector<std::pair<uint32_t, uint32_t>> boundary;
-    for (const auto& [edge, count] : uses)
-        if (count == 1) {
-            boundary.push_back(edge);
-            parent[find(edge.first)] = find(edge.second);
-        }
-    std::map<uint32_t, double> loopLength;
-    for (const auto& [a, b] : boundary) loopLength[find(a)] += length(m.positions[a] - m.positions[b]);
     std::vector<uint32_t> out;
-    for (const auto& [a, b] : boundary)
-        for (uint32_t v : {a, b})
-            if (loopLength[find(v)] >= minLength) out.push_back(v);
+    for (const BoundaryLoop& loop : boundaryLoops(m))
+        if (loop.length >= minLength) out.insert(out.end(), loop.vertices.begin(), loop.vertices.end());
     std::sort(out.begin(), out.end());
-    out.erase(std::unique(out.begin(), out.end()), out.end());
     return out;
 }
 
@@ -136,6 +112,8 @@ void fadeNearCuts(const TriangleMesh& m, const DistanceMatrix& geo, std::vector<
     }
 }
 
+/// Maps values linearly so that `tail` of them lie at or below 0 and as many at or above 1,
+/// clamped (tail 0: min–max); leaves them as they are for a negative tail or a flat field.
 void stretchToUnitRange(std::vector<float>& values, float tail) {
     if (tail < 0 || values.size() < 2) return;
     std::vector<float> sorted = values;

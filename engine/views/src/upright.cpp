@@ -213,6 +213,97 @@ const char* upSourceName(UpSource s) {
     return "format";
 }
 
+namespace {
+
+/// A boundary loop's plane: its edges' midpoints weighted by length (so the fit is the curve's,
+/// not its sampling's), the normal the least-variance axis, the radius the mean distance from
+/// the centre and the planarity the largest distance from the plane / that radius.
+struct LoopPlane {
+    Vec3f centre, normal;
+    float radius = 0, planarity = INFINITY;
+};
+
+LoopPlane fitLoopPlane(const TriangleMesh& mesh, const BoundaryLoop& loop) {
+    LoopPlane p;
+    if (!(loop.length > 0)) return p;
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (const auto& e : loop.edges) {
+        const Vec3f a = mesh.positions[e[0]], b = mesh.positions[e[1]], mid = (a + b) * 0.5f;
+        c += double(length(b - a)) * Eigen::Vector3d(mid.x, mid.y, mid.z);
+    }
+    c /= loop.length;
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const auto& e : loop.edges) {
+        const Vec3f a = mesh.positions[e[0]], b = mesh.positions[e[1]], mid = (a + b) * 0.5f;
+        const Eigen::Vector3d d = Eigen::Vector3d(mid.x, mid.y, mid.z) - c;
+        cov += double(length(b - a)) * d * d.transpose();
+    }
+    const Eigen::Vector3d n = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(0);
+    p.centre = {float(c.x()), float(c.y()), float(c.z())};
+    p.normal = normalizedOr(Vec3f{float(n.x()), float(n.y()), float(n.z())}, {0, 1, 0});
+    double sumRadius = 0, deviation = 0;
+    for (uint32_t v : loop.vertices) {
+        const Vec3f d = mesh.positions[v] - p.centre;
+        sumRadius += double(length(d));
+        deviation = std::max(deviation, double(std::fabs(dot(d, p.normal))));
+    }
+    p.radius = float(sumRadius / double(std::max<size_t>(loop.vertices.size(), 1)));
+    p.planarity = p.radius > 0 ? float(deviation / p.radius) : INFINITY;
+    return p;
+}
+
+/// The area of the surface lying flat in the model's highest plane along `up` (within
+/// supportTolerance × radius of it, facing within facetMergeDeg of ±up): a foot, when the
+/// model is upside down.
+float flatTopArea(const TriangleMesh& mesh, Vec3f up, float radius, const UprightOptions& o) {
+    float highest = -INFINITY;
+    for (Vec3f p : mesh.positions) highest = std::max(highest, dot(p, up));
+    const float near = highest - o.supportTolerance * radius, facing = std::cos(o.facetMergeDeg * kDegree);
+    double area = 0;
+    for (const auto& t : mesh.triangles) {
+        const Vec3f a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
+        if (dot(a, up) < near || dot(b, up) < near || dot(c, up) < near) continue;
+        const Vec3f n = cross(b - a, c - a);
+        const float twice = length(n);
+        if (twice > 0 && std::fabs(dot(n, up)) >= facing * twice) area += 0.5 * double(twice);
+    }
+    return float(area);
+}
+
+/// Whether the model stands on `plane` (its normal turned towards the centre of mass) as on a
+/// cut base: the tests of UprightOptions::cutPlanarity after planarity and width.
+bool standsOnCut(const TriangleMesh& mesh, Vec3f centreOfMass, float radius, LoopPlane& plane,
+                 const UprightOptions& o) {
+    float rise = dot(centreOfMass - plane.centre, plane.normal);
+    if (rise < 0) plane.normal = plane.normal * -1.f, rise = -rise;
+    if (rise < o.cutRise * plane.radius) return false;
+    float below = 0, across = 0;
+    for (Vec3f p : mesh.positions) {
+        const Vec3f d = p - plane.centre;
+        const float h = dot(d, plane.normal);
+        below = std::max(below, -h);
+        across = std::max(across, length(d - plane.normal * h));
+    }
+    if (below > o.cutSide * radius || plane.radius > o.cutOverhang * across) return false;
+    return flatTopArea(mesh, plane.normal, radius, o) < 3.14159265f * plane.radius * plane.radius;
+}
+
+}  // namespace
+
+std::optional<Vec3f> cutBaseUp(const TriangleMesh& mesh, Vec3f centreOfMass, float radius, const UprightOptions& o) {
+    if (!(o.cutPlanarity > 0) || !(radius > 0)) return std::nullopt;
+    std::optional<Vec3f> up;
+    double longest = 0;
+    for (const BoundaryLoop& loop : boundaryLoops(mesh)) {
+        if (loop.length <= longest || loop.length < 2 * 3.14159265 * o.cutMinRadius * radius) continue;
+        LoopPlane plane = fitLoopPlane(mesh, loop);
+        if (plane.radius < o.cutMinRadius * radius || plane.planarity > o.cutPlanarity) continue;
+        if (!standsOnCut(mesh, centreOfMass, radius, plane, o)) continue;
+        up = plane.normal, longest = loop.length;
+    }
+    return up;
+}
+
 float stabilityMargin(const std::vector<Vec3f>& hullPoints, Vec3f centreOfMass, Vec3f up, float radius,
                       float supportTolerance) {
     if (hullPoints.empty() || !(radius > 0)) return -INFINITY;
@@ -264,11 +355,17 @@ std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, 
     };
     const bool onAxes = axisAligned(in.mesh, centre, hull, in.planes, o);
     if (aligned) *aligned = onAxes;
+    // A cut base is a candidate of its own (before the resting faces near it), or marks the
+    // file axis it is within facetMergeDeg of.
+    const std::optional<Vec3f> cutUp = cutBaseUp(in.mesh, centre, in.radius, o);
     if (onAxes) {
         for (Vec3f a : kFileAxes) add(a);
     } else {
+        if (cutUp) add(*cutUp);
         for (const auto& [u, share] : restingFaces(hull, o)) add(u);
     }
+    if (cutUp) add(*cutUp);
+    auto isCut = [&](Vec3f u) { return cutUp && dot(u, *cutUp) >= std::cos(o.facetMergeDeg * kDegree); };
 
     std::vector<UpCandidate> out;
     for (size_t k = 0; k < ups.size(); ++k) {
@@ -285,6 +382,7 @@ std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, 
             c.topples = !(rest.tiltDeg <= o.maxTiltDeg && rest.margin > 0);
         }
         c.symmetric = inSymmetryPlane(u, in.planes, o.symmetryAngleDeg);
+        c.cut = isCut(u);
         c.band = bandShare(u, in, o);
         // A photographer sets the model down where it stands steadiest, then shoots from the
         // band: each marginScale of margin adds what the band sees once more.
@@ -293,6 +391,7 @@ std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, 
     }
     std::stable_sort(out.begin(), out.end(), [](const UpCandidate& a, const UpCandidate& b) {
         if (a.valid() != b.valid()) return a.valid();
+        if (a.cut != b.cut) return a.cut;
         return a.score > b.score;
     });
     return out;
@@ -308,7 +407,7 @@ UpEstimate estimateUp(const UprightInput& in, Vec3f convention, bool mayOverturn
     const UpCandidate& best = e.candidates[0];
     const UpCandidate* second = e.candidates.size() > 1 ? &e.candidates[1] : nullptr;
     const float runnerScore = second && second->valid() ? second->score : 0.f;
-    e.confidence = best.valid() && best.score > 0 ? (best.score - runnerScore) / best.score : 0.f;
+    e.confidence = best.valid() && best.score > 0 ? std::max(0.f, (best.score - runnerScore) / best.score) : 0.f;
     e.runnerUp = second ? second->up : best.up;
     const auto conventionIt = std::find_if(e.candidates.begin(), e.candidates.end(),
                                            [&](const UpCandidate& c) { return dot(c.up, e.up) > 0.9999f; });
@@ -317,8 +416,12 @@ UpEstimate estimateUp(const UprightInput& in, Vec3f convention, bool mayOverturn
     // Only a confident estimate overturns the file's up: a pose that cannot stand on its hull
     // (a rearing elephant, a raised foot) is still more often meant than a guess. A pose that
     // would fall over at once is not.
-    const bool confident = e.confidence >= o.minConfidence || conventionTopples;
-    if (!conventionStands && best.valid() && confident && dot(best.up, e.up) < 0.9999f) {
+    // A model cut flat stands on its cut even when it could also lie steadily another way
+    // (a bust on its back), so the cut overturns a convention that stands.
+    const bool conventionIsCut = conventionIt != e.candidates.end() && conventionIt->cut;
+    const bool standsOnCut = best.valid() && best.cut && !conventionIsCut;
+    const bool confident = e.confidence >= o.minConfidence || conventionTopples || standsOnCut;
+    if ((!conventionStands || standsOnCut) && best.valid() && confident && dot(best.up, e.up) < 0.9999f) {
         e.up = best.up;
         e.source = UpSource::Estimated;
     } else {

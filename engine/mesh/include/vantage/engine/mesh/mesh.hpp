@@ -26,6 +26,16 @@ struct Components {
 };
 Components connectedComponents(const TriangleMesh&);
 
+/// The open boundary: the edges only one triangle uses, grouped by shared vertices into loops
+/// (boundaries that touch at a vertex make one loop). Loops in order of their smallest vertex,
+/// each's vertices and edges sorted; an edge is (smaller vertex, larger).
+struct BoundaryLoop {
+    std::vector<uint32_t> vertices;
+    std::vector<std::array<uint32_t, 2>> edges;
+    double length = 0;
+};
+std::vector<BoundaryLoop> boundaryLoops(const TriangleMesh&);
+
 /// Smallest enclosing sphere of the points (Welzl's algorithm, move-to-front, a fixed shuffle
 /// so the result is deterministic); radius 0 around the origin for no points.
 Sphere minimalBoundingSphere(const std::vector<Vec3f>& points);

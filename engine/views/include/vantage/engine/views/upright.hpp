@@ -8,6 +8,7 @@
 //     polygon (the stability margin: how far inside it the centre projects);
 //   - a bilaterally symmetric model stands with its symmetry plane vertical;
 //   - files are mostly axis-aligned: when the file is, up is one of its six axes;
+//   - an open mesh cut flat by a plane (a bust, a cut neck) stands on its cut;
 //   - a photographer's band of views (10–50° above the horizon) sees the model's interest.
 #pragma once
 
@@ -48,6 +49,21 @@ struct UprightOptions {
     // somewhat beyond its feet (a rearing animal, a raised foot, a cut neck: the shared
     // elephant leans 0.27 R), so only well beyond.
     float toppleMargin = 0.3f;
+    // A cut base (UPRIGHT.md: "a planar open boundary loop is a strong this-side-down signal"):
+    // an open boundary loop that is planar (its points within cutPlanarity × its radius of their
+    // plane), wide (radius ≥ cutMinRadius × R: not a scan's hole), with the whole model on one
+    // side of its plane (to within cutSide × R), the centre of mass higher above it than the
+    // loop's radius (cutRise: a bowl's or a mask's rim is not), the model overhanging it
+    // (loop radius ≤ cutOverhang × the model's radius about the loop's axis: a cup's rim is the
+    // model's widest), and no flat foot opposite as large as the opening (surface lying in the
+    // highest plane, within supportTolerance: a vase's mouth is above its foot). The model
+    // stands on that cut whatever the confidence;
+    // its centre may project just outside the cut (a neck leaning forward). 0: no cut rule.
+    float cutPlanarity = 0.2f;
+    float cutMinRadius = 0.2f;
+    float cutSide = 0.05f;
+    float cutRise = 1.f;
+    float cutOverhang = 0.6f;
     float minConfidence = 0.25f;     // below it the convention stands (bench_upright: no unrotated file flipped at ≥ 0.2; the most right at 0.25)
 };
 
@@ -69,9 +85,10 @@ struct UpCandidate {
     bool topples = false;    // the convention's: margin < −toppleMargin and the face below does not hold it
     float tiltDeg = 0;       // the convention's, when far off its lowest points: to the face it rocks onto
     bool symmetric = false;  // lies in one of the symmetry planes (true when there are none)
+    bool cut = false;        // stands on a cut base (UprightOptions::cutPlanarity)
     float band = 0;          // best Eq. 8 score from the photographer's band / the best from anywhere
     float score = 0;         // what ranks the valid candidates
-    bool valid() const { return margin > 0 && symmetric; }
+    bool valid() const { return (margin > 0 || cut) && symmetric; }
 };
 
 struct UpEstimate {
@@ -102,6 +119,10 @@ std::vector<UpCandidate> upCandidates(const UprightInput&, Vec3f convention, con
 /// stand while the best candidate is, with a confidence of at least options.minConfidence (or
 /// any, when the convention would topple).
 UpEstimate estimateUp(const UprightInput&, Vec3f convention, bool mayOverturn, const UprightOptions& = {});
+
+/// The up a cut base gives (UprightOptions::cutPlanarity): from the cut towards the centre of
+/// mass, or nullopt when no boundary loop is one.
+std::optional<Vec3f> cutBaseUp(const TriangleMesh& mesh, Vec3f centreOfMass, float radius, const UprightOptions& = {});
 
 /// Stability margin of `mesh` resting on its hull with `up` up, / radius (negative outside): the
 /// support is the hull points within supportTolerance × radius of the lowest plane along `up`.
