@@ -264,6 +264,30 @@ TEST_F(SharedModels, UprightUnderRandomRotationsDoesNotRegress) {
     EXPECT_GE(right, 5) << "of 10";
 }
 
+TEST_F(SharedModels, ABustStandsOnItsCutHoweverItIsTurned) {
+    // The camel's head, cut flat and open at the neck: turned so that its up is each of the six
+    // file axes, and by four random rotations, it stands on its cut. When the cut rule landed,
+    // bench_upright measured 24/24 and 20/20 (it was 4/24 and 0/20).
+    RoiOptions o;
+    o.maxWorkingVertices = 1500;
+    Surface s = prepare(loadShared("libigl-tutorial-data/camelhead.obj"));
+    RoiResult roi = computeRoi(s, o);
+    std::vector<vantage::test::Rotation> turns;
+    std::vector<Vec3f> upsSeen;
+    for (const auto& turn : vantage::test::axisAlignedRotations()) {
+        const Vec3f up = turn.apply({0, 1, 0});
+        if (std::none_of(upsSeen.begin(), upsSeen.end(), [&](Vec3f u) { return dot(u, up) > 0.5f; }))
+            upsSeen.push_back(up), turns.push_back(turn);
+    }
+    uint64_t seed = 7;
+    for (int k = 0; k < 4; ++k) turns.push_back(vantage::test::randomRotation(seed));
+    ASSERT_EQ(turns.size(), 10u);
+    for (size_t k = 0; k < turns.size(); ++k) {
+        const ViewResult v = vantage::test::viewsTurned(s, roi, turns[k]);
+        EXPECT_GE(dot(v.up, Vec3f{0, 1, 0}), std::cos(10 * 3.14159265f / 180)) << "turn " << k;
+    }
+}
+
 TEST_F(SharedModels, UprightUnderTheAxisAlignedRotationsDoesNotRegress) {
     // The up estimate on two judged models (natural up +Y) turned by the 24 rotations that keep
     // the file's axes: each is read as an OBJ (+Y convention, the geometry may overturn it).
