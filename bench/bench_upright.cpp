@@ -35,6 +35,7 @@ float degreesBetween(Vec3f a, Vec3f b) {
 int main(int argc, char** argv) {
     const fs::path truthPath = argc > 1 ? fs::path(argv[1]) : bench::sharedModels() / ".." / "bench" / "views12-shared.json";
     const fs::path root = argc > 2 ? fs::path(argv[2]) : bench::sharedModels();
+    const std::string only = argc > 3 ? argv[3] : "";  // only the models whose path contains this
     std::ifstream in(truthPath);
     if (!in) {
         std::printf("bench_upright: no %s (../shared absent?)\n", truthPath.c_str());
@@ -52,7 +53,7 @@ int main(int argc, char** argv) {
     const float thresholds[] = {0.1f, 0.15f, 0.2f, 0.25f, 0.3f, 0.4f};
     int atAxis[6] = {}, atRandom[6] = {}, atFlips[6] = {};
     for (const auto& [rel, g] : truth.items()) {
-        if (fs::path(rel).extension() != ".obj") continue;
+        if (fs::path(rel).extension() != ".obj" || rel.find(only) == std::string::npos) continue;
         const Vec3f up = axisOf(g["up"].get<std::string>());
         engine::Surface s = bench::loadSurface(root / rel);
         engine::RoiResult roi = engine::computeRoi(s);
@@ -68,13 +69,11 @@ int main(int argc, char** argv) {
             if (!v.upEstimate.candidates.empty()) {
                 const engine::UpCandidate& best = v.upEstimate.candidates[0];
                 const Vec3f convention = r.applyTransposed({0, 1, 0});
-                bool conventionStands = false, conventionTopples = false, conventionCut = false;
-                for (const auto& c : v.upEstimate.candidates)
-                    if (engine::dot(r.applyTransposed(c.up), convention) > 0.9999f)
-                        conventionStands = c.valid(), conventionTopples = c.topples, conventionCut = c.cut;
                 for (int t = 0; t < 6; ++t) {
-                    const bool overturn = (!conventionStands || (best.cut && !conventionCut)) && best.valid() &&
-                                          (v.upEstimate.confidence >= thresholds[t] || conventionTopples || best.cut);
+                    engine::UprightOptions at;
+                    at.minConfidence = float(thresholds[t]);
+                    const bool overturn =
+                        engine::overturnsConvention(v.upEstimate.candidates, {0, 1, 0}, v.upEstimate.confidence, at);
                     const bool right = degreesBetween(overturn ? r.applyTransposed(best.up) : convention, up) <= 10;
                     (axis ? atAxis : atRandom)[t] += right;
                     if (k == 0 && !right) ++atFlips[t];
@@ -87,10 +86,15 @@ int main(int argc, char** argv) {
             const bool ok = error <= 10;
             right[axis ? 0 : 1] += ok, total[axis ? 0 : 1] += 1;
             if (k == 0 && !ok) ++flippedAsIs;
-            if (!ok)
-                std::printf("  %-48s %s %2d: off by %5.1f°, %s, confidence %.2f, runner-up %s\n", rel.c_str(),
-                            axis ? "axis" : "random", axis ? k : k - 24, error, engine::upSourceName(v.upEstimate.source),
-                            v.upEstimate.confidence, degreesBetween(v.upEstimate.runnerUp, up) <= 10 ? "right" : "wrong");
+            if (!ok) {
+                float conventionMargin = NAN;  // the file's +Y, as a candidate
+                for (const auto& c : v.upEstimate.candidates)
+                    if (c.up.y > 0.9999f) conventionMargin = c.margin;
+                std::printf("  %-48s %s %2d: off by %5.1f°, %s, confidence %.2f, runner-up %s, convention's margin %.2f\n",
+                            rel.c_str(), axis ? "axis" : "random", axis ? k : k - 24, error,
+                            engine::upSourceName(v.upEstimate.source), v.upEstimate.confidence,
+                            degreesBetween(v.upEstimate.runnerUp, up) <= 10 ? "right" : "wrong", conventionMargin);
+            }
         }
         std::printf("%-50s axis-aligned %2d/%d  random %2d/%d\n", rel.c_str(), right[0], total[0], right[1], total[1]);
         axisRight += right[0], axisTotal += total[0], randomRight += right[1], randomTotal += total[1];

@@ -264,14 +264,11 @@ TEST_F(SharedModels, UprightUnderRandomRotationsDoesNotRegress) {
     EXPECT_GE(right, 5) << "of 10";
 }
 
-TEST_F(SharedModels, ABustStandsOnItsCutHoweverItIsTurned) {
-    // The camel's head, cut flat and open at the neck: turned so that its up is each of the six
-    // file axes, and by four random rotations, it stands on its cut. When the cut rule landed,
-    // bench_upright measured 24/24 and 20/20 (it was 4/24 and 0/20).
-    RoiOptions o;
-    o.maxWorkingVertices = 1500;
-    Surface s = prepare(loadShared("libigl-tutorial-data/camelhead.obj"));
-    RoiResult roi = computeRoi(s, o);
+namespace {
+
+/// The 24 axis-aligned rotations reduced to one per place the model's up goes (six), then
+/// `random` random ones.
+std::vector<vantage::test::Rotation> sixAxesAndRandom(int random) {
     std::vector<vantage::test::Rotation> turns;
     std::vector<Vec3f> upsSeen;
     for (const auto& turn : vantage::test::axisAlignedRotations()) {
@@ -280,12 +277,38 @@ TEST_F(SharedModels, ABustStandsOnItsCutHoweverItIsTurned) {
             upsSeen.push_back(up), turns.push_back(turn);
     }
     uint64_t seed = 7;
-    for (int k = 0; k < 4; ++k) turns.push_back(vantage::test::randomRotation(seed));
+    for (int k = 0; k < random; ++k) turns.push_back(vantage::test::randomRotation(seed));
+    return turns;
+}
+
+/// How many of `turns` the up estimate gets within 10° of +Y (the model's natural up).
+int uprightUnder(const char* model, const std::vector<vantage::test::Rotation>& turns) {
+    RoiOptions o;
+    o.maxWorkingVertices = 1500;
+    Surface s = prepare(loadShared(model));
+    RoiResult roi = computeRoi(s, o);
+    int right = 0;
+    for (const auto& turn : turns)
+        right += dot(vantage::test::viewsTurned(s, roi, turn).up, Vec3f{0, 1, 0}) >= std::cos(10 * 3.14159265f / 180);
+    return right;
+}
+
+}  // namespace
+
+TEST_F(SharedModels, ABustStandsOnItsCutHoweverItIsTurned) {
+    // The camel's head, cut flat and open at the neck: turned so that its up is each of the six
+    // file axes, and by four random rotations, it stands on its cut. When the cut rule landed,
+    // bench_upright measured 24/24 and 20/20 (it was 4/24 and 0/20).
+    const auto turns = sixAxesAndRandom(4);
     ASSERT_EQ(turns.size(), 10u);
-    for (size_t k = 0; k < turns.size(); ++k) {
-        const ViewResult v = vantage::test::viewsTurned(s, roi, turns[k]);
-        EXPECT_GE(dot(v.up, Vec3f{0, 1, 0}), std::cos(10 * 3.14159265f / 180)) << "turn " << k;
-    }
+    EXPECT_EQ(uprightUnder("libigl-tutorial-data/camelhead.obj", turns), 10);
+}
+
+TEST_F(SharedModels, AHorseStandsOnItsFeetWhereverTheFileHasItsUp) {
+    // The horse (its head turned, so no symmetry plane is found) stored with its up on each of
+    // the six file axes: lying on its side it rocks steadily, and only its four hooves on the
+    // ground say it stands. When the feet rule landed, bench_upright measured 24/24 (was 12/24).
+    EXPECT_EQ(uprightUnder("libigl-tutorial-data/horse_quad.obj", sixAxesAndRandom(0)), 6);
 }
 
 TEST_F(SharedModels, UprightUnderTheAxisAlignedRotationsDoesNotRegress) {

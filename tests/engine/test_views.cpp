@@ -532,6 +532,47 @@ TEST(Views, ARimIsNoCutBase) {
     }
 }
 
+TEST(Views, AFigureStandsOnItsFeet) {
+    // The four-legged animal stored Z-up, its limb tips the four hooves and the muzzle: +Z puts
+    // the four hooves on the ground, no other up more than two.
+    const TriangleMesh m = zUpAnimal();
+    const std::vector<Vec3f> tips{{-0.8f, -0.3f, 0}, {-0.8f, 0.3f, 0}, {0.8f, -0.3f, 0}, {0.8f, 0.3f, 0}, {1.7f, 0, 1.95f}};
+    const std::vector<SymmetryPlane> planes;
+    const std::vector<Vec3f> dirs = fibonacciDirections(50, {0, 1, 0});
+    const std::vector<double> scores(dirs.size(), 1.0);
+    const UprightInput in{m, boundOf(m).radius, planes, dirs, scores, &tips};
+    int onFeet = 0;
+    for (const UpCandidate& c : upCandidates(in, {0, 1, 0})) {
+        if (c.up.z > 0.999f) EXPECT_EQ(c.feet, 4);
+        else EXPECT_LE(c.feet, 2) << c.up.x << " " << c.up.y << " " << c.up.z;
+        onFeet += c.onFeet;
+        if (c.onFeet) EXPECT_GT(c.up.z, 0.999f);
+    }
+    EXPECT_EQ(onFeet, 1);
+}
+
+TEST(Views, FeetAndCutsOverturnTheConventionOnlyWhereTheRulesSay) {
+    // The rule on candidates given by hand (best first): the convention +Y, a figure's feet on +Z.
+    auto candidate = [](Vec3f up, float margin, bool onFeet, bool cut) {
+        UpCandidate c;
+        c.up = up, c.margin = margin, c.onFeet = onFeet, c.cut = cut, c.symmetric = true, c.score = 1;
+        return c;
+    };
+    const Vec3f y{0, 1, 0}, z{0, 0, 1};
+    const UprightOptions o;
+    // Not standing, 90° from the stance (on its side): the feet overturn it at low confidence.
+    EXPECT_TRUE(overturnsConvention({candidate(z, 0.2f, true, false), candidate(y, -0.8f, false, false)}, y, 0.1f, o));
+    // Not standing, 30° from the stance (rearing): the confidence rule decides.
+    const Vec3f reared{0, std::cos(30 * kDeg), std::sin(30 * kDeg)};
+    EXPECT_FALSE(overturnsConvention({candidate(reared, 0.2f, true, false), candidate(y, -0.27f, false, false)}, y, 0.1f, o));
+    EXPECT_TRUE(overturnsConvention({candidate(reared, 0.2f, true, false), candidate(y, -0.27f, false, false)}, y, 0.3f, o));
+    // Standing steadily: feet do not overturn it, a cut does, at any confidence.
+    EXPECT_FALSE(overturnsConvention({candidate(z, 0.2f, true, false), candidate(y, 0.3f, false, false)}, y, 0.1f, o));
+    EXPECT_TRUE(overturnsConvention({candidate(z, -0.05f, false, true), candidate(y, 0.3f, false, false)}, y, 0.f, o));
+    // The convention on its own cut or feet stays.
+    EXPECT_FALSE(overturnsConvention({candidate(z, 0.2f, true, false), candidate(y, -0.8f, false, true)}, y, 0.1f, o));
+}
+
 TEST(Views, UpAxesParse) {
     EXPECT_FALSE(parseUpAxis("auto").has_value());
     EXPECT_EQ(*parseUpAxis("-z"), (Vec3f{0, 0, -1}));

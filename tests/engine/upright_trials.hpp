@@ -71,11 +71,13 @@ inline engine::ViewResult viewsTurned(const engine::Surface& s, const engine::Ro
     for (auto& p : working.positions) p = r.apply(p);
     engine::Sphere bound = s.boundingSphere;
     bound.center = r.apply(bound.center);
+    std::vector<engine::Vec3f> tips = engine::limbTips(s, roi);
+    for (auto& p : tips) p = r.apply(p);
     o.up = {0, 1, 0};
     o.estimateUp = true;
     engine::ViewResult v = roi.working.mesh.positions.empty()
-                               ? engine::selectViews(mesh, bound, mesh, roi.interest, o)
-                               : engine::selectViews(mesh, bound, working, roi.working.interest, o);
+                               ? engine::selectViews(mesh, bound, mesh, roi.interest, o, tips)
+                               : engine::selectViews(mesh, bound, working, roi.working.interest, o, tips);
     v.up = r.applyTransposed(v.up);
     v.upEstimate.runnerUp = r.applyTransposed(v.upEstimate.runnerUp);
     for (auto& view : v.views) view.direction = r.applyTransposed(view.direction);

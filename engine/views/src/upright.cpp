@@ -304,6 +304,27 @@ std::optional<Vec3f> cutBaseUp(const TriangleMesh& mesh, Vec3f centreOfMass, flo
     return up;
 }
 
+namespace {
+
+/// Counts each candidate's limb tips on the ground and marks the one that stands on its feet:
+/// valid, at least minFeet, and more than any other candidate.
+void markFeet(std::vector<UpCandidate>& candidates, const std::vector<Vec3f>& hullPoints, const UprightInput& in,
+              const UprightOptions& o) {
+    if (!in.limbTips || in.limbTips->empty() || hullPoints.empty()) return;
+    int most = 0, second = 0;
+    UpCandidate* stance = nullptr;
+    for (UpCandidate& c : candidates) {
+        float ground = INFINITY;
+        for (Vec3f p : hullPoints) ground = std::min(ground, dot(p, c.up));
+        for (Vec3f tip : *in.limbTips) c.feet += dot(tip, c.up) <= ground + o.footTolerance * in.radius;
+        if (c.feet > most) second = most, most = c.feet, stance = &c;
+        else second = std::max(second, c.feet);
+    }
+    if (stance && most >= o.minFeet && most > second && stance->valid()) stance->onFeet = true;
+}
+
+}  // namespace
+
 float stabilityMargin(const std::vector<Vec3f>& hullPoints, Vec3f centreOfMass, Vec3f up, float radius,
                       float supportTolerance) {
     if (hullPoints.empty() || !(radius > 0)) return -INFINITY;
@@ -389,12 +410,36 @@ std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, 
         c.score = c.band * (1 + std::max(c.margin, 0.f) / o.marginScale);
         out.push_back(c);
     }
+    markFeet(out, hullPoints, in, o);
     std::stable_sort(out.begin(), out.end(), [](const UpCandidate& a, const UpCandidate& b) {
         if (a.valid() != b.valid()) return a.valid();
         if (a.cut != b.cut) return a.cut;
+        if (a.onFeet != b.onFeet) return a.onFeet;
         return a.score > b.score;
     });
     return out;
+}
+
+bool overturnsConvention(const std::vector<UpCandidate>& candidates, Vec3f convention, float confidence,
+                         const UprightOptions& o) {
+    if (candidates.empty()) return false;
+    const UpCandidate& best = candidates[0];
+    if (!best.valid() || dot(best.up, convention) >= 0.9999f) return false;
+    const auto it = std::find_if(candidates.begin(), candidates.end(),
+                                 [&](const UpCandidate& c) { return dot(c.up, convention) > 0.9999f; });
+    const UpCandidate* conv = it != candidates.end() ? &*it : nullptr;
+    // Only a confident estimate overturns the file's up: a pose that cannot stand on its hull
+    // (a rearing elephant, a raised foot) is still more often meant than a guess. A pose that
+    // would fall over at once is not.
+    const bool stands = conv && conv->valid(), topples = conv && conv->topples;
+    // A model cut flat stands on its cut even when it could also lie steadily another way (a
+    // bust on its back), so the cut overturns a convention that stands. So does a figure on its
+    // feet when the file's up does not stand and is not the stance posed (footPoseDeg); a pose
+    // near the stance keeps the confidence rule.
+    const bool convIsBase = conv && (conv->cut || conv->onFeet);
+    const bool farOff = conv && !stands && dot(conv->up, best.up) < std::cos(o.footPoseDeg * kDegree);
+    const bool onBase = !convIsBase && (best.cut || (best.onFeet && farOff));
+    return (!stands || onBase) && (confidence >= o.minConfidence || topples || onBase);
 }
 
 UpEstimate estimateUp(const UprightInput& in, Vec3f convention, bool mayOverturn, const UprightOptions& o) {
@@ -409,19 +454,7 @@ UpEstimate estimateUp(const UprightInput& in, Vec3f convention, bool mayOverturn
     const float runnerScore = second && second->valid() ? second->score : 0.f;
     e.confidence = best.valid() && best.score > 0 ? std::max(0.f, (best.score - runnerScore) / best.score) : 0.f;
     e.runnerUp = second ? second->up : best.up;
-    const auto conventionIt = std::find_if(e.candidates.begin(), e.candidates.end(),
-                                           [&](const UpCandidate& c) { return dot(c.up, e.up) > 0.9999f; });
-    const bool conventionStands = conventionIt != e.candidates.end() && conventionIt->valid();
-    const bool conventionTopples = conventionIt != e.candidates.end() && conventionIt->topples;
-    // Only a confident estimate overturns the file's up: a pose that cannot stand on its hull
-    // (a rearing elephant, a raised foot) is still more often meant than a guess. A pose that
-    // would fall over at once is not.
-    // A model cut flat stands on its cut even when it could also lie steadily another way
-    // (a bust on its back), so the cut overturns a convention that stands.
-    const bool conventionIsCut = conventionIt != e.candidates.end() && conventionIt->cut;
-    const bool standsOnCut = best.valid() && best.cut && !conventionIsCut;
-    const bool confident = e.confidence >= o.minConfidence || conventionTopples || standsOnCut;
-    if ((!conventionStands || standsOnCut) && best.valid() && confident && dot(best.up, e.up) < 0.9999f) {
+    if (overturnsConvention(e.candidates, e.up, e.confidence, o)) {
         e.up = best.up;
         e.source = UpSource::Estimated;
     } else {

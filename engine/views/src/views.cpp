@@ -319,7 +319,7 @@ std::vector<Vec3f> fibonacciDirections(int count, Vec3f up) {
 }
 
 ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, const TriangleMesh& samples,
-                       const std::vector<float>& interestIn, const ViewOptions& o) {
+                       const std::vector<float>& interestIn, const ViewOptions& o, const std::vector<Vec3f>& limbTips) {
     validate(o);
     if (interestIn.size() != samples.positions.size())
         throw Error(ErrorCode::Internal, "views: one interest value per sample vertex expected");
@@ -353,7 +353,7 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
 
     start = std::chrono::steady_clock::now();
     const std::vector<double> sphereScores = firstScores(interestIn, sphereW);
-    r.upEstimate = estimateUp({occluderMesh, r.radius, r.symmetryPlanes, sphere, sphereScores}, o.up, o.estimateUp,
+    r.upEstimate = estimateUp({occluderMesh, r.radius, r.symmetryPlanes, sphere, sphereScores, &limbTips}, o.up, o.estimateUp,
                               o.upright);
     if (o.upFromRequest) r.upEstimate.source = UpSource::Request;
     r.timingsMs["upright"] = msSince(start);
@@ -511,10 +511,19 @@ ViewResult cameraPriorViews(const Sphere& bound, const ViewOptions& o) {
     return r;
 }
 
+std::vector<Vec3f> limbTips(const Surface& surface, const RoiResult& roi) {
+    std::vector<Vec3f> tips;
+    if (!roi.limbLike) return tips;
+    for (uint32_t v : roi.extremeVertices)
+        if (v < surface.mesh.positions.size()) tips.push_back(surface.mesh.positions[v]);
+    return tips;
+}
+
 ViewResult selectViews(const Surface& surface, const RoiResult& roi, const ViewOptions& o) {
+    const std::vector<Vec3f> tips = limbTips(surface, roi);
     if (!roi.working.mesh.positions.empty())
-        return selectViews(surface.mesh, surface.boundingSphere, roi.working.mesh, roi.working.interest, o);
-    return selectViews(surface.mesh, surface.boundingSphere, surface.mesh, roi.interest, o);
+        return selectViews(surface.mesh, surface.boundingSphere, roi.working.mesh, roi.working.interest, o, tips);
+    return selectViews(surface.mesh, surface.boundingSphere, surface.mesh, roi.interest, o, tips);
 }
 
 }  // namespace vantage::engine

@@ -9,6 +9,7 @@
 //   - a bilaterally symmetric model stands with its symmetry plane vertical;
 //   - files are mostly axis-aligned: when the file is, up is one of its six axes;
 //   - an open mesh cut flat by a plane (a bust, a cut neck) stands on its cut;
+//   - a figure with limbs stands on its feet: the up that puts the most limb tips on the ground;
 //   - a photographer's band of views (10–50° above the horizon) sees the model's interest.
 #pragma once
 
@@ -64,6 +65,17 @@ struct UprightOptions {
     float cutSide = 0.05f;
     float cutRise = 1.f;
     float cutOverhang = 0.6f;
+    // A figure stands on its feet: of a limb-like model (the regions of interest's extremities),
+    // the valid candidate that puts at least minFeet limb tips within footTolerance × R of the
+    // ground, more than any other candidate does, is how it stands (a horse on its four hooves,
+    // not on its side; three is the fewest that stand), whatever the confidence.
+    // Feet overturn only a convention that does not stand (its centre of mass beyond its lowest
+    // points: a horse lying unsteadily on its side) and lies more than footPoseDeg from the
+    // stance. Nearer, it is the stance posed: rearing, a foot raised (the shared elephant rears
+    // 31° back from where its three feet and its trunk would touch the ground).
+    float footTolerance = 0.05f;
+    int minFeet = 3;
+    float footPoseDeg = 45.f;
     float minConfidence = 0.25f;     // below it the convention stands (bench_upright: no unrotated file flipped at ≥ 0.2; the most right at 0.25)
 };
 
@@ -86,6 +98,8 @@ struct UpCandidate {
     float tiltDeg = 0;       // the convention's, when far off its lowest points: to the face it rocks onto
     bool symmetric = false;  // lies in one of the symmetry planes (true when there are none)
     bool cut = false;        // stands on a cut base (UprightOptions::cutPlanarity)
+    int feet = 0;            // limb tips on the ground (UprightOptions::footTolerance)
+    bool onFeet = false;     // puts the most limb tips on the ground, at least minFeet
     float band = 0;          // best Eq. 8 score from the photographer's band / the best from anywhere
     float score = 0;         // what ranks the valid candidates
     bool valid() const { return (margin > 0 || cut) && symmetric; }
@@ -108,6 +122,9 @@ struct UprightInput {
     const std::vector<SymmetryPlane>& planes;
     const std::vector<Vec3f>& directions;
     const std::vector<double>& scores;
+    // The tips of a limb-like model's limbs (the regions of interest's extreme vertices), world
+    // space; empty when it has none.
+    const std::vector<Vec3f>* limbTips = nullptr;
 };
 
 /// The candidate ups with their evidence, best first: the six file axes when the file is
@@ -118,6 +135,11 @@ std::vector<UpCandidate> upCandidates(const UprightInput&, Vec3f convention, con
 /// The up to use: `convention` unless `mayOverturn` and the convention is not a valid way to
 /// stand while the best candidate is, with a confidence of at least options.minConfidence (or
 /// any, when the convention would topple).
+/// estimateUp's rule: whether `candidates` (best first) overturn `convention` at this
+/// confidence (options.minConfidence is the threshold; benches sweep it).
+bool overturnsConvention(const std::vector<UpCandidate>& candidates, Vec3f convention, float confidence,
+                         const UprightOptions& = {});
+
 UpEstimate estimateUp(const UprightInput&, Vec3f convention, bool mayOverturn, const UprightOptions& = {});
 
 /// The up a cut base gives (UprightOptions::cutPlanarity): from the cut towards the centre of

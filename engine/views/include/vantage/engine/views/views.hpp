@@ -126,9 +126,15 @@ std::vector<Vec3f> fibonacciDirections(int count, Vec3f up);
 void applyUpPolicy(ViewOptions& o, ModelFormat format, const std::optional<Vec3f>& asked);
 
 /// Viewpoints for `samples` (the mesh whose vertices carry `interest`, e.g. the working mesh),
-/// seen around `bound` with `occluder` (the full surface) hiding what it hides.
+/// seen around `bound` with `occluder` (the full surface) hiding what it hides. `limbTips`: the
+/// tips of a limb-like model's limbs, for the up estimate (UprightInput).
 ViewResult selectViews(const TriangleMesh& occluder, const Sphere& bound, const TriangleMesh& samples,
-                       const std::vector<float>& interest, const ViewOptions& = {});
+                       const std::vector<float>& interest, const ViewOptions& = {},
+                       const std::vector<Vec3f>& limbTips = {});
+
+/// The limb tips of a limb-like model (the regions of interest's extreme vertices on the
+/// surface); none otherwise.
+std::vector<Vec3f> limbTips(const Surface&, const RoiResult&);
 
 /// The same on a prepared surface and its regions of interest (their working mesh).
 ViewResult selectViews(const Surface&, const RoiResult&, const ViewOptions& = {});
