@@ -10,6 +10,7 @@ add_executable(engine_tests
   test_point_clouds.cpp
   mesh_builders.cpp
   test_prepare.cpp
+  test_weld.cpp
   test_roi.cpp
   test_shared_models.cpp
   test_views.cpp

@@ -5,9 +5,11 @@
 #include "vantage/engine/core/error.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <string>
+#include <utility>
 
 namespace vantage::engine {
 namespace {
@@ -24,41 +26,91 @@ uint64_t cellKey(int64_t x, int64_t y, int64_t z) {
     return mix(uint64_t(x) * 0x9E3779B97F4A7C15ull ^ mix(uint64_t(y) + 0x632BE59BD9B4E019ull) ^ mix(uint64_t(z) ^ 0x85EBCA77C2B2AE63ull));
 }
 
-/// Open-addressing map from cell key to the newest welded vertex of that cell. Written here
-/// rather than std::unordered_map: one probe sequence in a flat array is several times faster
-/// for the millions of lookups a large model needs.
+/// Open-addressing map from a cell's hash to the newest welded vertex of that cell. Written here
+/// rather than std::unordered_map: one probe sequence in a flat array of 8-byte slots is several
+/// times faster for the millions of lookups a large model needs. A slot keeps 32 bits of the
+/// hash: two cells that share them share a chain, which only lengthens it (the distance test
+/// decides). It grows at half load, so its size follows the welded vertices, not the input (an
+/// STL has six corners per vertex), and stays in cache longer.
 class CellTable {
   public:
-    explicit CellTable(size_t expected) {
-        size_t n = 16;
-        while (n < 2 * expected) n <<= 1;
-        keys_.assign(n, 0);
-        values_.assign(n, UINT32_MAX);
-        mask_ = n - 1;
+    CellTable() { reset(size_t(1) << 12); }
+    /// The newest welded vertex of the cell with hash `h`, or UINT32_MAX.
+    uint32_t find(uint64_t h) const {
+        const uint32_t tag = tagOf(h);
+        for (size_t i = indexOf(tag);; i = (i + 1) & mask_) {
+            if (slots_[i].tag == tag) return slots_[i].head;
+            if (slots_[i].tag == 0) return UINT32_MAX;
+        }
     }
-    /// The slot of `key`: its value is UINT32_MAX when the key is absent.
-    uint32_t& slot(uint64_t key) {
-        key |= 1;  // 0 marks an empty slot
-        for (size_t i = size_t(key) & mask_;; i = (i + 1) & mask_) {
-            if (keys_[i] == key) return values_[i];
-            if (keys_[i] == 0) {
-                keys_[i] = key;
-                return values_[i];
+    /// Makes `v` the newest vertex of the cell with hash `h`; returns the one before (or UINT32_MAX).
+    uint32_t push(uint64_t h, uint32_t v) {
+        const uint32_t tag = tagOf(h);
+        for (size_t i = indexOf(tag);; i = (i + 1) & mask_) {
+            if (slots_[i].tag == tag) return std::exchange(slots_[i].head, v);
+            if (slots_[i].tag == 0) {
+                slots_[i] = {tag, v};
+                if (2 * ++used_ > slots_.size()) grow();
+                return UINT32_MAX;
             }
         }
     }
-    uint32_t find(uint64_t key) const {
-        key |= 1;
-        for (size_t i = size_t(key) & mask_;; i = (i + 1) & mask_) {
-            if (keys_[i] == key) return values_[i];
-            if (keys_[i] == 0) return UINT32_MAX;
-        }
-    }
+    void prefetch(uint64_t h) const { __builtin_prefetch(&slots_[indexOf(tagOf(h))]); }
 
   private:
-    std::vector<uint64_t> keys_;
-    std::vector<uint32_t> values_;
-    size_t mask_;
+    struct Slot {
+        uint32_t tag = 0;  // 0: empty
+        uint32_t head = UINT32_MAX;
+    };
+    static uint32_t tagOf(uint64_t h) { return uint32_t(h >> 32) | 1; }
+    size_t indexOf(uint32_t tag) const { return size_t(tag >> 1) & mask_; }
+    void reset(size_t n) {
+        slots_.assign(n, Slot{});
+        mask_ = n - 1;
+    }
+    void grow() {
+        std::vector<Slot> old = std::move(slots_);
+        reset(2 * old.size());
+        for (const Slot& s : old)
+            if (s.tag)
+                for (size_t i = indexOf(s.tag);; i = (i + 1) & mask_)
+                    if (slots_[i].tag == 0) {
+                        slots_[i] = s;
+                        break;
+                    }
+    }
+    std::vector<Slot> slots_;
+    size_t mask_ = 0, used_ = 0;
+};
+
+/// A direct-mapped cache of recently welded positions, by their bits. A position bit-equal to
+/// an earlier input's welds to the same vertex: the cells it probes are the same, and the only
+/// welded vertices added since have larger indices (the smallest match wins) or are itself.
+/// So a hit skips the cell probes exactly; STL's shared corners, a few facets apart, mostly hit.
+class RecentPositions {
+  public:
+    static constexpr size_t kSize = size_t(1) << 14;  // 256 KB: in L2 beside the table's hot part
+    RecentPositions() : entries_(kSize) {}
+    /// The welded vertex of a bit-equal earlier position, or UINT32_MAX.
+    uint32_t find(const Vec3f& p) const {
+        const Entry& e = entries_[indexOf(p)];
+        return e.welded != UINT32_MAX && std::memcmp(&e.p, &p, sizeof p) == 0 ? e.welded : UINT32_MAX;
+    }
+    void remember(const Vec3f& p, uint32_t welded) { entries_[indexOf(p)] = {p, welded}; }
+
+  private:
+    struct Entry {
+        Vec3f p;
+        uint32_t welded = UINT32_MAX;
+    };
+    static size_t indexOf(const Vec3f& p) {
+        uint32_t b[3];
+        std::memcpy(b, &p, sizeof b);
+        return size_t(mix(uint64_t(b[0]) * 0x9E3779B97F4A7C15ull ^ uint64_t(b[1]) * 0xC2B2AE3D27D4EB4Full ^
+                          uint64_t(b[2]) * 0x165667B19E3779F9ull)) &
+               (kSize - 1);
+    }
+    std::vector<Entry> entries_;
 };
 
 }  // namespace
@@ -68,41 +120,60 @@ std::vector<uint32_t> weldPositions(const std::vector<Vec3f>& positions, float t
     std::vector<uint32_t> of(positions.size());
     // Cells eight times the tolerance: a match can only lie in a neighbour cell along an axis
     // where the point is within the tolerance of its cell's border, so a point probes about two
-    // cells on average (larger cells chain more vertices in dense regions). Each cell chains its welded vertices through `next`; keys are hashed cell
-    // coordinates (a collision only lengthens a chain: the distance test decides).
+    // cells on average (larger cells chain more vertices in dense regions). Each cell chains its
+    // welded vertices through `next`; keys are hashed cell coordinates (a collision only
+    // lengthens a chain: the distance test decides).
     const double tol = tolerance > 0 ? double(tolerance) : 0.0;
     const double cell = tol > 0 ? 8.0 * tol : 1.0;
     const double inv = 1.0 / cell;
-    CellTable head(positions.size());
+    auto cellOf = [inv](const Vec3f& p) {
+        return std::array<double, 3>{std::floor(p.x * inv), std::floor(p.y * inv), std::floor(p.z * inv)};
+    };
+    auto keyOf = [](const std::array<double, 3>& c, int dx, int dy, int dz) {
+        return cellKey(int64_t(c[0]) + dx, int64_t(c[1]) + dy, int64_t(c[2]) + dz);
+    };
+    CellTable head;
+    RecentPositions recent;
     std::vector<uint32_t> next;
-    next.reserve(positions.size());
+    // The own cell of the point this far ahead is fetched while this one is welded: the table
+    // outgrows the cache on a million distinct points, and the misses would be paid one by one.
+    constexpr size_t kAhead = 16;
     for (size_t i = 0; i < positions.size(); ++i) {
+        if (i + kAhead < positions.size() && isFinite(positions[i + kAhead]))
+            head.prefetch(keyOf(cellOf(positions[i + kAhead]), 0, 0, 0));
         const Vec3f& p = positions[i];
-        double c[3] = {std::floor(p.x * inv), std::floor(p.y * inv), std::floor(p.z * inv)};
+        if (!isFinite(p)) {  // matches nothing (its distances are NaN), and nothing matches it
+            of[i] = uint32_t(welded.size());
+            welded.push_back(p);
+            next.push_back(UINT32_MAX);
+            continue;
+        }
+        if (uint32_t seen = recent.find(p); seen != UINT32_MAX) {
+            of[i] = seen;
+            continue;
+        }
+        const std::array<double, 3> c = cellOf(p);
         int lo[3], hi[3];
         for (int k = 0; k < 3; ++k) {
-            double f = p[k] - c[k] * cell;  // position inside the cell, in [0, cell)
+            double f = p[k] - c[size_t(k)] * cell;  // position inside the cell, in [0, cell)
             lo[k] = tol > 0 && f <= tol ? -1 : 0;
             hi[k] = tol > 0 && f >= cell - tol ? 1 : 0;
         }
         uint32_t match = UINT32_MAX;
         for (int dx = lo[0]; dx <= hi[0]; ++dx)
             for (int dy = lo[1]; dy <= hi[1]; ++dy)
-                for (int dz = lo[2]; dz <= hi[2]; ++dz) {
-                    uint32_t first = head.find(cellKey(int64_t(c[0]) + dx, int64_t(c[1]) + dy, int64_t(c[2]) + dz));
-                    for (uint32_t w = first; w != UINT32_MAX; w = next[w]) {
+                for (int dz = lo[2]; dz <= hi[2]; ++dz)
+                    for (uint32_t w = head.find(keyOf(c, dx, dy, dz)); w != UINT32_MAX; w = next[w]) {
                         Vec3f d = welded[w] - p;
                         if (double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z <= tol * tol && w < match) match = w;
                     }
-                }
         if (match == UINT32_MAX) {
             match = uint32_t(welded.size());
             welded.push_back(p);
-            uint32_t& newest = head.slot(cellKey(int64_t(c[0]), int64_t(c[1]), int64_t(c[2])));
-            next.push_back(newest);
-            newest = match;
+            next.push_back(head.push(keyOf(c, 0, 0, 0), match));
         }
         of[i] = match;
+        recent.remember(p, match);
     }
     return of;
 }
