@@ -36,7 +36,7 @@ vantage_engine_stage(load
           load/src/gltf_loader.cpp load/src/gltf_meshopt.cpp load/src/image_decode.cpp
           load/src/load.cpp load/src/obj_loader.cpp load/src/off_loader.cpp load/src/ply_loader.cpp
           load/src/polygon_soup.cpp load/src/stl_loader.cpp load/src/threemf_components.cpp load/src/threemf_loader.cpp
-          load/src/zip_bound.cpp
+          load/src/libzip_source_fix.cpp load/src/zip_bound.cpp
   PUBLIC_DEPS vantage_core vantage_mesh
   PRIVATE_DEPS TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader meshoptimizer::meshoptimizer
                nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO TBB::tbb draco::draco

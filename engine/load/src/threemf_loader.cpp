@@ -8,6 +8,8 @@
 // colours (one material colour when a mesh is uniform, vertex colours otherwise). Texture and
 // composite properties are not read (a warning). A file lib3mf refuses is invalid_input with
 // lib3mf's message; a file whose build holds only beam lattices or slices is unsupported.
+// lib3mf's zip source leaked per entry; libzip_source_fix.cpp mends it.
+#include "libzip_source_fix.hpp"
 #include "scene_limits.hpp"
 #include "polygon_soup.hpp"
 #include "text_scan.hpp"
@@ -345,6 +347,7 @@ Scene load3mf(std::span<const uint8_t> bytes, const LoadLimits& limits) {
     checkZipInflation(bytes, entries, limits.maxInflatedBytes);
     checkComponentExpansion(modelParts(bytes, entries), limits.maxInstances, limits.maxNodeDepth);
 
+    if (!libzipSourceFixLinked()) throw Error(ErrorCode::Internal, "3MF: the libzip source fix is not linked");
     PLib3MFModel* rawModel = nullptr;
     if (lib3mf_createmodel(&rawModel) != LIB3MF_OK) throw Error(ErrorCode::Internal, "3MF: lib3mf_createmodel failed");
     Handle model(rawModel);

@@ -1,0 +1,77 @@
+// A leak in lib3mf 1.8.1's zip reading (its COpcPackageReader over Debian's libzip 1.7.3),
+// mended where lib3mf calls libzip, because neither library can be patched here: 160 bytes per
+// zip entry per read, unbounded in a long-lived server (measured: 528 B per read of a
+// three-entry 3MF, 1,057 B for six, steady over 1,000 reads). lib3mf's source callback does not
+// list ZIP_SOURCE_FREE among its commands. libzip gives each opened entry a window source whose
+// commands are its lower source's (masked), so the window never hears ZIP_SOURCE_FREE and its
+// context (`struct window`, 160 B) is never freed.
+//
+// zip_source_function_create below interposes libzip's: the executable's definition comes
+// first in the dynamic symbol lookup, so lib3mf's call reaches it (and libzip's own internal
+// calls too, which is harmless). It forwards to libzip's (dlsym RTLD_NEXT) with lib3mf's
+// callback wrapped: the wrapper lists ZIP_SOURCE_FREE and answers it, freeing only itself
+// unless the wrapped callback lists ZIP_SOURCE_FREE too (then that callback gets it as before).
+// Every other command goes to the wrapped callback unchanged. A library (a vendored or patched
+// lib3mf) would be the right fix; Debian 12 has none, and the child process per 3MF read that
+// would contain the leak costs a fork and a scene's serialisation per upload.
+// threemf_loader.cpp calls libzipSourceFixLinked() so that the linker keeps this object.
+#include "libzip_source_fix.hpp"
+
+#include <zip.h>
+
+#include <dlfcn.h>
+
+#include <cstdlib>
+
+namespace {
+
+template <class F>
+F libzip(const char* name) {
+    static_assert(sizeof(F) == sizeof(void*));
+    void* f = dlsym(RTLD_NEXT, name);
+    if (!f) std::abort();  // libzip without the function it is linked against: nothing safe to do
+    return reinterpret_cast<F>(f);
+}
+
+using FunctionCreate = zip_source_t* (*)(zip_source_callback, void*, zip_error_t*);
+
+/// What the wrapper keeps of one function source: the callback it wraps.
+struct Wrapped {
+    zip_source_callback callback;
+    void* userData;
+    bool callbackFrees = false;  // the callback lists ZIP_SOURCE_FREE itself: it gets it too
+};
+
+zip_int64_t wrappedCallback(void* userData, void* data, zip_uint64_t length, zip_source_cmd_t command) {
+    auto* w = static_cast<Wrapped*>(userData);
+    if (command == ZIP_SOURCE_FREE) {
+        const zip_int64_t r = w->callbackFrees ? w->callback(w->userData, data, length, command) : 0;
+        delete w;
+        return r;
+    }
+    zip_int64_t r = w->callback(w->userData, data, length, command);
+    if (command == ZIP_SOURCE_SUPPORTS && r >= 0) {
+        const zip_int64_t freeBit = zip_source_make_command_bitmap(ZIP_SOURCE_FREE, -1);
+        w->callbackFrees = (r & freeBit) != 0;
+        r |= freeBit;
+    }
+    return r;
+}
+
+}  // namespace
+
+namespace vantage::engine {
+bool libzipSourceFixLinked() { return true; }
+}  // namespace vantage::engine
+
+extern "C" {
+
+zip_source_t* zip_source_function_create(zip_source_callback callback, void* userData, zip_error_t* error) {
+    static const auto real = libzip<FunctionCreate>("zip_source_function_create");
+    auto* w = new Wrapped{callback, userData};
+    zip_source_t* src = real(wrappedCallback, w, error);
+    if (!src) delete w;
+    return src;
+}
+
+}  // extern "C"
