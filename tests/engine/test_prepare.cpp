@@ -117,3 +117,16 @@ TEST(Components, CountsDisjointPieces) {
     EXPECT_EQ(c.label[0], 0u);
     EXPECT_EQ(c.label[6], 1u);
 }
+
+TEST(Prepare, TheIdentityGivesTheBitsItsProductWould) {
+    // prepare copies positions under an identity instead of multiplying; the product turns −0
+    // into +0, and so must the copy (welded vertices with the same bits as before).
+    Scene s = splitCube();
+    for (auto& p : s.meshes[0].primitives[0].positions)
+        for (int k = 0; k < 3; ++k)
+            if (p[k] < 0) p[k] = -0.f;  // the cube's −0.5 corners become −0
+    const Surface a = prepare(s);
+    ASSERT_EQ(a.mesh.positions.size(), 8u);
+    for (const auto& p : a.mesh.positions)
+        for (int k = 0; k < 3; ++k) EXPECT_FALSE(std::signbit(p[k])) << "a −0 survived the identity";
+}

@@ -206,6 +206,27 @@ double normalizeScale(Scene& scene, double minDiagonal, double maxDiagonal) {
 
 namespace {
 
+/// Appends the positions placed by `transform` to `world` and their box to `bounds`; throws
+/// InvalidInput naming `what` for a position not finite in world space. The identity (every
+/// STL, PLY and OFF file, most others) copies: a million-vertex model's multiplications were a
+/// tenth of its prepare.
+void appendWorld(const std::vector<Vec3f>& positions, const Mat4f& transform, std::vector<Vec3f>& world,
+                 Bounds3f& bounds, const char* what) {
+    // By bits: a −0 entry can give a −0 product, which a copy would not.
+    const bool identity = std::memcmp(transform.m.data(), Mat4f::identity().m.data(), sizeof transform.m) == 0;
+    Vec3f lo = bounds.min, hi = bounds.max;
+    for (const auto& p : positions) {
+        // + 0: the identity's product turns −0 into +0, and so must the copy (the same bits).
+        const Vec3f w = identity ? Vec3f{p.x + 0.f, p.y + 0.f, p.z + 0.f} : transformPoint(transform, p);
+        if (!isFinite(w)) throw Error(ErrorCode::InvalidInput, std::string(what) + " is not finite in world space");
+        world.push_back(w);
+        // Finite here, so std::min and std::max agree with Bounds3f::add's fmin and fmax.
+        lo = {std::min(lo.x, w.x), std::min(lo.y, w.y), std::min(lo.z, w.z)};
+        hi = {std::max(hi.x, w.x), std::max(hi.y, w.y), std::max(hi.z, w.z)};
+    }
+    bounds.min = lo, bounds.max = hi;
+}
+
 /// A scene of point sets: the distinct world points, their bounds and bounding sphere.
 Surface preparePoints(const Scene& scene, const PrepareOptions& options) {
     Surface s;
@@ -215,12 +236,7 @@ Surface preparePoints(const Scene& scene, const PrepareOptions& options) {
     for (const auto& inst : scene.instances)
         for (const auto& prim : scene.meshes[size_t(inst.mesh)].primitives) {
             if (!prim.points) continue;
-            for (const auto& p : prim.positions) {
-                Vec3f w = transformPoint(inst.transform, p);
-                if (!isFinite(w)) throw Error(ErrorCode::InvalidInput, "a point is not finite in world space");
-                world.push_back(w);
-                inputBounds.add(w);
-            }
+            appendWorld(prim.positions, inst.transform, world, inputBounds, "a point");
         }
     s.inputVertices = world.size();
     s.weldedOf = weldPositions(world, options.weldTolerance * length(inputBounds.diagonal()), s.mesh.positions);
@@ -252,12 +268,7 @@ Surface prepare(const Scene& scene, const PrepareOptions& options) {
     for (const auto& inst : scene.instances)
         for (const auto& prim : scene.meshes[size_t(inst.mesh)].primitives) {
             const uint32_t base = uint32_t(world.size());
-            for (const auto& p : prim.positions) {
-                Vec3f w = transformPoint(inst.transform, p);
-                if (!isFinite(w)) throw Error(ErrorCode::InvalidInput, "a vertex is not finite in world space");
-                world.push_back(w);
-                inputBounds.add(w);
-            }
+            appendWorld(prim.positions, inst.transform, world, inputBounds, "a vertex");
             for (auto t : prim.triangles) {
                 if (inst.flipsWinding) std::swap(t[1], t[2]);
                 triangles.push_back({base + t[0], base + t[1], base + t[2]});
