@@ -2,13 +2,18 @@
 // VANTAGE_SHARED_MODELS), one row each, and for generated large files of the mesh formats
 // (a 1 M-triangle binary STL, a 1 M-vertex binary PLY grid, a 1 M-point binary PLY cloud, and
 // the cloud's spacing, which the renderer measures for its points' radius):
-// bench_load [--benchmark_* flags].
+// bench_load [--benchmark_* flags]. Each load row also counts heap_B_per_load, the bytes still
+// allocated after a load per load (glibc's mallinfo2 across the row's timed loop, after one
+// untimed load; 0 unless a loader leaks, give or take the allocator's caches over a few
+// iterations: lib3mf 1.8.1 leaked 528 B per 3-entry 3MF before libzip_source_fix.cpp).
 #include "vantage/engine/core/error.hpp"
 #include "vantage/engine/load/load.hpp"
 #include "vantage/engine/mesh/point_spacing.hpp"
 #include "vantage/engine/mesh/prepare.hpp"
 
 #include <benchmark/benchmark.h>
+
+#include <malloc.h>
 
 #include <cmath>
 #include <cstring>
@@ -30,6 +35,12 @@ MemoryFileSet readFolder(const fs::path& dir) {
         files.add(e.path().filename().string(), std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), {}));
     }
     return files;
+}
+
+/// Bytes the heap holds in use now (small blocks and mmapped ones).
+size_t heapInUse() {
+    const struct mallinfo2 m = mallinfo2();
+    return m.uordblks + m.hblkhd;
 }
 
 template <typename T>
@@ -115,6 +126,11 @@ void registerModel(const fs::path& root, const fs::path& model) {
 void registerFiles(const std::string& name, std::shared_ptr<MemoryFileSet> files, const std::string& file) {
     benchmark::RegisterBenchmark(("load/" + name).c_str(), [files, file](benchmark::State& state) {
         size_t triangles = 0;
+        try {  // one load first, untimed: a library's first call keeps its lasting state
+            benchmark::DoNotOptimize(loadScene(*files, file));
+        } catch (const Error&) {
+        }
+        const size_t heapBefore = heapInUse();
         for (auto _ : state) {
             try {
                 Scene s = loadScene(*files, file);
@@ -126,6 +142,8 @@ void registerFiles(const std::string& name, std::shared_ptr<MemoryFileSet> files
             }
         }
         state.counters["triangles"] = double(triangles);
+        state.counters["heap_B_per_load"] =
+            state.iterations() ? (double(heapInUse()) - double(heapBefore)) / double(state.iterations()) : 0.0;
     })->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(("load+prepare/" + name).c_str(), [files, file](benchmark::State& state) {
         size_t welded = 0;
