@@ -10,6 +10,9 @@ find_package(spectra CONFIG REQUIRED)
 find_package(Qhull CONFIG REQUIRED)
 find_package(embree 3 CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
+# PNG and JPEG (textures, thumbnails) directly; OpenImageIO only in libvantage_oiio.so.
+find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)
 find_package(OpenImageIO CONFIG REQUIRED)
 
 # OpenImageIO's config names /usr/include/opencv4, which exists only with libopencv-dev.

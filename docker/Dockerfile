@@ -12,7 +12,8 @@ WORKDIR /src
 COPY scripts/ scripts/
 RUN scripts/setup --build
 COPY . .
-# The executable only: the tests and benchmarks run outside the image (scripts/test).
+# The executable (and the OpenImageIO module it depends on): the tests and benchmarks run
+# outside the image (scripts/test).
 RUN rm -rf build && cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DVANTAGE_BENCH=OFF > /dev/null \
  && cmake --build build --target vantage
 
@@ -24,9 +25,11 @@ COPY scripts/setup scripts/setup
 RUN scripts/setup --runtime && rm -rf /var/lib/apt/lists/* scripts \
  && useradd --system --home /opt/vantage --shell /usr/sbin/nologin vantage
 COPY --from=build /src/build/vantage /opt/vantage/vantage
+# OpenImageIO's module, opened from next to the binary when an image needs it (WebP/EXR, …).
+COPY --from=build /src/build/libvantage_oiio.so /opt/vantage/libvantage_oiio.so
 COPY config/vantage.json /opt/vantage/config/vantage.json
 # A library missing from the runtime list fails the build here, not the first request.
-RUN if ldd /opt/vantage/vantage | grep "not found"; then exit 1; fi \
+RUN if ldd /opt/vantage/vantage /opt/vantage/libvantage_oiio.so | grep "not found"; then exit 1; fi \
  && /opt/vantage/vantage config > /dev/null
 USER vantage
 EXPOSE 8080

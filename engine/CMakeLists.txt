@@ -3,9 +3,11 @@
 # it links):
 #
 #   core  ← mesh ← load          (load knows nothing of roi or views)
-#              ↖ roi ← views
+#      ↖ image ↙ ↖ roi ← views
 #
 #   core/   error codes, vector math, the scene model the loaders produce, large buffers
+#   image/  image files in memory: PNG and JPEG with libpng and libjpeg-turbo, everything else
+#           through OpenImageIO in libvantage_oiio.so, a module opened only when needed
 #   mesh/   the welded mesh, prepare (instances → one world mesh), simplification, polygon
 #           triangulation, the Embree scene of a mesh
 #   load/   file sets, limits, every format's reader (glTF, OBJ, STL, PLY, OFF, 3MF), texture decoding
@@ -30,6 +32,24 @@ vantage_engine_stage(mesh
   PUBLIC_DEPS vantage_core embree
   PRIVATE_DEPS meshoptimizer::meshoptimizer)
 
+vantage_engine_stage(image
+  SOURCES image/src/image_codec.cpp image/src/jpeg_codec.cpp image/src/oiio_module.cpp image/src/png_codec.cpp
+  PUBLIC_DEPS vantage_core
+  PRIVATE_DEPS PNG::PNG JPEG::JPEG ${CMAKE_DL_LIBS})
+# The module is found in the build tree too (the tests and benches live in its subfolders).
+set_source_files_properties(image/src/oiio_module.cpp PROPERTIES
+  COMPILE_DEFINITIONS VANTAGE_OIIO_BUILD_DIR="${CMAKE_BINARY_DIR}")
+
+# OpenImageIO, with its ~250 shared libraries, only in a module that is dlopen'ed when an image
+# needs it (image/src/oiio_abi.h): build/libvantage_oiio.so, next to build/vantage.
+add_library(vantage_oiio MODULE image/oiio/vantage_oiio.cpp)
+target_include_directories(vantage_oiio PRIVATE image/src)
+target_link_libraries(vantage_oiio PRIVATE vantage_options OpenImageIO::OpenImageIO)
+set_target_properties(vantage_oiio PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}
+                                              CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+# Whatever links the image stage gets the module built too.
+add_dependencies(vantage_image vantage_oiio)
+
 # TinyGLTF precedes anything that could pull in Draco's private copy of tinygltf.
 vantage_engine_stage(load
   SOURCES load/src/file_set.cpp load/src/gltf_accessor.cpp load/src/gltf_draco.cpp
@@ -38,8 +58,8 @@ vantage_engine_stage(load
           load/src/polygon_soup.cpp load/src/stl_loader.cpp load/src/threemf_components.cpp load/src/threemf_loader.cpp
           load/src/zip_bound.cpp
   PUBLIC_DEPS vantage_core vantage_mesh
-  PRIVATE_DEPS TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader meshoptimizer::meshoptimizer
-               nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO TBB::tbb draco::draco
+  PRIVATE_DEPS vantage_image TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader meshoptimizer::meshoptimizer
+               nlohmann_json::nlohmann_json TBB::tbb draco::draco
                PkgConfig::LIB3MF ZLIB::ZLIB)
 
 vantage_engine_stage(roi
@@ -54,5 +74,5 @@ vantage_engine_stage(views
   PRIVATE_DEPS TBB::tbb Eigen3::Eigen)
 
 add_library(vantage_engine INTERFACE)
-target_link_libraries(vantage_engine INTERFACE vantage_load vantage_views)
+target_link_libraries(vantage_engine INTERFACE vantage_load vantage_views vantage_image)
 add_library(vantage::engine ALIAS vantage_engine)

@@ -1,14 +1,16 @@
-// Tone mapping, sRGB encoding and in-memory image files through OpenImageIO (IOVecOutput: no
-// file is written).
+// Tone mapping, sRGB encoding and in-memory image files: PNG and JPEG with libpng and
+// libjpeg-turbo (engine/image), WebP and EXR, and environment maps, through the OpenImageIO
+// module, loaded only then.
 #include "render_math.hpp"
 
 #include "vantage/engine/core/error.hpp"
 #include "vantage/render/render.hpp"
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
+#include "vantage/engine/image/image_codec.hpp"
+#include "vantage/engine/image/oiio_module.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace vantage::render {
 
@@ -41,76 +43,77 @@ Vec3f toneMap(Vec3f c, ToneMap mode) {
 }
 
 std::shared_ptr<const EnvironmentMap> loadEnvironmentMap(const std::string& path) {
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) throw Error(ErrorCode::InvalidInput, "cannot read the environment map '" + path + "'");
-    const OIIO::ImageSpec& spec = in->spec();
-    if (spec.width < 2 || spec.height < 1 || spec.nchannels < 1 || uint64_t(spec.width) * uint64_t(spec.height) > (uint64_t(1) << 26))
-        throw Error(ErrorCode::InvalidInput, "the environment map '" + path + "' has an unusable size");
-    std::vector<float> px(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
-    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data()))
-        throw Error(ErrorCode::InvalidInput, "cannot decode the environment map '" + path + "'");
+    engine::oiio::FloatPixels px = engine::oiio::readFile(path, uint64_t(1) << 26);
+    if (px.width < 2) throw Error(ErrorCode::InvalidInput, "the environment map '" + path + "' has an unusable size");
     auto map = std::make_shared<EnvironmentMap>();
-    map->width = spec.width, map->height = spec.height;
-    map->rgb.resize(size_t(spec.width) * size_t(spec.height) * 3);
-    for (size_t i = 0; i < size_t(spec.width) * size_t(spec.height); ++i)
+    map->width = px.width, map->height = px.height;
+    map->rgb.resize(size_t(px.width) * size_t(px.height) * 3);
+    for (size_t i = 0; i < size_t(px.width) * size_t(px.height); ++i)
         for (int c = 0; c < 3; ++c) {
-            float v = px[i * size_t(spec.nchannels) + size_t(std::min(c, spec.nchannels - 1))];
+            float v = px.data[i * size_t(px.channels) + size_t(std::min(c, px.channels - 1))];
             map->rgb[3 * i + size_t(c)] = std::isfinite(v) ? std::max(v, 0.f) : 0.f;
         }
     return map;
 }
 
+namespace {
+
+/// Linear, premultiplied alpha as EXR expects (or composited over the background).
+std::vector<float> linearPixels(const FloatImage& img, bool alpha, float gain, const EncodeOptions& o) {
+    const size_t n = size_t(img.width) * size_t(img.height);
+    const int channels = alpha ? 4 : 3;
+    std::vector<float> px(n * size_t(channels));
+    const float bg[3] = {o.backgroundColor.x, o.backgroundColor.y, o.backgroundColor.z};
+    for (size_t i = 0; i < n; ++i) {
+        float a = alpha ? img.rgba[4 * i + 3] : 1;
+        for (int k = 0; k < 3; ++k) {
+            float c = img.rgba[4 * i + size_t(k)] * gain;
+            px[i * size_t(channels) + size_t(k)] = alpha ? c * a : c * img.rgba[4 * i + 3] + bg[k] * (1 - img.rgba[4 * i + 3]);
+        }
+        if (alpha) px[i * 4 + 3] = a;
+    }
+    return px;
+}
+
+/// Tone-mapped, sRGB-encoded 8-bit RGB(A); without alpha composited over the background in display space.
+engine::Image displayPixels(const FloatImage& img, bool alpha, float gain, const EncodeOptions& o) {
+    const size_t n = size_t(img.width) * size_t(img.height);
+    engine::Image out;
+    out.width = img.width, out.height = img.height, out.channels = alpha ? 4 : 3;
+    out.pixels.resize(n * size_t(out.channels));
+    const size_t channels = size_t(out.channels);
+    auto q = [](float v) { return uint8_t(std::lround(std::clamp(v, 0.f, 1.f) * 255)); };
+    const Vec3f bg = {linearToSrgb(o.backgroundColor.x), linearToSrgb(o.backgroundColor.y), linearToSrgb(o.backgroundColor.z)};
+    for (size_t i = 0; i < n; ++i) {
+        float a = img.rgba[4 * i + 3];
+        Vec3f c = toneMap(Vec3f{img.rgba[4 * i], img.rgba[4 * i + 1], img.rgba[4 * i + 2]} * gain, o.toneMap);
+        c = {linearToSrgb(c.x), linearToSrgb(c.y), linearToSrgb(c.z)};
+        if (!alpha) c = c * a + bg * (1 - a);
+        out.pixels[i * channels] = q(c.x), out.pixels[i * channels + 1] = q(c.y), out.pixels[i * channels + 2] = q(c.z);
+        if (alpha) out.pixels[i * 4 + 3] = q(a);
+    }
+    return out;
+}
+
+}  // namespace
+
 std::vector<uint8_t> encodeImage(const FloatImage& img, ImageFormat format, const EncodeOptions& o) {
     if (img.width <= 0 || img.height <= 0 || img.rgba.size() != size_t(img.width) * size_t(img.height) * 4)
         throw Error(ErrorCode::Internal, "encode: malformed image");
-    const size_t n = size_t(img.width) * size_t(img.height);
     const bool alpha = o.transparent && format != ImageFormat::Jpeg;
-    const int channels = alpha ? 4 : 3;
     const float gain = std::exp2(o.exposure);
-    std::vector<unsigned char> bytes;
-    OIIO::Filesystem::IOVecOutput proxy(bytes);
-    const char* name = format == ImageFormat::Png ? "thumbnail.png"
-                       : format == ImageFormat::Jpeg ? "thumbnail.jpg"
-                       : format == ImageFormat::Webp ? "thumbnail.webp"
-                                                     : "thumbnail.exr";
-    auto out = OIIO::ImageOutput::create(name, &proxy);
-    if (!out) throw Error(ErrorCode::Internal, std::string("OpenImageIO cannot write ") + name);
-    OIIO::ImageSpec spec(img.width, img.height, channels, format == ImageFormat::Exr ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::UINT8);
-    if (format == ImageFormat::Jpeg) spec.attribute("Compression", "jpeg:" + std::to_string(std::clamp(o.jpegQuality, 1, 100)));
-    if (format == ImageFormat::Exr) spec.attribute("compression", "zip");
-    if (!out->open(name, spec)) throw Error(ErrorCode::Internal, std::string("OpenImageIO cannot open ") + name);
-    bool ok;
-    if (format == ImageFormat::Exr) {  // linear, premultiplied alpha as EXR expects
-        std::vector<float> px(n * size_t(channels));
-        const float bg[3] = {o.backgroundColor.x, o.backgroundColor.y, o.backgroundColor.z};
-        for (size_t i = 0; i < n; ++i) {
-            float a = alpha ? img.rgba[4 * i + 3] : 1;
-            for (int k = 0; k < 3; ++k) {
-                float c = img.rgba[4 * i + size_t(k)] * gain;
-                px[i * size_t(channels) + size_t(k)] = alpha ? c * a : c * img.rgba[4 * i + 3] + bg[k] * (1 - img.rgba[4 * i + 3]);
-            }
-            if (alpha) px[i * 4 + 3] = a;
+    switch (format) {
+        case ImageFormat::Png: return engine::encodePng(displayPixels(img, alpha, gain, o));
+        case ImageFormat::Jpeg: return engine::encodeJpeg(displayPixels(img, false, gain, o), o.jpegQuality);
+        case ImageFormat::Webp: {
+            engine::Image px = displayPixels(img, alpha, gain, o);
+            return engine::oiio::encode(px.pixels, px.width, px.height, px.channels, engine::ImageFileFormat::Webp);
         }
-        ok = out->write_image(OIIO::TypeDesc::FLOAT, px.data());
-    } else {
-        std::vector<uint8_t> px(n * size_t(channels));
-        auto q = [](float v) { return uint8_t(std::lround(std::clamp(v, 0.f, 1.f) * 255)); };
-        for (size_t i = 0; i < n; ++i) {
-            float a = img.rgba[4 * i + 3];
-            Vec3f c = toneMap(Vec3f{img.rgba[4 * i], img.rgba[4 * i + 1], img.rgba[4 * i + 2]} * gain, o.toneMap);
-            c = {linearToSrgb(c.x), linearToSrgb(c.y), linearToSrgb(c.z)};
-            if (!alpha) {  // composite over the background in display space
-                Vec3f bg = {linearToSrgb(o.backgroundColor.x), linearToSrgb(o.backgroundColor.y), linearToSrgb(o.backgroundColor.z)};
-                c = c * a + bg * (1 - a);
-            }
-            px[i * size_t(channels)] = q(c.x), px[i * size_t(channels) + 1] = q(c.y), px[i * size_t(channels) + 2] = q(c.z);
-            if (alpha) px[i * 4 + 3] = q(a);
-        }
-        ok = out->write_image(OIIO::TypeDesc::UINT8, px.data());
+        case ImageFormat::Exr:
+            return engine::oiio::encode(linearPixels(img, alpha, gain, o), img.width, img.height, alpha ? 4 : 3,
+                                        engine::ImageFileFormat::Exr, "zip");
     }
-    ok = out->close() && ok;
-    if (!ok) throw Error(ErrorCode::Internal, std::string("OpenImageIO failed to encode ") + name);
-    return {bytes.begin(), bytes.end()};
+    throw Error(ErrorCode::Internal, "encode: unknown format");
 }
 
 }  // namespace vantage::render

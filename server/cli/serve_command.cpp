@@ -1,5 +1,5 @@
 // `vantage serve`: the HTTP service until SIGTERM or SIGINT, then a drain.
-#include <spdlog/spdlog.h>  // before OpenImageIO-including headers (DEPENDENCIES.md trap 7)
+#include <spdlog/spdlog.h>
 
 #include "commands.hpp"
 

@@ -1,5 +1,4 @@
 // Routes, uploads, authentication, the result cache, metrics and request logs.
-// spdlog before OpenImageIO-including headers (DEPENDENCIES.md trap 7).
 #include <spdlog/spdlog.h>
 
 #include "http_service.hpp"

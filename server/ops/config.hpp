@@ -24,8 +24,9 @@ struct Config {
     size_t maxConnectionsPerClient = 32; // per client address; 503 beyond
     std::vector<std::string> trustedProxies;  // peers whose X-Forwarded-For names the client
     // One built-in model through the whole pipeline before listening: thread pools, Embree,
-    // OpenImageIO and the allocator are set up then, not during the first request (it ran
-    // 0.1–0.3 s slower than the ones after it).
+    // the PNG encoder and the allocator are set up then, not during the first request (it ran
+    // 0.1–0.3 s slower than the ones after it). The OpenImageIO module is not: it is loaded by
+    // the first request that needs it (WebP or EXR output, a texture neither PNG nor JPEG).
     bool warmUp = true;
     bool ui = true;  // the web page at GET / (no key needed; it asks for one when the API does)
     // limits

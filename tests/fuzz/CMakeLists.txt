@@ -14,6 +14,17 @@ foreach(target gltf glb obj stl ply off 3mf)
   endif()
 endforeach()
 
+# engine/image's PNG and JPEG decoding (libpng and libjpeg-turbo behind our setjmp guards).
+if(VANTAGE_FUZZ)
+  add_executable(fuzz_image fuzz_image.cpp)
+  target_link_libraries(fuzz_image PRIVATE vantage_engine)
+  target_link_options(fuzz_image PRIVATE -fsanitize=fuzzer)
+else()
+  add_executable(replay_image fuzz_image.cpp replay_main.cpp)
+  target_link_libraries(replay_image PRIVATE vantage_engine)
+  add_test(NAME fuzz_corpus_image COMMAND replay_image ${CMAKE_CURRENT_SOURCE_DIR}/corpus/image)
+endif()
+
 # The request parsing of api/ (options, multipart parts into an upload, the load behind it).
 if(TARGET vantage_api)
   if(VANTAGE_FUZZ)

@@ -11,8 +11,8 @@
 #include "render_math.hpp"
 #include "render_scene.hpp"
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
+#include "vantage/engine/image/image_codec.hpp"
+
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
@@ -140,19 +140,17 @@ render::RenderResult renderFrom(const engine::Scene& scene, Vec3f dir, const ren
     return r.render(r.frame(dir, o), o);
 }
 
+/// The 8-bit values as floats in [0, 1] (not linearised), missing channels 1.
 render::FloatImage decodePng(const std::vector<uint8_t>& bytes) {
-    OIIO::Filesystem::IOMemReader proxy(const_cast<uint8_t*>(bytes.data()), bytes.size());
     render::FloatImage img;
-    auto in = OIIO::ImageInput::create("image.png", false, nullptr, &proxy);
-    OIIO::ImageSpec opened;
-    if (!in || !in->set_ioproxy(&proxy) || !in->open("image.png", opened)) return img;
-    const auto& spec = in->spec();
-    img.width = spec.width, img.height = spec.height;
-    std::vector<float> px(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
-    in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data());
-    img.rgba.assign(size_t(spec.width) * size_t(spec.height) * 4, 1.f);
-    for (size_t i = 0; i < size_t(spec.width) * size_t(spec.height); ++i)
-        for (int c = 0; c < std::min(4, spec.nchannels); ++c) img.rgba[4 * i + size_t(c)] = px[i * size_t(spec.nchannels) + size_t(c)];
+    std::string problem;
+    auto decoded = engine::decodeImage(bytes, problem);
+    if (!decoded) return img;
+    const size_t n = size_t(decoded->width) * size_t(decoded->height), channels = size_t(decoded->channels);
+    img.width = decoded->width, img.height = decoded->height;
+    img.rgba.assign(n * 4, 1.f);
+    for (size_t i = 0; i < n; ++i)
+        for (size_t c = 0; c < std::min<size_t>(4, channels); ++c) img.rgba[4 * i + c] = decoded->pixels[i * channels + c] / 255.f;
     return img;
 }
 

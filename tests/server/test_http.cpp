@@ -11,8 +11,8 @@
 #include "vantage/engine/load/load.hpp"
 #include "vantage/engine/mesh/prepare.hpp"
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
+#include "vantage/engine/image/image_codec.hpp"
+
 #include <gtest/gtest.h>
 #include <httplib.h>
 #include <nlohmann/json.hpp>
@@ -70,15 +70,6 @@ std::vector<uint8_t> fromBase64(const std::string& s) {
     return out;
 }
 
-/// Width and height of an encoded image, or {0, 0}.
-std::pair<int, int> imageSize(const std::vector<uint8_t>& bytes, const std::string& name) {
-    OIIO::Filesystem::IOMemReader proxy(const_cast<uint8_t*>(bytes.data()), bytes.size());
-    auto in = OIIO::ImageInput::create(name, false, nullptr, &proxy);
-    OIIO::ImageSpec spec;
-    if (!in || !in->set_ioproxy(&proxy) || !in->open(name, spec)) return {0, 0};
-    return {spec.width, spec.height};
-}
-
 /// Checks a 200 result: views with decodable images of the asked size and type.
 void expectImages(const httplib::Result& r, int size, const std::string& mime, const std::string& ext) {
     ASSERT_TRUE(r);
@@ -88,9 +79,12 @@ void expectImages(const httplib::Result& r, int size, const std::string& mime, c
     for (const auto& v : j["views"]) {
         EXPECT_EQ(v["image"]["mime"], mime);
         auto bytes = fromBase64(v["image"]["data_base64"]);
-        auto [w, h] = imageSize(bytes, "image" + ext);
-        EXPECT_EQ(w, size);
-        EXPECT_EQ(h, size);
+        std::string problem;
+        auto h = engine::readImageHeader(bytes, problem);
+        ASSERT_TRUE(h) << problem;
+        EXPECT_EQ(engine::imageFileExtension(h->format), ext);
+        EXPECT_EQ(h->width, size);
+        EXPECT_EQ(h->height, size);
     }
     EXPECT_TRUE(j["timings_ms"].contains("total"));
     EXPECT_EQ(j["model"]["sha256"].get<std::string>().size(), 64u);

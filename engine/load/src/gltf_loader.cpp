@@ -148,7 +148,7 @@ bool fsWrite(std::string* err, const std::string&, const std::vector<unsigned ch
     return false;
 }
 
-/// Keeps each image's encoded bytes; decoding happens later with OpenImageIO and the limits.
+/// Keeps each image's encoded bytes; decoding happens later (decodeImages), after the limits.
 bool keepImageBytes(tinygltf::Image* image, const int index, std::string* err, std::string*, int, int,
                     const unsigned char* bytes, int size, void* user) {
     auto& ctx = *static_cast<FsContext*>(user);

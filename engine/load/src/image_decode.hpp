@@ -1,4 +1,4 @@
-// Decoding texture images from memory with OpenImageIO, dimensions checked before decoding.
+// Decoding texture images from memory (engine/image), dimensions checked before decoding.
 #pragma once
 
 #include "vantage/engine/load/limits.hpp"

@@ -1,6 +1,6 @@
 // The render layer: a unidirectional path tracer on Embree for the engine's scene, with glTF
 // metallic-roughness materials, a studio environment, a guided à-trous denoiser, tone mapping
-// and in-memory image encoding through OpenImageIO.
+// and in-memory image encoding (PNG and JPEG directly, WebP and EXR through the OpenImageIO module).
 #pragma once
 
 #include "vantage/engine/core/scene.hpp"
@@ -26,8 +26,9 @@ struct EnvironmentMap {
     std::vector<float> rgb;  // width × height × 3
 };
 
-/// Reads an HDR, EXR (or any OpenImageIO format) equirectangular map from a file. Throws
-/// InvalidInput when it cannot be read or is not at least 2:1-ish and non-empty.
+/// Reads an HDR, EXR (or any OpenImageIO format) equirectangular map from a file, through the
+/// OpenImageIO module. Throws InvalidInput when it cannot be read or is not at least 2:1-ish and
+/// non-empty, Unsupported when the module cannot be loaded.
 std::shared_ptr<const EnvironmentMap> loadEnvironmentMap(const std::string& path);
 
 struct RenderOptions {

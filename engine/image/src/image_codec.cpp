@@ -1,0 +1,106 @@
+// Which decoder reads an image: PNG and JPEG here, the rest through the OpenImageIO module.
+#include "codecs.hpp"
+
+#include "vantage/engine/image/oiio_module.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <initializer_list>
+
+namespace vantage::engine {
+
+ImageFileFormat imageFileFormatOf(std::span<const uint8_t> b) {
+    auto starts = [&](std::initializer_list<uint8_t> magic) {
+        return b.size() >= magic.size() && std::equal(magic.begin(), magic.end(), b.begin());
+    };
+    if (starts({0x89, 'P', 'N', 'G'})) return ImageFileFormat::Png;
+    if (starts({0xFF, 0xD8, 0xFF})) return ImageFileFormat::Jpeg;
+    if (b.size() >= 12 && std::memcmp(b.data(), "RIFF", 4) == 0 && std::memcmp(b.data() + 8, "WEBP", 4) == 0)
+        return ImageFileFormat::Webp;
+    if (starts({'B', 'M'})) return ImageFileFormat::Bmp;
+    if (starts({'G', 'I', 'F', '8'})) return ImageFileFormat::Gif;
+    if (starts({0x76, 0x2F, 0x31, 0x01})) return ImageFileFormat::Exr;
+    if (starts({'#', '?'})) return ImageFileFormat::Hdr;
+    if (starts({'I', 'I', 42, 0}) || starts({'M', 'M', 0, 42})) return ImageFileFormat::Tiff;
+    if (b.size() >= 12 && std::memcmp(b.data() + 4, "ftyp", 4) == 0) return ImageFileFormat::Heif;
+    if (starts({'D', 'D', 'S', ' '})) return ImageFileFormat::Dds;
+    if (b.size() >= 18 && (b[2] == 2 || b[2] == 10)) return ImageFileFormat::Tga;  // TGA has no magic
+    return ImageFileFormat::Unknown;
+}
+
+const char* imageFileExtension(ImageFileFormat f) {
+    switch (f) {
+        case ImageFileFormat::Png: return ".png";
+        case ImageFileFormat::Jpeg: return ".jpg";
+        case ImageFileFormat::Webp: return ".webp";
+        case ImageFileFormat::Bmp: return ".bmp";
+        case ImageFileFormat::Gif: return ".gif";
+        case ImageFileFormat::Exr: return ".exr";
+        case ImageFileFormat::Hdr: return ".hdr";
+        case ImageFileFormat::Tiff: return ".tif";
+        case ImageFileFormat::Heif: return ".heic";
+        case ImageFileFormat::Dds: return ".dds";
+        case ImageFileFormat::Tga: return ".tga";
+        case ImageFileFormat::Unknown: break;
+    }
+    return nullptr;
+}
+
+namespace {
+
+std::string cannotDecode(const std::string& why) { return "cannot be decoded" + (why.empty() ? "" : ": " + why); }
+
+bool validSize(const ImageHeader& h, std::string& problem) {
+    if (h.width > 0 && h.height > 0 && h.channels > 0) return true;
+    problem = "invalid dimensions";
+    return false;
+}
+
+}  // namespace
+
+std::optional<ImageHeader> readImageHeader(std::span<const uint8_t> bytes, std::string& problem) {
+    const ImageFileFormat format = imageFileFormatOf(bytes);
+    std::string why;
+    std::optional<ImageHeader> h;
+    bool cmyk = false;
+    switch (format) {
+        case ImageFileFormat::Unknown: problem = "not a recognised image format"; return std::nullopt;
+        case ImageFileFormat::Png: h = detail::readPngHeader(bytes, why); break;
+        case ImageFileFormat::Jpeg:
+            h = detail::readJpegHeader(bytes, cmyk, why);
+            if (h && cmyk) h = oiio::readHeader(bytes, format, why);
+            break;
+        default: h = oiio::readHeader(bytes, format, why); break;
+    }
+    if (!h) {
+        problem = cannotDecode(why);
+        return std::nullopt;
+    }
+    h->channels = std::min(h->channels, 4);
+    if (!validSize(*h, problem)) return std::nullopt;
+    return h;
+}
+
+std::optional<Image> decodeImage(std::span<const uint8_t> bytes, std::string& problem) {
+    const ImageFileFormat format = imageFileFormatOf(bytes);
+    std::string why;
+    std::optional<Image> image;
+    if (format == ImageFileFormat::Png) {
+        image = detail::decodePng(bytes, why);
+    } else if (format == ImageFileFormat::Jpeg) {
+        bool cmyk = false;
+        auto h = detail::readJpegHeader(bytes, cmyk, why);
+        image = !h ? std::nullopt : cmyk ? oiio::decode(bytes, *h, why) : detail::decodeJpeg(bytes, why);
+    } else {
+        auto h = readImageHeader(bytes, problem);
+        if (!h) return std::nullopt;
+        image = oiio::decode(bytes, *h, why);
+    }
+    if (!image) {
+        problem = "the pixel data is corrupt or truncated" + (why.empty() ? "" : " (" + why + ")");
+        return std::nullopt;
+    }
+    return image;
+}
+
+}  // namespace vantage::engine
