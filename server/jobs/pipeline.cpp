@@ -94,7 +94,12 @@ api::ThumbnailResult runPipeline(const engine::FileSet& files, const std::string
 
     report("load", 0.f);
     auto t = Clock::now();
-    engine::Scene scene = engine::loadScene(files, entry, settings.load);
+    engine::LoadLimits load = settings.load;
+    // Textures at the resolution the output can show: a view of S pixels spans the model with at
+    // most S, and twice that keeps an atlas's magnified islands sharp (DamagedHelmet's 2048²
+    // JPEGs are decoded at 1024² for 512², at 512² for 256²).
+    if (load.textureTargetSize == 0) load.textureTargetSize = 2 * std::max(o.width, o.height);
+    engine::Scene scene = engine::loadScene(files, entry, load);
     engine::normalizeScale(scene);  // a model at 1e-38 or 1e30 units is framed like any other
     result.format = engine::modelFormatName(scene.format);
     result.warnings = loadWarnings(scene.warnings);

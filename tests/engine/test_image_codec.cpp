@@ -7,9 +7,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <png.h>
-#include <cstdio>
+#include <cstdio>  // jpeglib.h needs FILE
 #include <jpeglib.h>
 
+#include "vantage/engine/load/load.hpp"
+
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -243,4 +246,93 @@ TEST(ImageCodec, PngAndJpegAloneNeverLoadTheOpenImageIoModule) {
     EXPECT_FALSE(engine::oiio::moduleLoaded());
     EXPECT_TRUE(engine::oiio::moduleProblem().empty()) << engine::oiio::moduleProblem();
     EXPECT_TRUE(engine::oiio::moduleLoaded());
+}
+
+TEST(ImageReduction, TheRuleKeepsTheLargerSideAtLeastTheTarget) {
+    EXPECT_EQ(engine::reductionFor(2048, 2048, 0), 0);
+    EXPECT_EQ(engine::reductionFor(2048, 2048, 1024), 1);
+    EXPECT_EQ(engine::reductionFor(2048, 2048, 1025), 0);
+    EXPECT_EQ(engine::reductionFor(2048, 2048, 512), 2);
+    EXPECT_EQ(engine::reductionFor(2048, 512, 300), 2);  // the larger side counts
+    EXPECT_EQ(engine::reductionFor(2048, 2048, 16), 3);  // at most 1/8, JPEG's smallest scale
+    EXPECT_EQ(engine::reductionFor(300, 200, 512), 0);
+}
+
+TEST(ImageReduction, ABoxFilterWithSmallerBlocksAtTheEdges) {
+    engine::Image in;
+    in.width = 3, in.height = 3, in.channels = 1;
+    in.pixels = {0, 10, 100, 20, 31, 200, 7, 9, 255};
+    engine::Image out = engine::reduceImage(in, 1);
+    ASSERT_EQ(out.width, 2);
+    ASSERT_EQ(out.height, 2);
+    // (0 + 10 + 20 + 31) / 4 = 15.25; (100 + 200) / 2; (7 + 9) / 2; 255 alone
+    EXPECT_EQ(out.pixels, (std::vector<uint8_t>{15, 150, 8, 255}));
+}
+
+TEST(ImageReduction, PngIsDecodedWholeThenReducedAndJpegInTheDctAgreesWithThat) {
+    engine::Image image;
+    image.width = 101, image.height = 67, image.channels = 4;
+    image.pixels = ramp(size_t(101 * 67 * 4), 21);
+    const std::vector<uint8_t> png = engine::encodePng(image);
+    std::string problem;
+    for (int r = 1; r <= 3; ++r) {
+        auto reduced = engine::decodeImage(png, problem, r);
+        ASSERT_TRUE(reduced) << problem;
+        EXPECT_EQ(reduced->pixels, engine::reduceImage(image, r).pixels) << r;
+    }
+    // JPEG's DCT scaling against the whole decode, box-reduced: the two filters (the DCT's
+    // low-pass and a box) differ by about a level on average (printed below per image and
+    // scale); a wrong scale, offset or channel order would be tens of levels off.
+    std::vector<std::pair<std::string, std::vector<uint8_t>>> jpegs;
+    const fs::path helmet = sharedModels() / "gltf-sample-assets/DamagedHelmet/glTF-Binary/DamagedHelmet.glb";
+    if (fs::exists(helmet))
+        for (auto& bytes : glbImages(helmet)) jpegs.emplace_back("DamagedHelmet image " + std::to_string(jpegs.size()), bytes);
+    engine::Image smooth;
+    smooth.width = 200, smooth.height = 120, smooth.channels = 3;
+    for (int y = 0; y < 120; ++y)
+        for (int x = 0; x < 200; ++x)
+            for (int c = 0; c < 3; ++c)
+                smooth.pixels.push_back(uint8_t(128 + 100 * std::sin(0.05 * x * (c + 1)) * std::cos(0.07 * y)));
+    jpegs.emplace_back("a smooth synthetic JPEG", engine::encodeJpeg(smooth, 92));
+    for (const auto& [name, bytes] : jpegs) {
+        auto whole = engine::decodeImage(bytes, problem);
+        ASSERT_TRUE(whole) << name << ": " << problem;
+        for (int r = 1; r <= 3; ++r) {
+            SCOPED_TRACE(name + " at 1/" + std::to_string(1 << r));
+            auto scaled = engine::decodeImage(bytes, problem, r);
+            ASSERT_TRUE(scaled) << problem;
+            engine::Image boxed = engine::reduceImage(*whole, r);
+            ASSERT_EQ(scaled->width, boxed.width);
+            ASSERT_EQ(scaled->height, boxed.height);
+            ASSERT_EQ(scaled->pixels.size(), boxed.pixels.size());
+            double sum = 0;
+            size_t far = 0;
+            for (size_t i = 0; i < boxed.pixels.size(); ++i) {
+                int d = std::abs(int(scaled->pixels[i]) - int(boxed.pixels[i]));
+                sum += d, far += d > 12;
+            }
+            std::printf("%s at 1/%d: mean |DCT-scaled - box| %.3f levels, %.4f %% over 12\n", name.c_str(), 1 << r,
+                        sum / double(boxed.pixels.size()), 100.0 * double(far) / double(boxed.pixels.size()));
+            EXPECT_LT(sum / double(boxed.pixels.size()), 1.5);
+            EXPECT_LT(double(far) / double(boxed.pixels.size()), 0.002);
+        }
+    }
+}
+
+TEST(ImageReduction, TheLoaderDecodesTexturesAtTheTargetSize) {
+    const fs::path helmet = sharedModels() / "gltf-sample-assets/DamagedHelmet/glTF-Binary/DamagedHelmet.glb";
+    if (!fs::exists(helmet)) GTEST_SKIP() << "../shared/models is absent";
+    engine::MemoryFileSet files;
+    std::vector<uint8_t> bytes = readBytes(helmet);
+    files.add("helmet.glb", std::string(bytes.begin(), bytes.end()));
+    engine::LoadLimits limits;
+    limits.textureTargetSize = 512;  // a 256² thumbnail's
+    engine::Scene scene = engine::loadScene(files, "helmet.glb", limits);
+    ASSERT_EQ(scene.images.size(), 5u);
+    for (const auto& image : scene.images) {
+        EXPECT_EQ(image.width, 512) << image.name;
+        EXPECT_EQ(image.height, 512) << image.name;
+    }
+    limits.textureTargetSize = 0;
+    EXPECT_EQ(engine::loadScene(files, "helmet.glb", limits).images[0].width, 2048);
 }

@@ -140,7 +140,10 @@ render::RenderResult renderFrom(const engine::Scene& scene, Vec3f dir, const ren
     return r.render(r.frame(dir, o), o);
 }
 
-/// The 8-bit values as floats in [0, 1] (not linearised), missing channels 1.
+/// The 8-bit values as floats in [0, 1] (not linearised), missing channels 1, colour
+/// premultiplied by alpha: a pixel's colour counts as much as it covers (and the goldens, which
+/// OpenImageIO wrote dividing by alpha once more, compare as they always did: OpenImageIO's
+/// reader premultiplied).
 render::FloatImage decodePng(const std::vector<uint8_t>& bytes) {
     render::FloatImage img;
     std::string problem;
@@ -151,6 +154,8 @@ render::FloatImage decodePng(const std::vector<uint8_t>& bytes) {
     img.rgba.assign(n * 4, 1.f);
     for (size_t i = 0; i < n; ++i)
         for (size_t c = 0; c < std::min<size_t>(4, channels); ++c) img.rgba[4 * i + c] = decoded->pixels[i * channels + c] / 255.f;
+    for (size_t i = 0; i < n; ++i)
+        for (size_t c = 0; c < 3; ++c) img.rgba[4 * i + c] *= img.rgba[4 * i + 3];
     return img;
 }
 

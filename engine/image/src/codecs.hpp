@@ -11,6 +11,7 @@ std::optional<Image> decodePng(std::span<const uint8_t>, std::string& why);
 
 /// cmyk: an Adobe CMYK or YCCK JPEG, which libjpeg does not turn into RGB (OpenImageIO does).
 std::optional<ImageHeader> readJpegHeader(std::span<const uint8_t>, bool& cmyk, std::string& why);
-std::optional<Image> decodeJpeg(std::span<const uint8_t>, std::string& why);
+/// scaleLog2: 0–3, the DCT scaling 1/2^scaleLog2.
+std::optional<Image> decodeJpeg(std::span<const uint8_t>, int scaleLog2, std::string& why);
 
 }  // namespace vantage::engine::detail

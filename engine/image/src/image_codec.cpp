@@ -81,8 +81,9 @@ std::optional<ImageHeader> readImageHeader(std::span<const uint8_t> bytes, std::
     return h;
 }
 
-std::optional<Image> decodeImage(std::span<const uint8_t> bytes, std::string& problem) {
+std::optional<Image> decodeImage(std::span<const uint8_t> bytes, std::string& problem, int reduction) {
     const ImageFileFormat format = imageFileFormatOf(bytes);
+    reduction = std::clamp(reduction, 0, 3);
     std::string why;
     std::optional<Image> image;
     if (format == ImageFileFormat::Png) {
@@ -90,7 +91,12 @@ std::optional<Image> decodeImage(std::span<const uint8_t> bytes, std::string& pr
     } else if (format == ImageFileFormat::Jpeg) {
         bool cmyk = false;
         auto h = detail::readJpegHeader(bytes, cmyk, why);
-        image = !h ? std::nullopt : cmyk ? oiio::decode(bytes, *h, why) : detail::decodeJpeg(bytes, why);
+        if (h && !cmyk) {
+            image = detail::decodeJpeg(bytes, reduction, why);
+            reduction = 0;  // done in the DCT
+        } else if (h) {
+            image = oiio::decode(bytes, *h, why);
+        }
     } else {
         auto h = readImageHeader(bytes, problem);
         if (!h) return std::nullopt;
@@ -100,7 +106,42 @@ std::optional<Image> decodeImage(std::span<const uint8_t> bytes, std::string& pr
         problem = "the pixel data is corrupt or truncated" + (why.empty() ? "" : " (" + why + ")");
         return std::nullopt;
     }
+    if (reduction > 0) image = reduceImage(*image, reduction);
     return image;
+}
+
+Image reduceImage(const Image& in, int reduction) {
+    const int f = 1 << std::clamp(reduction, 0, 3);
+    if (f == 1) return in;
+    Image out;
+    out.name = in.name, out.mimeType = in.mimeType;
+    out.width = (in.width + f - 1) / f, out.height = (in.height + f - 1) / f, out.channels = in.channels;
+    out.pixels.resize(size_t(out.width) * size_t(out.height) * size_t(out.channels));
+    const size_t nc = size_t(in.channels);
+    std::vector<uint32_t> sums(size_t(out.width) * nc);
+    for (int oy = 0; oy < out.height; ++oy) {
+        std::fill(sums.begin(), sums.end(), 0u);
+        const int y1 = std::min(in.height, (oy + 1) * f), rows = y1 - oy * f;
+        for (int y = oy * f; y < y1; ++y) {
+            const uint8_t* row = in.pixels.data() + size_t(y) * size_t(in.width) * nc;
+            for (int x = 0; x < in.width; ++x)
+                for (size_t c = 0; c < nc; ++c) sums[size_t(x / f) * nc + c] += row[size_t(x) * nc + c];
+        }
+        uint8_t* dst = out.pixels.data() + size_t(oy) * size_t(out.width) * nc;
+        for (int ox = 0; ox < out.width; ++ox) {
+            const uint32_t n = uint32_t(rows * (std::min(in.width, (ox + 1) * f) - ox * f));
+            for (size_t c = 0; c < nc; ++c) dst[size_t(ox) * nc + c] = uint8_t((sums[size_t(ox) * nc + c] + n / 2) / n);
+        }
+    }
+    return out;
+}
+
+int reductionFor(int width, int height, int targetSize) {
+    if (targetSize <= 0) return 0;
+    const int larger = std::max(width, height);
+    int r = 0;
+    while (r < 3 && (larger >> (r + 1)) >= targetSize) ++r;
+    return r;
 }
 
 }  // namespace vantage::engine

@@ -69,8 +69,9 @@ struct JpegReader {
     JpegReader& operator=(const JpegReader&) = delete;
 };
 
-/// Reads the header and chooses the output: grey stays grey, everything else becomes RGB.
-bool readInfo(JpegReader& r, std::span<const uint8_t> bytes) {
+/// Reads the header and chooses the output: grey stays grey, everything else becomes RGB, at
+/// 1/2^scaleLog2 of the size.
+bool readInfo(JpegReader& r, std::span<const uint8_t> bytes, int scaleLog2 = 0) {
     if (setjmp(r.error.jump)) return false;
     jpeg_create_decompress(&r.cinfo);
     r.created = true;
@@ -81,6 +82,7 @@ bool readInfo(JpegReader& r, std::span<const uint8_t> bytes) {
     if (r.cinfo.num_components != 1 && r.cinfo.num_components != 3 && r.cinfo.num_components != 4)
         ERREXIT1(&r.cinfo, JERR_COMPONENT_COUNT, r.cinfo.num_components);
     r.cinfo.out_color_space = r.cinfo.jpeg_color_space == JCS_GRAYSCALE ? JCS_GRAYSCALE : JCS_RGB;
+    r.cinfo.scale_num = 1, r.cinfo.scale_denom = 1u << scaleLog2;
     jpeg_calc_output_dimensions(&r.cinfo);
     return true;
 }
@@ -112,9 +114,9 @@ std::optional<ImageHeader> readJpegHeader(std::span<const uint8_t> bytes, bool& 
     return h;
 }
 
-std::optional<Image> decodeJpeg(std::span<const uint8_t> bytes, std::string& why) {
+std::optional<Image> decodeJpeg(std::span<const uint8_t> bytes, int scaleLog2, std::string& why) {
     JpegReader r;
-    if (!readInfo(r, bytes)) {
+    if (!readInfo(r, bytes, std::clamp(scaleLog2, 0, 3))) {
         why = r.error.message;
         return std::nullopt;
     }

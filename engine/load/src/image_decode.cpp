@@ -1,4 +1,5 @@
-// Texture decoding for the loaders: every header first (the limits), then the pixels in parallel.
+// Texture decoding for the loaders: every header first (the limits, the reduction), then the
+// pixels in parallel.
 #include "image_decode.hpp"
 
 #include "vantage/engine/core/error.hpp"
@@ -15,7 +16,7 @@ std::string named(const ImageSource& src, const std::string& problem) { return "
 
 std::vector<DecodedImage> decodeImages(const std::vector<ImageSource>& sources, const LoadLimits& limits) {
     std::vector<DecodedImage> out(sources.size());
-    std::vector<char> decodable(sources.size(), 0);
+    std::vector<int> reduction(sources.size(), -1);  // -1: not decoded
     uint64_t total = 0;
     for (size_t i = 0; i < sources.size(); ++i) {
         std::string problem;
@@ -33,12 +34,12 @@ std::vector<DecodedImage> decodeImages(const std::vector<ImageSource>& sources, 
         if (total > limits.maxTotalImagePixels)
             throw Error(ErrorCode::TooLarge, "image '" + sources[i].name + "': the textures together exceed the limit of " +
                                                  std::to_string(limits.maxTotalImagePixels) + " pixels");
-        decodable[i] = 1;
+        reduction[i] = reductionFor(h->width, h->height, limits.textureTargetSize);
     }
     tbb::parallel_for(size_t(0), sources.size(), [&](size_t i) {
-        if (!decodable[i]) return;
+        if (reduction[i] < 0) return;
         std::string problem;
-        out[i].image = decodeImage(sources[i].bytes, problem);
+        out[i].image = decodeImage(sources[i].bytes, problem, reduction[i]);
         if (out[i].image) out[i].image->name = sources[i].name;
         else out[i].problem = named(sources[i], problem);
     });

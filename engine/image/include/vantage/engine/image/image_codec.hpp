@@ -35,7 +35,19 @@ std::optional<ImageHeader> readImageHeader(std::span<const uint8_t>, std::string
 /// Decodes to 8 bits per channel, straight alpha, rows top to bottom, at most 4 channels
 /// (Image::name and mimeType are left empty); std::nullopt with `problem` when the header or
 /// the pixel data is corrupt or truncated. The caller bounds width × height from the header first.
-std::optional<Image> decodeImage(std::span<const uint8_t>, std::string& problem);
+/// With reduction r (0–3) the image is 2^r times smaller each way (sizes round up): JPEG scaled
+/// in the DCT (libjpeg-turbo's 1/2, 1/4, 1/8), every other format decoded whole then reduced
+/// by reduceImage.
+std::optional<Image> decodeImage(std::span<const uint8_t>, std::string& problem, int reduction = 0);
+
+/// Box reduction by 2^reduction each way: every output pixel the rounded mean of its block of
+/// the input (smaller blocks along the right and bottom edges), of the stored 8-bit values as
+/// JPEG's DCT scaling averages them. #pixels of the result: ceil(w / 2^r) × ceil(h / 2^r) × channels.
+Image reduceImage(const Image&, int reduction);
+
+/// The largest reduction r ≤ 3 whose image keeps its larger side ≥ targetSize pixels
+/// (max(w, h) / 2^r ≥ targetSize); 0 when targetSize ≤ 0 (full resolution).
+int reductionFor(int width, int height, int targetSize);
 
 /// PNG of 8-bit pixels (1–4 channels), with an sRGB chunk. Fixed settings: the same pixels give
 /// the same bytes. Throws Internal on a malformed image.

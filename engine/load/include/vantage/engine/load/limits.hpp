@@ -16,6 +16,11 @@ struct LoadLimits {
     size_t maxNodes = 100'000;
     size_t maxNodeDepth = 128;
     uint64_t maxInflatedBytes = uint64_t(1) << 30;  // what a 3MF's zip entries inflate to, together
+    // Not a limit but the resolution textures are decoded at: 0 keeps them whole; otherwise each
+    // is reduced by the largest power of two (≤ 8) that keeps its larger side ≥ this many pixels
+    // (engine::reductionFor; JPEG in the DCT, the rest by a box filter). The limits above apply
+    // to the file's own size.
+    int textureTargetSize = 0;
 };
 
 }  // namespace vantage::engine
