@@ -3,7 +3,8 @@
 #
 #   ops/   configuration (file, VANTAGE_* variables, flags), metrics, log lines
 #   jobs/  the pipeline a job runs (load → prepare → roi → views → render → encode), the job
-#          queue interface with its in-memory and Redis backends, the job store, the result cache
+#          queue interface with its in-memory and Redis backends, the job store, the result and
+#          texture caches
 #   http/  the HTTP service: routes, request handling, auth, the OpenAPI document, the web page
 #          (ui/: its HTML, CSS and JavaScript, compiled in) (uses jobs, ops)
 #   cli/   the `vantage` executable: one file per subcommand, main.cpp only dispatching (uses all)
@@ -19,7 +20,7 @@ add_library(vantage_jobs STATIC
   jobs/job_store.cpp
   jobs/pipeline.cpp
   jobs/redis_jobs.cpp
-  jobs/result_cache.cpp
+  jobs/texture_cache.cpp
 )
 target_include_directories(vantage_jobs PUBLIC jobs)
 target_link_libraries(vantage_jobs

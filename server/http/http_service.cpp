@@ -10,6 +10,7 @@
 #include "pipeline.hpp"
 #include "redis_jobs.hpp"
 #include "result_cache.hpp"
+#include "texture_cache.hpp"
 #include "ui_page.hpp"
 
 #include "vantage/api/error_response.hpp"
@@ -117,7 +118,7 @@ ConnectionLimits connectionLimits(const Config& c) {
 
 struct HttpService::Impl {
     explicit Impl(Config c)
-        : config(std::move(c)), cache(config.cacheMaxBytes), budget(std::make_shared<InflightBudget>(config.maxInflightBodyBytes)),
+        : config(std::move(c)), cache(config.cacheMaxBytes), textureCache(config.cacheTextureBytes), budget(std::make_shared<InflightBudget>(config.maxInflightBodyBytes)),
           main(std::make_unique<GuardedServer>(connectionLimits(config), budget, [this](const Refusal& r) { refused(r); })),
           side(std::make_unique<GuardedServer>(connectionLimits(config), budget, [this](const Refusal& r) { refused(r); })) {
         for (const auto& key : config.apiKeys) keyDigests.push_back(api::sha256Hex(key));
@@ -126,6 +127,7 @@ struct HttpService::Impl {
         settings.load.maxVertices = config.maxVertices;
         settings.load.maxImagePixels = config.maxImagePixels;
         settings.load.maxInflatedBytes = config.maxInflatedBytes;
+        if (config.cacheTextureBytes > 0) settings.load.textureCache = &textureCache;
         settings.roiMaxVertices = config.roiMaxVertices;
         settings.maxPathLength = config.renderPathLength;
         if (!config.environmentMap.empty()) settings.environmentMap = render::loadEnvironmentMap(config.environmentMap);
@@ -195,6 +197,7 @@ struct HttpService::Impl {
     api::OptionLimits limits;
     Metrics metrics;
     ResultCache cache;
+    ServiceTextureCache textureCache;
     std::vector<std::string> keyDigests;
     std::unique_ptr<JobStore> jobs;  // this process's queue, or the cluster's in Redis
     std::shared_ptr<InflightBudget> budget;  // upload bytes held by the main and metrics ports together
@@ -452,6 +455,8 @@ struct HttpService::Impl {
         g.clusterQueueDepth = j.clusterDepth, g.clusterOldestAgeSeconds = j.oldestAgeSeconds;
         g.cacheBytes = cache.bytes();
         g.cacheEntries = cache.entries();
+        g.textureCacheHits = textureCache.hits(), g.textureCacheMisses = textureCache.misses();
+        g.textureCacheBytes = textureCache.bytes(), g.textureCacheEntries = textureCache.entries();
         g.ready = !jobs->draining() && jobs->ready();
         return metrics.text(g);
     }

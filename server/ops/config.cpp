@@ -49,6 +49,7 @@ void forEachKey(Config& c, F&& f) {
     f("queue.visibility_timeout_s", c.redisVisibilitySeconds);
     f("queue.result_ttl_s", c.redisTtlSeconds);
     f("cache.max_bytes", c.cacheMaxBytes);
+    f("cache.texture_bytes", c.cacheTextureBytes);
     f("auth.api_keys", c.apiKeys);
     f("defaults.size", c.defaultSize);
     f("defaults.views", c.defaultViews);

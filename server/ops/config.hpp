@@ -50,6 +50,7 @@ struct Config {
     double redisTtlSeconds = 3600;       // job state and results in Redis
     // cache
     size_t cacheMaxBytes = size_t(256) << 20;
+    size_t cacheTextureBytes = size_t(128) << 20;  // decoded textures between requests; 0: none
     // auth
     std::vector<std::string> apiKeys;
     // defaults of a request

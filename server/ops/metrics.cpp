@@ -90,6 +90,11 @@ std::string Metrics::text(const Gauges& g) const {
          (unsigned long long)cacheHits_, (unsigned long long)cacheMisses_);
     out += "# HELP vantage_cache_bytes Bytes held by the result cache.\n# TYPE vantage_cache_bytes gauge\n";
     line("vantage_cache_bytes %zu\nvantage_cache_entries %zu\n", g.cacheBytes, g.cacheEntries);
+    out += "# HELP vantage_texture_cache_requests_total Decoded-texture cache lookups.\n# TYPE vantage_texture_cache_requests_total counter\n";
+    line("vantage_texture_cache_requests_total{result=\"hit\"} %llu\nvantage_texture_cache_requests_total{result=\"miss\"} %llu\n",
+         (unsigned long long)g.textureCacheHits, (unsigned long long)g.textureCacheMisses);
+    out += "# HELP vantage_texture_cache_bytes Bytes of decoded textures held between requests.\n# TYPE vantage_texture_cache_bytes gauge\n";
+    line("vantage_texture_cache_bytes %zu\nvantage_texture_cache_entries %zu\n", g.textureCacheBytes, g.textureCacheEntries);
     out += "# HELP vantage_rays_traced_total Rays traced by the renderer.\n# TYPE vantage_rays_traced_total counter\n";
     line("vantage_rays_traced_total %llu\n", (unsigned long long)rays_);
     if (g.clusterQueueDepth > -2) {

@@ -26,6 +26,8 @@ class Histogram {
 /// What the scrape adds from the moment: queue and jobs, cache size.
 struct Gauges {
     size_t queueDepth = 0, running = 0, cacheBytes = 0, cacheEntries = 0;
+    uint64_t textureCacheHits = 0, textureCacheMisses = 0;  // counters the texture cache keeps
+    size_t textureCacheBytes = 0, textureCacheEntries = 0;
     std::map<std::string, size_t> jobsByState;
     bool ready = true;
     double clusterQueueDepth = -2, clusterOldestAgeSeconds = 0;  // -2: no shared queue; -1: unreachable

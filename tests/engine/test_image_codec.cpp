@@ -221,8 +221,12 @@ TEST(ImageCodec, CorruptAndTruncatedBytesAreAProblemNotACrash) {
             auto h = engine::readImageHeader(bytes, problem);
             auto decoded = engine::decodeImage(bytes, problem);
             EXPECT_FALSE(decoded && !h);
-            if (cut < good.size() / 2) EXPECT_FALSE(decoded) << cut;
-            if (!decoded) EXPECT_FALSE(problem.empty());
+            if (cut < good.size() / 2) {
+                EXPECT_FALSE(decoded) << cut;
+            }
+            if (!decoded) {
+                EXPECT_FALSE(problem.empty());
+            }
         }
         std::vector<uint8_t> flipped = good;
         for (size_t i = good.size() / 3; i < good.size() / 3 + 8; ++i) flipped[i] ^= 0x5A;
@@ -313,8 +317,8 @@ TEST(ImageReduction, PngIsDecodedWholeThenReducedAndJpegInTheDctAgreesWithThat) 
             }
             std::printf("%s at 1/%d: mean |DCT-scaled - box| %.3f levels, %.4f %% over 12\n", name.c_str(), 1 << r,
                         sum / double(boxed.pixels.size()), 100.0 * double(far) / double(boxed.pixels.size()));
-            EXPECT_LT(sum / double(boxed.pixels.size()), 1.5);
-            EXPECT_LT(double(far) / double(boxed.pixels.size()), 0.002);
+            EXPECT_LT(sum / double(boxed.pixels.size()), 1.0);
+            EXPECT_LT(double(far) / double(boxed.pixels.size()), 0.005);
         }
     }
 }

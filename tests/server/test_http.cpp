@@ -396,6 +396,49 @@ TEST(Http, AJobPastItsTimeLimitFailsWithTimeout) {
     EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 10.0);
 }
 
+/// A textured quad as multipart: quad.obj, quad.mtl and a 64² PNG (engine/image's encoder).
+httplib::MultipartFormDataItems texturedQuad() {
+    engine::Image tex;
+    tex.width = tex.height = 64, tex.channels = 3;
+    for (int i = 0; i < 64 * 64 * 3; ++i) tex.pixels.push_back(uint8_t(i * 7));
+    const std::vector<uint8_t> png = engine::encodePng(tex);
+    const std::string obj = "mtllib quad.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0.2\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+                            "usemtl t\nf 1/1 2/2 3/3\nf 1/1 3/3 4/4\n";
+    return {{"model", obj, "quad.obj", "model/obj"},
+            {"mtl", "newmtl t\nKd 1 1 1\nmap_Kd tex.png\n", "quad.mtl", "text/plain"},
+            {"tex", std::string(png.begin(), png.end()), "tex.png", "image/png"}};
+}
+
+uint64_t metricValue(const std::string& metrics, const std::string& name) {
+    size_t at = metrics.find("\n" + name + " ");
+    return at == std::string::npos ? ~uint64_t(0) : std::stoull(metrics.substr(at + name.size() + 2));
+}
+
+TEST(Http, ASecondRequestWithTheSameTextureTakesItFromTheTextureCache) {
+    for (size_t budget : {size_t(128) << 20, size_t(0)}) {
+        SCOPED_TRACE(budget);
+        server::Config config = testConfig();
+        config.cacheTextureBytes = budget;
+        TestServer s(config);
+        auto c = s.client();
+        // Two sample counts: two result-cache entries, one texture at one reduction.
+        auto a = c.Post("/v1/thumbnails?size=32&spp=1&views=1", texturedQuad());
+        auto b = c.Post("/v1/thumbnails?size=32&spp=2&views=1", texturedQuad());
+        ASSERT_TRUE(a && b);
+        ASSERT_EQ(a->status, 200) << a->body;
+        ASSERT_EQ(b->status, 200) << b->body;
+        EXPECT_EQ(json::parse(a->body)["warnings"].dump().find("tex.png"), std::string::npos) << a->body;
+        const std::string metrics = c.Get("/metrics")->body;
+        EXPECT_EQ(metricValue(metrics, "vantage_texture_cache_requests_total{result=\"hit\"}"), budget ? 1u : 0u) << metrics;
+        EXPECT_EQ(metricValue(metrics, "vantage_texture_cache_requests_total{result=\"miss\"}"), budget ? 1u : 0u);
+        EXPECT_EQ(metricValue(metrics, "vantage_texture_cache_entries"), budget ? 1u : 0u);
+        // 64² RGB at 2 × 32 = 64 pixels: kept whole, 12288 bytes, and the key's 66 (SHA-256 in hex, "/0").
+        EXPECT_EQ(metricValue(metrics, "vantage_texture_cache_bytes"), budget ? 64u * 64 * 3 + 66 : 0u);
+        auto aj = json::parse(a->body), bj = json::parse(b->body);
+        EXPECT_EQ(aj["views"][0]["direction"], bj["views"][0]["direction"]);  // the same texture, the same choice
+    }
+}
+
 TEST(Http, ACacheHitGivesIdenticalBytesAnEtagAnd304) {
     TestServer s(testConfig());
     auto c = s.client();

@@ -4,6 +4,7 @@
 
 #include "vantage/engine/core/error.hpp"
 #include "vantage/engine/image/image_codec.hpp"
+#include "vantage/engine/load/texture_cache.hpp"
 
 #include <tbb/parallel_for.h>
 
@@ -39,7 +40,8 @@ std::vector<DecodedImage> decodeImages(const std::vector<ImageSource>& sources, 
     tbb::parallel_for(size_t(0), sources.size(), [&](size_t i) {
         if (reduction[i] < 0) return;
         std::string problem;
-        out[i].image = decodeImage(sources[i].bytes, problem, reduction[i]);
+        auto decode = [&] { return decodeImage(sources[i].bytes, problem, reduction[i]); };
+        out[i].image = limits.textureCache ? limits.textureCache->get(sources[i].bytes, reduction[i], decode) : decode();
         if (out[i].image) out[i].image->name = sources[i].name;
         else out[i].problem = named(sources[i], problem);
     });

@@ -26,7 +26,8 @@ struct DecodedImage {
 /// Decodes every image to 8 bits per channel, in parallel. All headers are read first, in
 /// order: one whose width × height exceeds limits.maxImagePixels, or that takes the total past
 /// maxTotalImagePixels, throws TooLarge before any pixel is decoded. Each is decoded at the
-/// reduction limits.textureTargetSize asks for (reductionFor). Never touches a file.
+/// reduction limits.textureTargetSize asks for (reductionFor), or taken from
+/// limits.textureCache. Never touches a file.
 std::vector<DecodedImage> decodeImages(const std::vector<ImageSource>&, const LoadLimits&);
 
 }  // namespace vantage::engine

@@ -6,6 +6,8 @@
 
 namespace vantage::engine {
 
+class TextureCache;  // texture_cache.hpp
+
 struct LoadLimits {
     size_t maxUploadBytes = size_t(512) << 20;      // all files together
     size_t maxTriangles = 20'000'000;               // stored, and in the world with instances expanded
@@ -21,6 +23,8 @@ struct LoadLimits {
     // (engine::reductionFor; JPEG in the DCT, the rest by a box filter). The limits above apply
     // to the file's own size.
     int textureTargetSize = 0;
+    // Not a limit either: decoded textures kept between loads (the service's), or none.
+    TextureCache* textureCache = nullptr;
 };
 
 }  // namespace vantage::engine
