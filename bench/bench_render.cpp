@@ -15,6 +15,7 @@
 // camera as OUT_PREFIX-camera.json for Cycles. --base V: every base colour a flat V (no
 // texture, no vertex colour): 0.5 tells texture decoding from the BSDF, 0 leaves the specular
 // lobe alone.
+#include "image_quality.hpp"
 #include "shared_models.hpp"
 
 #include "vantage/render/render.hpp"
@@ -52,67 +53,23 @@ double peerMilliseconds(const fs::path& obj, const render::CameraView& cam, int 
     return fps > 0 ? 1000 / fps : -1;
 }
 
-/// A pixel as displayed: PBR Neutral, sRGB, premultiplied by its alpha (over black).
-engine::Vec3f shown(const render::FloatImage& img, size_t i) {
-    engine::Vec3f c = render::toneMap({img.rgba[4 * i], img.rgba[4 * i + 1], img.rgba[4 * i + 2]}, render::ToneMap::PbrNeutral);
-    float alpha = img.rgba[4 * i + 3];
-    return engine::Vec3f{render::linearToSrgb(c.x) * alpha, render::linearToSrgb(c.y) * alpha, render::linearToSrgb(c.z) * alpha};
+/// An image as displayed: PBR Neutral, sRGB, premultiplied by its alpha (over black).
+vantage::bench::DisplayImage shown(const render::FloatImage& img) {
+    vantage::bench::DisplayImage d;
+    d.width = img.width, d.height = img.height;
+    const size_t n = size_t(img.width) * size_t(img.height);
+    d.rgb.resize(n), d.alpha.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+        engine::Vec3f c = render::toneMap({img.rgba[4 * i], img.rgba[4 * i + 1], img.rgba[4 * i + 2]}, render::ToneMap::PbrNeutral);
+        const float alpha = img.rgba[4 * i + 3];
+        d.rgb[i] = {render::linearToSrgb(c.x) * alpha, render::linearToSrgb(c.y) * alpha, render::linearToSrgb(c.z) * alpha};
+        d.alpha[i] = alpha;
+    }
+    return d;
 }
 
-/// Root-mean-square difference of the displayed images.
-double displayRmse(const render::FloatImage& a, const render::FloatImage& b) {
-    double sum = 0;
-    const size_t n = size_t(a.width) * size_t(a.height);
-    for (size_t i = 0; i < n; ++i) {
-        engine::Vec3f d = shown(a, i) - shown(b, i);
-        sum += double(dot(d, d)) / 3;
-    }
-    return std::sqrt(sum / double(n));
-}
-
-/// Mean SSIM (Wang, Bovik, Sheikh and Simoncelli 2004: an 11 × 11 Gaussian window of σ = 1.5,
-/// K1 = 0.01, K2 = 0.03, dynamic range 1) of the displayed luminance, over the pixels the
-/// reference `a` covers (the empty background would count as perfect). Written here: OpenImageIO
-/// has no SSIM, and the formula is a few lines of separable blurs.
-double displaySsim(const render::FloatImage& a, const render::FloatImage& b) {
-    const int w = a.width, h = a.height;
-    const size_t n = size_t(w) * size_t(h);
-    std::vector<double> x(n), y(n);
-    auto luma = [](engine::Vec3f c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; };
-    for (size_t i = 0; i < n; ++i) x[i] = luma(shown(a, i)), y[i] = luma(shown(b, i));
-    double kernel[11], ksum = 0;
-    for (int k = -5; k <= 5; ++k) ksum += kernel[k + 5] = std::exp(-k * k / (2 * 1.5 * 1.5));
-    for (double& k : kernel) k /= ksum;
-    auto blur = [&](const std::vector<double>& in) {  // separable, clamped at the borders
-        std::vector<double> tmp(n), out(n);
-        for (int r = 0; r < h; ++r)
-            for (int c = 0; c < w; ++c) {
-                double s = 0;
-                for (int k = -5; k <= 5; ++k) s += kernel[k + 5] * in[size_t(r) * size_t(w) + size_t(std::clamp(c + k, 0, w - 1))];
-                tmp[size_t(r) * size_t(w) + size_t(c)] = s;
-            }
-        for (int r = 0; r < h; ++r)
-            for (int c = 0; c < w; ++c) {
-                double s = 0;
-                for (int k = -5; k <= 5; ++k) s += kernel[k + 5] * tmp[size_t(std::clamp(r + k, 0, h - 1)) * size_t(w) + size_t(c)];
-                out[size_t(r) * size_t(w) + size_t(c)] = s;
-            }
-        return out;
-    };
-    std::vector<double> xx(n), yy(n), xy(n);
-    for (size_t i = 0; i < n; ++i) xx[i] = x[i] * x[i], yy[i] = y[i] * y[i], xy[i] = x[i] * y[i];
-    const std::vector<double> mx = blur(x), my = blur(y), sxx = blur(xx), syy = blur(yy), sxy = blur(xy);
-    const double c1 = 0.01 * 0.01, c2 = 0.03 * 0.03;
-    double sum = 0;
-    size_t counted = 0;
-    for (size_t i = 0; i < n; ++i) {
-        if (a.rgba[4 * i + 3] <= 0) continue;
-        const double vx = sxx[i] - mx[i] * mx[i], vy = syy[i] - my[i] * my[i], cov = sxy[i] - mx[i] * my[i];
-        sum += (2 * mx[i] * my[i] + c1) * (2 * cov + c2) / ((mx[i] * mx[i] + my[i] * my[i] + c1) * (vx + vy + c2));
-        ++counted;
-    }
-    return counted ? sum / double(counted) : 1;
-}
+double displayRmse(const render::FloatImage& a, const render::FloatImage& b) { return vantage::bench::displayRmse(shown(a), shown(b)); }
+double displaySsim(const render::FloatImage& a, const render::FloatImage& b) { return vantage::bench::displaySsim(shown(a), shown(b)); }
 
 struct NamedModel {
     std::string name, path;  // path under ../shared/models

@@ -3,6 +3,8 @@
 #include "vantage/engine/core/error.hpp"
 #include "vantage/engine/load/load.hpp"
 
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -20,6 +22,15 @@ DirectoryFileSet modelFileSet(const std::string& model, size_t maxBytes) {
 engine::Scene loadModelFile(const std::string& model, const engine::LoadLimits& limits) {
     DirectoryFileSet files = modelFileSet(model, limits.maxUploadBytes);
     return engine::loadScene(files, std::filesystem::path(model).filename().string(), limits);
+}
+
+engine::Vec3f parseDirection(const std::string& text, const std::string& option) {
+    float x, y, z;
+    char tail;
+    if (std::sscanf(text.c_str(), "%f,%f,%f%c", &x, &y, &z, &tail) != 3 || !std::isfinite(x) || !std::isfinite(y) ||
+        !std::isfinite(z) || x * x + y * y + z * z == 0)
+        throw engine::Error(engine::ErrorCode::InvalidInput, option + " wants three numbers X,Y,Z, not all zero; got '" + text + "'");
+    return {x, y, z};
 }
 
 void writeOutput(const std::string& file, const std::string& text) {

@@ -18,6 +18,9 @@ DirectoryFileSet modelFileSet(const std::string& model, size_t maxBytes);
 /// Loads MODEL with the files beside it as its file set.
 engine::Scene loadModelFile(const std::string& model, const engine::LoadLimits& limits);
 
+/// "X,Y,Z" as a direction; throws InvalidInput naming `option` unless three finite numbers, not all 0.
+engine::Vec3f parseDirection(const std::string& text, const std::string& option);
+
 /// Writes `text` to `file` whole, or to stdout for "-" / empty.
 void writeOutput(const std::string& file, const std::string& text);
 

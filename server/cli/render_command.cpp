@@ -7,21 +7,11 @@
 
 #include <CLI/CLI.hpp>
 
-#include <cmath>
 #include <cstdio>
 #include <memory>
 
 namespace vantage::cli {
 namespace {
-
-engine::Vec3f parseDirection(const std::string& text) {
-    float x, y, z;
-    char tail;
-    if (std::sscanf(text.c_str(), "%f,%f,%f%c", &x, &y, &z, &tail) != 3 || !std::isfinite(x) || !std::isfinite(y) ||
-        !std::isfinite(z) || x * x + y * y + z * z == 0)
-        throw engine::Error(engine::ErrorCode::InvalidInput, "--dir wants three numbers X,Y,Z, not all zero; got '" + text + "'");
-    return {x, y, z};
-}
 
 struct RenderCommand {
     std::string model, output, direction, environment;
@@ -37,7 +27,7 @@ struct RenderCommand {
         if (!environment.empty())
             options.lighting = render::Lighting::Map, options.environmentMap = render::loadEnvironmentMap(environment);
         formatOf(output);
-        engine::Vec3f dir = parseDirection(direction);
+        engine::Vec3f dir = parseDirection(direction, "--dir");
         engine::Scene scene = loadModelFile(model, {});
         render::Renderer renderer(scene);
         render::RenderResult r = renderer.render(renderer.frame(dir, options), options);

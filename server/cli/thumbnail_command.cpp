@@ -13,6 +13,8 @@
 
 #include <filesystem>
 #include <memory>
+#include <string>
+#include <vector>
 
 namespace vantage::cli {
 namespace {
@@ -20,6 +22,7 @@ namespace {
 struct ThumbnailCommand {
     std::string model, dir;
     std::string size, views, spp, format, background, minElevation;
+    std::vector<std::string> directions;
     bool heatmap = false;
 
     /// The options as the service's query parameters: one parser, one set of checks.
@@ -42,6 +45,9 @@ struct ThumbnailCommand {
             sha = api::sha256Hex(std::string_view(reinterpret_cast<const char*>(bytes->data()), bytes->size()));
         server::PipelineSettings settings;
         settings.load = limits;
+        for (const auto& d : directions) settings.viewDirections.push_back(parseDirection(d, "--directions"));
+        if (settings.viewDirections.size() > size_t(options.maxViews))
+            throw engine::Error(engine::ErrorCode::InvalidInput, "--directions: more directions than --views allows");
         api::ThumbnailResult r = server::runPipeline(files, name, sha, options, settings);
         if (auto bytes = files.find(name)) r.files.push_back({name, bytes->size(), sha});  // the model file; what it references is read lazily
         std::error_code ec;
@@ -75,6 +81,10 @@ Command addThumbnailCommand(CLI::App& app) {
     cmd->add_option("--format", s->format, "png, jpeg, webp or exr");
     cmd->add_option("--background", s->background, "transparent or a colour RRGGBB");
     cmd->add_option("--min-elevation", s->minElevation, "lowest camera elevation, degrees");
+    cmd->add_option("--directions", s->directions,
+                    "X,Y,Z ...: render these directions (centre to camera) instead of the chosen views, which are still "
+                    "selected (a bench's same cameras across builds)")
+        ->delimiter(';');
     cmd->add_flag("--heatmap", s->heatmap, "also render the regions of interest");
     return {cmd, [s] { return s->run(); }};
 }

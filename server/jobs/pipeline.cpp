@@ -47,6 +47,24 @@ std::vector<std::string> loadWarnings(const std::vector<std::string>& warnings) 
     return out;
 }
 
+/// Views looking from `directions` (normalised) instead of the chosen ones: no interest gain,
+/// azimuth from +Z around the result's up, elevation from the plane normal to it.
+std::vector<engine::View> givenViews(const std::vector<engine::Vec3f>& directions, const engine::ViewResult& chosen) {
+    constexpr float kDegree = 3.14159265358979f / 180;
+    const engine::Vec3f up = engine::normalizedOr(chosen.up, {0, 1, 0});
+    const engine::Vec3f front = engine::normalizedOr(engine::Vec3f{0, 0, 1} - up * up.z, {1, 0, 0}), right = cross(up, front);
+    std::vector<engine::View> out;
+    for (engine::Vec3f d : directions) {
+        engine::View v;
+        v.direction = engine::normalizedOr(d, {0, 0, 1});
+        v.position = chosen.center + v.direction * (2 * chosen.radius);
+        v.elevationDeg = std::asin(std::clamp(dot(v.direction, up), -1.f, 1.f)) / kDegree;
+        v.azimuthDeg = std::atan2(dot(v.direction, right), dot(v.direction, front)) / kDegree;
+        out.push_back(v);
+    }
+    return out;
+}
+
 }  // namespace
 
 std::string warmUpModelObj() {
@@ -138,6 +156,7 @@ api::ThumbnailResult runPipeline(const engine::FileSet& files, const std::string
     result.up = views.up;
     result.upEstimate = {engine::upSourceName(views.upEstimate.source), views.upEstimate.confidence,
                          views.upEstimate.runnerUp};
+    if (!settings.viewDirections.empty()) views.views = givenViews(settings.viewDirections, views);
     result.timingsMs.emplace_back("views", msSince(t));
     checkCancel(cancel, "render");
 

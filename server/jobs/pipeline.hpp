@@ -13,6 +13,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace vantage::server {
 
@@ -22,6 +23,10 @@ struct PipelineSettings {
     int maxPathLength = 8;
     std::shared_ptr<const render::EnvironmentMap> environmentMap;  // null: the studio lights
     bool shadowCatcher = false;
+    // Non-empty: these directions (centre to camera) are rendered instead of the chosen views',
+    // which are still selected (their stages timed as ever). The offline `thumbnail
+    // --directions`, so that two builds render the same cameras (bench/compare_baseline).
+    std::vector<engine::Vec3f> viewDirections;
 };
 
 /// A small model for warming a process up, as OBJ text: a sphere of about 1,100 vertices with
