@@ -12,7 +12,7 @@ target_link_libraries(bench_views PRIVATE vantage_engine)
 target_compile_definitions(bench_views PRIVATE VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(bench_render bench_render.cpp)
-target_link_libraries(bench_render PRIVATE vantage_render vantage_engine)
+target_link_libraries(bench_render PRIVATE vantage_render vantage_engine embree TBB::tbb)
 target_compile_definitions(bench_render PRIVATE VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(load_http load_http.cpp)

@@ -1,7 +1,10 @@
 // Path tracing speed: our renderer on the shared OBJ scans at 256² and 512² with the default
 // options (rays/s, samples/s), and the peer, Embree's own `pathtracer` (embree-tools), on the
 // same OBJ with the same camera, resolution, samples per pixel and path length, in the same run.
-// bench_render [--spp N] [--path-length N] [--quality [--reference-spp N]] [MODEL_NAME...]
+// bench_render [--spp N] [--path-length N] [--quality [--reference-spp N]] [--rays] [MODEL_NAME...]
+// --rays: the render's rays per second against Embree alone on the same rays (one frame's
+// rays recorded through RenderOptions::rayLog, replayed with rtcIntersect1/rtcOccluded1 and no
+// shading) for the five models at 256².
 // --quality: error of 4-64 spp, with and without the denoiser, against a 1024-spp reference at
 // 256², in display values (tone-mapped sRGB, alpha-weighted): RMSE, and SSIM (the detail
 // measure: local means, contrasts and structure, Wang et al. 2004) over the model's pixels,
@@ -18,9 +21,15 @@
 #include "image_quality.hpp"
 #include "shared_models.hpp"
 
+#include "vantage/engine/mesh/embree_scene.hpp"
 #include "vantage/render/render.hpp"
 
+#include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <chrono>
 #include <cstdio>
@@ -135,6 +144,101 @@ void qualityTable(const fs::path& root, const std::vector<std::string>& only, co
     std::printf("%s\n", vantage::bench::machine().c_str());
 }
 
+/// The five models, for the --rays mode.
+const std::vector<NamedModel> kRayModels = {{"Duck", "gltf-sample-assets/Duck/glTF-Binary/Duck.glb"},
+                                            {"DamagedHelmet", "gltf-sample-assets/DamagedHelmet/glTF-Binary/DamagedHelmet.glb"},
+                                            {"stanford-bunny", "common-3d-test-models/stanford-bunny.obj"},
+                                            {"2CylinderEngine", "assimp-test-models/2CylinderEngine/2CylinderEngine.glb"},
+                                            {"armadillo", "odedstein-meshes/armadillo.obj"}};
+
+/// Milliseconds to trace `rays` through Embree alone: rtcIntersect1 or rtcOccluded1 each, no
+/// shading, in chunks of 1024 in parallel (TBB, as the renderer's tiles). Returns the hits seen.
+double replayMilliseconds(RTCScene scene, const std::vector<render::TracedRay>& rays, size_t& hits) {
+    std::atomic<size_t> seen{0};
+    const auto start = std::chrono::steady_clock::now();
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 1024), [&](const tbb::blocked_range<size_t>& range) {
+        RTCIntersectContext context;
+        rtcInitIntersectContext(&context);
+        size_t local = 0;
+        for (size_t i = range.begin(); i != range.end(); ++i) {
+            const render::TracedRay& r = rays[i];
+            if (r.shadow) {
+                RTCRay ray{};
+                ray.org_x = r.org.x, ray.org_y = r.org.y, ray.org_z = r.org.z, ray.dir_x = r.dir.x, ray.dir_y = r.dir.y, ray.dir_z = r.dir.z;
+                ray.tnear = 0, ray.tfar = INFINITY, ray.mask = ~0u;
+                rtcOccluded1(scene, &context, &ray);
+                local += ray.tfar < 0;
+            } else {
+                RTCRayHit rh{};
+                rh.ray.org_x = r.org.x, rh.ray.org_y = r.org.y, rh.ray.org_z = r.org.z;
+                rh.ray.dir_x = r.dir.x, rh.ray.dir_y = r.dir.y, rh.ray.dir_z = r.dir.z;
+                rh.ray.tnear = 0, rh.ray.tfar = INFINITY, rh.ray.mask = ~0u;
+                rh.hit.geomID = rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+                rtcIntersect1(scene, &context, &rh);
+                local += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+            }
+        }
+        seen += local;
+    });
+    hits = seen.load();
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// The --rays mode: one frame's rays (256², the default spp) recorded, then replayed through
+/// Embree alone on a flat scene of the model's world triangles (engine::EmbreeScene of the
+/// prepared surface, the renderer's build quality); the render's rays/s (with and without the
+/// denoiser) against Embree's on the same rays, alternating, medians of 5 rounds.
+void raysTable(const fs::path& root, const std::vector<std::string>& only, int spp, int pathLength) {
+    std::printf("256², %d spp, path length %d: one frame's rays, traced by the render and replayed by Embree alone\n", spp, pathLength);
+    std::printf("%-16s %9s %7s %9s %9s %9s %11s %11s %9s %9s\n", "model", "rays", "shadow", "render ms", "raw ms", "embree ms", "render Mr/s",
+                "embree Mr/s", "ratio", "raw ratio");
+    for (const auto& [name, rel] : kRayModels) {
+        if (!wanted(only, name)) continue;
+        if (!fs::exists(root / rel)) {
+            std::printf("%-16s missing (%s)\n", name.c_str(), (root / rel).c_str());
+            continue;
+        }
+        const engine::Scene scene = vantage::bench::loadScene(root / rel);
+        const engine::Surface surface = engine::prepare(scene);
+        const engine::EmbreeScene flat(surface.mesh);
+        render::Renderer renderer(scene);
+        render::RenderOptions o;
+        o.width = o.height = 256;
+        o.samplesPerPixel = spp, o.maxPathLength = pathLength;
+        const render::CameraView cam = renderer.frame(engine::Vec3f{0.3f, 0.35f, 1}, o);
+        std::vector<render::TracedRay> rays;
+        render::RenderOptions recording = o;
+        recording.rayLog = &rays;
+        const render::RenderStats stats = renderer.render(cam, recording).stats;
+        const size_t shadow = size_t(std::count_if(rays.begin(), rays.end(), [](const render::TracedRay& r) { return r.shadow; }));
+        render::RenderOptions raw = o;
+        raw.denoise = false;
+        std::vector<double> renderMs, rawMs, embreeMs, ratio, rawRatio;
+        size_t hits = 0;
+        for (int round = 0; round < 5; ++round) {
+            renderMs.push_back(renderer.render(cam, o).stats.milliseconds);
+            rawMs.push_back(renderer.render(cam, raw).stats.milliseconds);
+            embreeMs.push_back(replayMilliseconds(flat.scene, rays, hits));
+            // rays/s of the render over Embree's on the same rays = embree ms / render ms
+            ratio.push_back(embreeMs.back() / renderMs.back()), rawRatio.push_back(embreeMs.back() / rawMs.back());
+        }
+        auto median = [](std::vector<double> v) {
+            std::sort(v.begin(), v.end());
+            return v[v.size() / 2];
+        };
+        const double n = double(rays.size());
+        std::printf("%-16s %9zu %6.0f%% %9.0f %9.0f %9.0f %11.2f %11.2f %8.0f%% %8.0f%%", name.c_str(), rays.size(), 100.0 * double(shadow) / n,
+                    median(renderMs), median(rawMs), median(embreeMs), n / (median(rawMs) * 1e3), n / (median(embreeMs) * 1e3),
+                    100 * median(ratio), 100 * median(rawRatio));
+        if (stats.rays != rays.size()) std::printf("  (the render counted %llu rays)", static_cast<unsigned long long>(stats.rays));
+        std::printf("\n");
+        std::fflush(stdout);
+    }
+    std::printf("ratio = the render's rays/s over Embree's alone on the same rays (the issue's target: >= 70 %%); render Mr/s without "
+                "the denoiser (raw); %s\n",
+                vantage::bench::machine().c_str());
+}
+
 /// The --cycles-side mode (see the file's header).
 int cyclesSide(int argc, char** argv) {
     if (argc < 7) {
@@ -180,16 +284,21 @@ int main(int argc, char** argv) {
     render::RenderOptions defaults;
     int spp = defaults.samplesPerPixel, pathLength = defaults.maxPathLength;
     std::vector<std::string> only;
-    bool quality = false;
+    bool quality = false, rays = false;
     int referenceSpp = 1024;
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--quality")) quality = true;
+        else if (!std::strcmp(argv[i], "--rays")) rays = true;
         else if (!std::strcmp(argv[i], "--spp") && i + 1 < argc) spp = std::atoi(argv[++i]);
         else if (!std::strcmp(argv[i], "--path-length") && i + 1 < argc) pathLength = std::atoi(argv[++i]);
         else if (!std::strcmp(argv[i], "--reference-spp") && i + 1 < argc) referenceSpp = std::max(1, std::atoi(argv[++i]));
         else only.push_back(argv[i]);
     }
-    if (!knownNames(only, quality ? kQualityModels : kSpeedModels)) return 2;
+    if (!knownNames(only, rays ? kRayModels : quality ? kQualityModels : kSpeedModels)) return 2;
+    if (rays) {
+        raysTable(vantage::bench::sharedModels(), only, spp, pathLength);
+        return 0;
+    }
     if (quality) {
         qualityTable(vantage::bench::sharedModels(), only, kQualityModels, referenceSpp);
         return 0;

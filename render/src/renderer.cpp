@@ -130,7 +130,9 @@ struct Tracer {
 
     /// `first`: the camera ray's hit when it was traced already (with its block's); `materials`:
     /// the calling thread's.
-    PathResult trace(Vec3f org, Vec3f dir, Sampler& sampler, MaterialCache& materials, const RTCRayHit* first = nullptr) const {
+    /// `log`: where the rays go when a bench records them (null: not recorded).
+    PathResult trace(Vec3f org, Vec3f dir, Sampler& sampler, MaterialCache& materials, const RTCRayHit* first = nullptr,
+                     std::vector<TracedRay>* log = nullptr) const {
         PathResult r;
         Vec3f throughput{1, 1, 1};
         float bsdfPdf = 0;  // density of the last bounce's direction (0: camera ray)
@@ -142,6 +144,7 @@ struct Tracer {
         for (int depth = 0; depth < maxPathLength; ++depth) {
             RTCRayHit rh;
             ++r.rays;
+            if (log && !(depth == 0 && first)) log->push_back({org, dir, false});
             const bool hit = depth == 0 && first ? (rh = *first).hit.geomID != RTC_INVALID_GEOMETRY_ID : scene.intersect(org, dir, INFINITY, rh);
             if (!hit) {
                 if (depth > 0) {
@@ -177,7 +180,9 @@ struct Tracer {
             Vec3f f = bsdf.evalWithPdf(wl, bsdfPdfL);
             if (lightPdf > 0 && maxComponent(f) > 0) {
                 ++r.rays;
-                if (!scene.occluded(spawn(sp, wl), wl, INFINITY)) {
+                const Vec3f shadowOrg = spawn(sp, wl);
+                if (log) log->push_back({shadowOrg, wl, true});
+                if (!scene.occluded(shadowOrg, wl, INFINITY)) {
                     // At the last vertex no bounce follows to carry BSDF sampling's share of
                     // the MIS weight, so the light sample takes all of it.
                     float w = depth + 1 >= maxPathLength ? 1.f : powerHeuristic(lightPdf, bsdfPdfL);
@@ -291,11 +296,13 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
     const int blocksX = (w + 3) / 4;
     const int pass = std::min(o.samplesPerPixel, 8);
     int done = 0;
+    std::vector<std::vector<TracedRay>> tileRays(o.rayLog ? size_t(tilesX) * size_t(tilesY) : 0);
     for (int first = 0; first < o.samplesPerPixel; first += pass) {
         const int last = std::min(o.samplesPerPixel, first + pass);
         tbb::parallel_for(0, tilesX * tilesY, [&](int t) {
             if (o.cancel && o.cancel->load(std::memory_order_relaxed)) return;
             uint64_t local = 0;
+            std::vector<TracedRay>* log = o.rayLog ? &tileRays[size_t(t)] : nullptr;
             MaterialCache materials;
             const int x0 = (t % tilesX) * tile, y0 = (t / tilesX) * tile;
             // 4 × 4 pixel blocks: each sample's camera rays go together (intersect16), then
@@ -324,11 +331,14 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
                         }
                         RTCRayHit hits[16];
                         impl_->scene.intersect16(cam.eye, dirs, valid, hits);
+                        if (log)
+                            for (int k = 0; k < 16; ++k)
+                                if (valid[k]) log->push_back({cam.eye, dirs[k], false});
                         for (int k = 0; k < 16; ++k) {
                             if (!valid[k]) continue;
                             const int x = bx + (k & 3), y = by + (k >> 2);
                             PixelSums& px = sums[size_t(y) * size_t(w) + size_t(x)];
-                            PathResult r = tracer.trace(cam.eye, dirs[k], *samplers[k], materials, &hits[k]);
+                            PathResult r = tracer.trace(cam.eye, dirs[k], *samplers[k], materials, &hits[k], log);
                             local += r.rays;
                             if (!r.hit) continue;
                             Vec3f l = r.radiance, e = r.emitted;
@@ -342,6 +352,10 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
                 }
             rays += local;
         });
+        for (auto& tileLog : tileRays) {
+            o.rayLog->insert(o.rayLog->end(), tileLog.begin(), tileLog.end());
+            tileLog.clear();
+        }
         if (o.cancel && o.cancel->load()) throw Error(ErrorCode::Cancelled, "render cancelled");
         done = last;
         double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

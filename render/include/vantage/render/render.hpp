@@ -30,6 +30,12 @@ struct EnvironmentMap {
 /// InvalidInput when it cannot be read or is not at least 2:1-ish and non-empty.
 std::shared_ptr<const EnvironmentMap> loadEnvironmentMap(const std::string& path);
 
+/// A ray as the renderer traced it, for a bench to replay through Embree alone.
+struct TracedRay {
+    Vec3f org, dir;       // tnear 0, tfar infinite
+    bool shadow = false;  // an occlusion test (rtcOccluded1); else a closest hit (rtcIntersect1)
+};
+
 struct RenderOptions {
     int width = 256, height = 256;
     int samplesPerPixel = 16;        // with the denoiser: below the error of 64 raw samples (bench_render --quality)
@@ -53,6 +59,9 @@ struct RenderOptions {
     float shadowOpacity = 1.f;
     double timeBudgetMs = 0;         // 0: none; else stops after the pass that crosses it
     const std::atomic<bool>* cancel = nullptr;  // checked per tile; throws Cancelled
+    // Non-null: every camera, bounce and shadow ray of the frame (not the shadow catcher's) is
+    // appended, pass by pass and tile by tile in order (bench_render --rays). Costs memory and time.
+    std::vector<TracedRay>* rayLog = nullptr;
 };
 
 /// A perspective camera looking from `eye` at `target`.
