@@ -50,6 +50,19 @@ printf 'v 1 1 1\nv 1 1 1\n' > "$work/one-place.obj"
 check "points at one place exit non-zero" test $rc -ne 0
 check "points at one place: one error line" one_error_line unprocessable "$work/err"
 
+# thumbnail --directions: given cameras instead of the chosen ones (bench/compare_baseline).
+"$vantage" thumbnail "$work/points.obj" -o "$work/dirs-bad" --size 16 --spp 1 --directions "1,2" 2> "$work/err"; rc=$?
+check "a direction of two numbers exits non-zero" test $rc -ne 0
+check "a direction of two numbers: one error line naming the option" one_error_line invalid_input "$work/err"
+check "... naming the option" grep -q -- "--directions" "$work/err"
+"$vantage" thumbnail "$work/points.obj" -o "$work/dirs-many" --size 16 --spp 1 --views 1 --directions "0,0,1;1,0,0" 2> "$work/err"; rc=$?
+check "more directions than views: one error line" one_error_line invalid_input "$work/err"
+check "no output folder's result on failure" test ! -e "$work/dirs-many/result.json"
+"$vantage" thumbnail "$work/points.obj" -o "$work/dirs" --size 16 --spp 1 --directions "0,0,2;1,0,0" 2> "$work/err"; rc=$?
+check "given directions succeed" test $rc -eq 0
+check "... and are the result's views, normalised" grep -q '"direction":\[0.0,0.0,1.0\].*"direction":\[1.0,0.0,0.0\]' "$work/dirs/result.json"
+check "... each written" test -s "$work/dirs/view-1.png"
+
 "$vantage" roi "$work/tri.obj" --working-vertices 10 > /dev/null 2> "$work/err"; rc=$?
 check "bad option exits non-zero" test $rc -ne 0
 check "bad option: one error line" one_error_line bad_option "$work/err"
@@ -83,6 +96,13 @@ if [ -n "$models" ] && [ -f "$models/npm-bunny/bunny.obj" ]; then
   "$vantage" views "$models/npm-bunny/bunny.obj" --min-elevation 100 > /dev/null 2> "$work/err"; rc=$?
   check "views: bad elevation exits non-zero" test $rc -ne 0
   check "views: bad elevation, one error line" one_error_line bad_option "$work/err"
+  duck="$models/gltf-sample-assets/Duck/glTF-Binary/Duck.glb"
+  if [ -f "$duck" ]; then
+    "$vantage" thumbnail "$duck" -o "$work/duck" --size 32 --spp 2 --views 2 --directions "0.3,0.4,1" 2> "$work/err"; rc=$?
+    "$vantage" render "$duck" -o "$work/duck-render.png" --dir 0.3,0.4,1 --size 32 --spp 2 2> "$work/err"
+    check "thumbnail --directions renders the camera that render --dir does (the same bytes)" cmp -s "$work/duck/view-0.png" "$work/duck-render.png"
+    check "... and only that one" test ! -e "$work/duck/view-1.png"
+  fi
 else
   echo "shared models absent: roi on a real model skipped"
 fi

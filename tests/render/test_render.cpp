@@ -5,6 +5,7 @@
 #include "vantage/engine/core/error.hpp"
 #include "vantage/engine/core/sample_stream.hpp"
 #include "vantage/engine/load/load.hpp"
+#include "vantage/engine/mesh/embree_scene.hpp"
 #include "vantage/render/render.hpp"
 
 #include "bsdf.hpp"
@@ -452,6 +453,54 @@ TEST(RenderDeterminism, TheSameBytesForOneAndTwoThreads) {
         one = render::encodeImage(renderFrom(s, {1, 1, 1}, o).image, render::ImageFormat::Png);
     }
     EXPECT_EQ(one, two);
+}
+
+// bench_render --rays replays a recorded frame through Embree alone: the record must hold every
+// ray the render counted, leave the image as it was, and its camera rays must find the hits the
+// image shows (each camera ray that hits is one sample of a pixel's coverage).
+TEST(RenderRays, ARecordedFrameHoldsEveryRayItTracedAndChangesNoPixel) {
+    engine::Material m;
+    m.baseColorFactor = {0.7f, 0.6f, 0.5f, 1};
+    m.roughnessFactor = 0.5f;
+    const engine::TriangleMesh mesh = test::displacedSphere(3, [](Vec3f p) { return 1 + 0.2f * test::bump(p, {0, 1, 0}, 1, 0.3f); });
+    const engine::Scene s = sceneOf(mesh, m);
+    render::Renderer renderer(s);
+    render::RenderOptions o;
+    o.width = o.height = 32;
+    o.samplesPerPixel = 4;
+    const render::CameraView cam = renderer.frame({1, 0.5f, 1}, o);
+    const render::RenderResult plain = renderer.render(cam, o);
+    std::vector<render::TracedRay> rays;
+    render::RenderOptions recording = o;
+    recording.rayLog = &rays;
+    const render::RenderResult recorded = renderer.render(cam, recording);
+    EXPECT_EQ(plain.image.rgba, recorded.image.rgba);
+    ASSERT_EQ(rays.size(), recorded.stats.rays);
+    size_t shadow = 0, camera = 0, cameraHits = 0;
+    const engine::EmbreeScene flat(mesh);
+    for (const auto& r : rays) {
+        if (r.shadow) {
+            ++shadow;
+            continue;
+        }
+        if (!(r.org.x == cam.eye.x && r.org.y == cam.eye.y && r.org.z == cam.eye.z)) continue;
+        ++camera;
+        RTCIntersectContext context;
+        rtcInitIntersectContext(&context);
+        RTCRayHit rh{};
+        rh.ray.org_x = r.org.x, rh.ray.org_y = r.org.y, rh.ray.org_z = r.org.z;
+        rh.ray.dir_x = r.dir.x, rh.ray.dir_y = r.dir.y, rh.ray.dir_z = r.dir.z;
+        rh.ray.tfar = INFINITY, rh.ray.mask = ~0u;
+        rh.hit.geomID = rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        rtcIntersect1(flat.scene, &context, &rh);
+        cameraHits += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+    }
+    EXPECT_GT(shadow, 0u);
+    EXPECT_GT(rays.size(), camera + shadow);  // bounces too
+    double covered = 0;
+    for (size_t i = 0; i < size_t(o.width) * size_t(o.height); ++i) covered += recorded.image.rgba[4 * i + 3];
+    EXPECT_EQ(double(cameraHits), std::round(covered * o.samplesPerPixel));
+    EXPECT_GT(cameraHits, 0u);
 }
 
 TEST(RenderEncode, EveryFormatEncodesAndBadNamesAreRejected) {
