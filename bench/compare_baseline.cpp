@@ -6,7 +6,7 @@
 // RMSE and SSIM; bench/image_quality.hpp).
 //
 // compare_baseline --baseline BIN [--candidate BIN] [--rounds N] [--sizes 256,512] [--views N]
-//                  [--reference-spp N] [--cache DIR] [--candidate-args "ARGS"] [--quick] [MODEL_NAME...]
+//                  [--reference-spp N] [--cache DIR] [--images DIR] [--candidate-args "ARGS"] [--quick] [MODEL_NAME...]
 //
 // The candidate renders the baseline's camera directions (`thumbnail --directions`, taken from
 // the baseline's first result), so a build that chose fewer views would gain nothing; it still
@@ -15,7 +15,8 @@
 // `BASELINE render MODEL --dir D --size S --spp 1024` (no denoiser above 256 spp), cached in
 // DIR by the baseline binary's size and time, the model, the direction, the size and the spp.
 // --quick: Duck at 256² in one round. --candidate-args: extra options for the candidate's
-// `thumbnail` (to try a setting: "--spp 8"). The last round's images stay in DIR/last/.
+// `thumbnail` (to try a setting: "--spp 8"). The last round's images stay in --images (DIR/last/):
+// two runs at once need their own.
 #include "image_quality.hpp"
 #include "shared_models.hpp"
 
@@ -64,7 +65,7 @@ struct Options {
     std::string baseline, candidate;
     int rounds = 3, views = 3, referenceSpp = 1024;
     std::vector<int> sizes{256, 512};
-    fs::path cache;
+    fs::path cache, images;  // images: where the last round's images stay (default cache/last)
     std::vector<std::string> candidateArgs, only;
 };
 
@@ -212,7 +213,7 @@ struct Summary {
 
 Summary compare(const Options& o, const NamedModel& m, int size) {
     const fs::path model = bench::sharedModels() / m.path;
-    const fs::path last = o.cache / "last" / (m.name + "-" + std::to_string(size));
+    const fs::path last = o.images / (m.name + "-" + std::to_string(size));
     std::vector<Run> base, cand;
     std::vector<std::string> directions;
     for (int round = 0; round < o.rounds; ++round) {
@@ -297,6 +298,7 @@ int main(int argc, char** argv) {
         else if (a == "--reference-spp") o.referenceSpp = std::max(1, std::atoi(value().c_str()));
         else if (a == "--sizes") o.sizes = parseSizes(value());
         else if (a == "--cache") o.cache = value();
+        else if (a == "--images") o.images = value();
         else if (a == "--candidate-args") o.candidateArgs = splitWords(value());
         else if (a == "--quick") quick = true;
         else if (a.rfind("--", 0) == 0) {
@@ -319,6 +321,7 @@ int main(int argc, char** argv) {
                          name.c_str());
             return 2;
         }
+    if (o.images.empty()) o.images = o.cache / "last";
     fs::create_directories(o.cache);
     std::printf("baseline  %s\ncandidate %s", o.baseline.c_str(), o.candidate.c_str());
     for (const auto& a : o.candidateArgs) std::printf(" %s", a.c_str());

@@ -53,6 +53,7 @@ void validate(const RenderOptions& o) {
     if (o.width < 1 || o.height < 1 || o.width > 8192 || o.height > 8192) bad("width and height must be in 1..8192");
     if (o.samplesPerPixel < 1 || o.samplesPerPixel > 65536) bad("samples per pixel must be in 1..65536");
     if (o.maxPathLength < 1 || o.maxPathLength > 64) bad("path length must be in 1..64");
+    if (!(o.silhouetteSampleFactor >= 1 && o.silhouetteSampleFactor <= 16)) bad("silhouette sample factor must be in 1..16");
     if (!(o.margin >= 0 && o.margin < 0.45f)) bad("margin must be in [0, 0.45)");
     if (!(o.verticalFovDeg >= 1 && o.verticalFovDeg <= 120)) bad("field of view must be in 1..120 degrees");
     if (!(o.lightIntensity >= 0) || !std::isfinite(o.lightIntensity)) bad("light intensity must be finite and >= 0");
@@ -217,8 +218,37 @@ struct Tracer {
 
 struct PixelSums {
     Vec3f radiance, emitted, albedo, normal, surface;
-    float hits = 0, depth = 0, lum = 0, lum2 = 0;
+    float samples = 0, hits = 0, depth = 0, lum = 0, lum2 = 0;
 };
+
+/// The pixels the silhouette crosses after the first samples: some of their camera rays hit
+/// and some missed, or a 4-neighbour's coverage differs (all against none).
+std::vector<uint8_t> silhouettePixels(const engine::LargeVector<PixelSums>& sums, int w, int h, float albedoStep) {
+    auto state = [&](size_t i) {
+        const PixelSums& p = sums[i];
+        return p.hits == 0 ? 0 : p.hits < p.samples ? 1 : 2;
+    };
+    auto albedo = [&](size_t i) { return sums[i].hits > 0 ? sums[i].albedo * (1 / sums[i].hits) : Vec3f{}; };
+    auto differ = [&](size_t i, size_t j) {
+        const int s = state(i);
+        if (s != state(j)) return true;
+        if (s == 0 || !(albedoStep > 0)) return false;
+        const Vec3f d = albedo(i) - albedo(j);
+        return std::max(std::fabs(d.x), std::max(std::fabs(d.y), std::fabs(d.z))) > albedoStep;
+    };
+    std::vector<uint8_t> edge(size_t(w) * size_t(h), 0);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const size_t i = size_t(y) * size_t(w) + size_t(x);
+            bool e = state(i) == 1;
+            if (x > 0) e = e || differ(i, i - 1);
+            if (x + 1 < w) e = e || differ(i, i + 1);
+            if (y > 0) e = e || differ(i, i - size_t(w));
+            if (y + 1 < h) e = e || differ(i, i + size_t(w));
+            edge[i] = e;
+        }
+    return edge;
+}
 
 /// The ground plane of the shadow catcher: points p with dot(p, up) = height.
 struct GroundPlane {
@@ -294,11 +324,9 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
     // 4 × 4 blocks that no triangle's image reaches: every camera ray misses (background).
     const std::vector<uint8_t> covered = impl_->scene.coveredCells({cam.eye, b.forward, b.right, b.up, tx, ty, w, h}, 4);
     const int blocksX = (w + 3) / 4;
-    const int pass = std::min(o.samplesPerPixel, 8);
-    int done = 0;
     std::vector<std::vector<TracedRay>> tileRays(o.rayLog ? size_t(tilesX) * size_t(tilesY) : 0);
-    for (int first = 0; first < o.samplesPerPixel; first += pass) {
-        const int last = std::min(o.samplesPerPixel, first + pass);
+    // Samples first .. last - 1 of every pixel, or of the pixels `mask` marks.
+    auto tracePass = [&](int first, int last, const std::vector<uint8_t>* mask) {
         tbb::parallel_for(0, tilesX * tilesY, [&](int t) {
             if (o.cancel && o.cancel->load(std::memory_order_relaxed)) return;
             uint64_t local = 0;
@@ -311,17 +339,22 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
                 for (int bx = x0; bx < std::min(w, x0 + tile); bx += 4) {
                     if (!covered[size_t(by / 4) * size_t(blocksX) + size_t(bx / 4)]) continue;
                     std::optional<PixelSeeds> seeds[16];  // shared by the pass's samples of each pixel
+                    int inside[16];
+                    bool any = false;
                     for (int k = 0; k < 16; ++k) {
                         const int x = bx + (k & 3), y = by + (k >> 2);
-                        if (x < w && y < h) seeds[k].emplace(uint32_t(y) * uint32_t(w) + uint32_t(x));
+                        const size_t i = size_t(y) * size_t(w) + size_t(x);
+                        inside[k] = x < w && y < h && (!mask || (*mask)[i]);
+                        if (inside[k]) seeds[k].emplace(uint32_t(i)), any = true;
                     }
+                    if (!any) continue;
                     for (int s = first; s < last; ++s) {
                         Vec3f dirs[16];
                         int valid[16];
                         std::optional<Sampler> samplers[16];
                         for (int k = 0; k < 16; ++k) {
                             const int x = bx + (k & 3), y = by + (k >> 2);
-                            valid[k] = x < w && y < h;
+                            valid[k] = inside[k];
                             dirs[k] = b.forward;
                             if (!valid[k]) continue;
                             Sampler& sampler = samplers[k].emplace(*seeds[k], uint32_t(s));
@@ -338,6 +371,7 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
                             if (!valid[k]) continue;
                             const int x = bx + (k & 3), y = by + (k >> 2);
                             PixelSums& px = sums[size_t(y) * size_t(w) + size_t(x)];
+                            px.samples += 1;
                             PathResult r = tracer.trace(cam.eye, dirs[k], *samplers[k], materials, &hits[k], log);
                             local += r.rays;
                             if (!r.hit) continue;
@@ -357,9 +391,25 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
             tileLog.clear();
         }
         if (o.cancel && o.cancel->load()) throw Error(ErrorCode::Cancelled, "render cancelled");
+    };
+    auto overBudget = [&] {
+        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        return o.timeBudgetMs > 0 && ms > o.timeBudgetMs;
+    };
+    const int pass = std::min(o.samplesPerPixel, 8);
+    int done = 0;
+    for (int first = 0; first < o.samplesPerPixel; first += pass) {
+        const int last = std::min(o.samplesPerPixel, first + pass);
+        tracePass(first, last, nullptr);
         done = last;
-        double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-        if (o.timeBudgetMs > 0 && ms > o.timeBudgetMs) break;
+        if (overBudget()) break;
+    }
+    // The silhouette: its pixels' coverage (the alpha, which no denoiser smooths) is a
+    // fraction of their samples, so they get more of them, continuing their own sequences.
+    const int edgeSamples = done == o.samplesPerPixel ? int(std::lround(float(done) * (o.silhouetteSampleFactor - 1))) : 0;
+    if (edgeSamples > 0 && !overBudget()) {
+        const std::vector<uint8_t> edges = silhouettePixels(sums, w, h, o.edgeAlbedoStep);
+        for (int first = done; first < done + edgeSamples; first += pass) tracePass(first, std::min(done + edgeSamples, first + pass), &edges);
     }
 
     GuideBuffers g;
@@ -372,7 +422,7 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
         g.color[i] = p.radiance * inv, g.emission[i] = p.emitted * inv, g.albedo[i] = p.albedo * inv, g.surface[i] = p.surface * inv;
         g.normal[i] = normalizedOr(p.normal, {0, 0, 1});
         g.depth[i] = p.depth * inv;
-        g.coverage[i] = p.hits / float(done);
+        g.coverage[i] = p.samples > 0 ? p.hits / p.samples : 0;
         float mean = p.lum * inv;
         g.variance[i] = p.hits > 1 ? std::max(0.f, p.lum2 * inv - mean * mean) / (p.hits - 1) : 1e4f;
     }

@@ -476,31 +476,70 @@ TEST(RenderRays, ARecordedFrameHoldsEveryRayItTracedAndChangesNoPixel) {
     const render::RenderResult recorded = renderer.render(cam, recording);
     EXPECT_EQ(plain.image.rgba, recorded.image.rgba);
     ASSERT_EQ(rays.size(), recorded.stats.rays);
-    size_t shadow = 0, camera = 0, cameraHits = 0;
     const engine::EmbreeScene flat(mesh);
-    for (const auto& r : rays) {
-        if (r.shadow) {
-            ++shadow;
-            continue;
+    auto fromEye = [&](const render::TracedRay& r) { return !r.shadow && r.org.x == cam.eye.x && r.org.y == cam.eye.y && r.org.z == cam.eye.z; };
+    auto cameraHits = [&](const std::vector<render::TracedRay>& log) {  // Embree alone, closest hits
+        size_t hits = 0;
+        for (const auto& r : log) {
+            if (!fromEye(r)) continue;
+            RTCIntersectContext context;
+            rtcInitIntersectContext(&context);
+            RTCRayHit rh{};
+            rh.ray.org_x = r.org.x, rh.ray.org_y = r.org.y, rh.ray.org_z = r.org.z;
+            rh.ray.dir_x = r.dir.x, rh.ray.dir_y = r.dir.y, rh.ray.dir_z = r.dir.z;
+            rh.ray.tfar = INFINITY, rh.ray.mask = ~0u;
+            rh.hit.geomID = rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+            rtcIntersect1(flat.scene, &context, &rh);
+            hits += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
         }
-        if (!(r.org.x == cam.eye.x && r.org.y == cam.eye.y && r.org.z == cam.eye.z)) continue;
-        ++camera;
-        RTCIntersectContext context;
-        rtcInitIntersectContext(&context);
-        RTCRayHit rh{};
-        rh.ray.org_x = r.org.x, rh.ray.org_y = r.org.y, rh.ray.org_z = r.org.z;
-        rh.ray.dir_x = r.dir.x, rh.ray.dir_y = r.dir.y, rh.ray.dir_z = r.dir.z;
-        rh.ray.tfar = INFINITY, rh.ray.mask = ~0u;
-        rh.hit.geomID = rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-        rtcIntersect1(flat.scene, &context, &rh);
-        cameraHits += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
-    }
+        return hits;
+    };
+    const size_t shadow = size_t(std::count_if(rays.begin(), rays.end(), [](const render::TracedRay& r) { return r.shadow; }));
+    const size_t camera = size_t(std::count_if(rays.begin(), rays.end(), fromEye));
     EXPECT_GT(shadow, 0u);
     EXPECT_GT(rays.size(), camera + shadow);  // bounces too
+    EXPECT_GT(cameraHits(rays), 0u);
+    // Each camera ray that hits is a sample of its pixel's alpha; with the silhouette's pixels
+    // taking more samples than the others, the hits are Σ alpha × samples: known without them.
+    render::RenderOptions even = recording;
+    even.silhouetteSampleFactor = 1;
+    rays.clear();
+    const render::RenderResult evenly = renderer.render(cam, even);
     double covered = 0;
-    for (size_t i = 0; i < size_t(o.width) * size_t(o.height); ++i) covered += recorded.image.rgba[4 * i + 3];
-    EXPECT_EQ(double(cameraHits), std::round(covered * o.samplesPerPixel));
-    EXPECT_GT(cameraHits, 0u);
+    for (size_t i = 0; i < size_t(o.width) * size_t(o.height); ++i) covered += evenly.image.rgba[4 * i + 3];
+    EXPECT_EQ(double(cameraHits(rays)), std::round(covered * o.samplesPerPixel));
+    EXPECT_LT(evenly.stats.rays, recorded.stats.rays);  // the silhouette's extra samples
+}
+
+// The silhouette's pixels take silhouetteSampleFactor × the samples: their alpha (the share of
+// camera rays that hit, which the denoiser leaves alone) comes closer to a 256-spp one's, and
+// only the pixels around the silhouette change.
+TEST(RenderSampling, TheSilhouettesExtraSamplesBringItsAlphaCloserAndLeaveTheInsideAlone) {
+    engine::Material m;
+    m.baseColorFactor = {0.6f, 0.6f, 0.6f, 1};
+    const engine::Scene s = sceneOf(test::icosphere(3), m);
+    render::Renderer renderer(s);
+    render::RenderOptions o;
+    o.width = o.height = 40;
+    o.samplesPerPixel = 4;
+    o.denoise = false;
+    const render::CameraView cam = renderer.frame({0, 0, 1}, o);
+    render::RenderOptions even = o, reference = o;
+    even.silhouetteSampleFactor = 1;
+    reference.silhouetteSampleFactor = 1, reference.samplesPerPixel = 256;
+    const render::FloatImage extra = renderer.render(cam, o).image, plain = renderer.render(cam, even).image,
+                             ref = renderer.render(cam, reference).image;
+    double extraError = 0, plainError = 0;
+    size_t changed = 0;
+    for (size_t i = 0; i < size_t(o.width) * size_t(o.height); ++i) {
+        const float a = ref.rgba[4 * i + 3];
+        extraError += std::pow(extra.rgba[4 * i + 3] - a, 2), plainError += std::pow(plain.rgba[4 * i + 3] - a, 2);
+        const bool differs = std::memcmp(&extra.rgba[4 * i], &plain.rgba[4 * i], 4 * sizeof(float)) != 0;
+        changed += differs;
+    }
+    EXPECT_LT(extraError, 0.5 * plainError);
+    EXPECT_GT(changed, 0u);
+    EXPECT_LT(changed, size_t(o.width) * size_t(o.height) / 4);  // the silhouette's ring, not the disc
 }
 
 TEST(RenderEncode, EveryFormatEncodesAndBadNamesAreRejected) {

@@ -39,6 +39,11 @@ struct TracedRay {
 struct RenderOptions {
     int width = 256, height = 256;
     int samplesPerPixel = 16;        // with the denoiser: below the error of 64 raw samples (bench_render --quality)
+    // Pixels the silhouette crosses (found after the samplesPerPixel) get this × samplesPerPixel
+    // samples in all: their alpha is the fraction of camera rays that hit, which no denoiser
+    // smooths. 1: none extra.
+    float silhouetteSampleFactor = 4;
+    float edgeAlbedoStep = 0.1f;     // and pixels whose mean albedo differs from a 4-neighbour's by more (any channel); 0: off
     int maxPathLength = 8;           // segments from the camera; 1 = direct light only (as Embree counts)
     float margin = 0.05f;            // of the frame, between the silhouette and the border
     float verticalFovDeg = 30;       // the lens; framing sets the distance
