@@ -35,13 +35,12 @@ inline float expNegative(float x) {
 /// floats: guides (normal, albedo, depth, coverage) and, per pass, irradiance, its luminance
 /// and variance.
 struct Planes {
-    explicit Planes(size_t n) : storage(17 * n) {
+    explicit Planes(size_t n) : storage(16 * n) {
         float* at = storage.data();
-        for (float** plane : {&nx, &ny, &nz, &ax, &ay, &az, &sr, &sm, &so, &depth, &covered, &r, &g, &b, &lum, &var, &stop}) *plane = at, at += n;
+        for (float** plane : {&nx, &ny, &nz, &ax, &ay, &az, &sr, &sm, &so, &depth, &covered, &r, &g, &b, &lum, &var}) *plane = at, at += n;
     }
-    engine::LargeVector<float> storage;  // one block: seventeen small ones each faulted in 4 KB pages
+    engine::LargeVector<float> storage;  // one block: sixteen small ones each faulted in 4 KB pages
     float *nx, *ny, *nz, *ax, *ay, *az, *sr, *sm, *so, *depth, *covered, *r, *g, *b, *lum, *var;
-    float* stop;  // the luminance stop's scale: 1 / (4σ + 1e-3), σ from the variance blurred over 3 × 3
 };
 
 constexpr float kKernel[2] = {1.f / 2, 1.f / 4};  // linear B-spline: 3 × 3 taps
@@ -58,7 +57,7 @@ void filterPixel(const Planes& P, int w, int h, int x, int y, int step, engine::
         next[p] = {P.r[p], P.g[p], P.b[p]}, nextVar[p] = P.var[p];
         return;
     }
-    const float lumScale = P.stop[p];
+    const float lumScale = 1 / (4 * std::sqrt(std::max(P.var[p], 0.f)) + 1e-3f);
     const float depthScale = 1 / (0.02f * P.depth[p] * float(step) + 1e-6f);
     float sr = 0, sg = 0, sb = 0, wsum = 0, vsum = 0;
     for (int dy = -1; dy <= 1; ++dy) {
@@ -120,8 +119,8 @@ __attribute__((target("avx2"))) void filterEight(const Planes& P, int w, int h, 
     const __m256 nxp = _mm256_loadu_ps(P.nx + p), nyp = _mm256_loadu_ps(P.ny + p), nzp = _mm256_loadu_ps(P.nz + p);
     const __m256 axp = _mm256_loadu_ps(P.ax + p), ayp = _mm256_loadu_ps(P.ay + p), azp = _mm256_loadu_ps(P.az + p);
     const __m256 srp = _mm256_loadu_ps(P.sr + p), smp = _mm256_loadu_ps(P.sm + p), sop = _mm256_loadu_ps(P.so + p);
-    const __m256 dp = _mm256_loadu_ps(P.depth + p), lp = _mm256_loadu_ps(P.lum + p);
-    const __m256 lumScale = _mm256_loadu_ps(P.stop + p);
+    const __m256 dp = _mm256_loadu_ps(P.depth + p), lp = _mm256_loadu_ps(P.lum + p), vp = _mm256_loadu_ps(P.var + p);
+    const __m256 lumScale = _mm256_div_ps(_mm256_set1_ps(1.f), _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(4.f), _mm256_sqrt_ps(_mm256_max_ps(vp, zero))), _mm256_set1_ps(1e-3f)));
     const __m256 depthScale = _mm256_div_ps(_mm256_set1_ps(1.f), _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(_mm256_set1_ps(0.02f), dp), _mm256_set1_ps(float(step))), _mm256_set1_ps(1e-6f)));
     __m256 sr = zero, sg = zero, sb = zero, wsum = zero, vsum = zero;
     for (int dy = -1; dy <= 1; ++dy) {
@@ -167,32 +166,6 @@ __attribute__((target("avx2"))) void filterEight(const Planes& P, int w, int h, 
 }
 #endif
 
-/// The luminance stop's scale per pixel from its variance blurred over its covered 3 × 3
-/// neighbours (1 2 1 binomial): at a few samples per pixel a pixel's own variance is itself
-/// noisy, and the pixels whose variance came out low kept their noise as blotches (SVGF's
-/// prefilter, Schied et al. 2017).
-void luminanceStops(Planes& P, int w, int h) {
-    tbb::parallel_for(0, h, [&](int y) {
-        for (int x = 0; x < w; ++x) {
-            const size_t p = size_t(y) * size_t(w) + size_t(x);
-            float sum = 0, weight = 0;
-            for (int dy = -1; dy <= 1; ++dy) {
-                const int qy = y + dy;
-                if (qy < 0 || qy >= h) continue;
-                for (int dx = -1; dx <= 1; ++dx) {
-                    const int qx = x + dx;
-                    if (qx < 0 || qx >= w) continue;
-                    const size_t q = size_t(qy) * size_t(w) + size_t(qx);
-                    if (P.covered[q] == 0 && q != p) continue;
-                    const float k = float((2 - std::abs(dx)) * (2 - std::abs(dy)));
-                    sum += k * std::max(P.var[q], 0.f), weight += k;
-                }
-            }
-            P.stop[p] = 1 / (8 * std::sqrt(sum / weight) + 1e-3f);
-        }
-    });
-}
-
 }  // namespace
 
 void denoise(GuideBuffers& g, int iterations) {
@@ -225,7 +198,6 @@ void denoise(GuideBuffers& g, int iterations) {
             planes.r[i] = irr[i].x, planes.g[i] = irr[i].y, planes.b[i] = irr[i].z;
             planes.lum[i] = luminance(irr[i]), planes.var[i] = var[i];
         }
-        luminanceStops(planes, w, h);
         tbb::parallel_for(0, h, [&](int y) {
             int x = 0;
 #if defined(__x86_64__)

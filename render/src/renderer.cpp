@@ -223,7 +223,7 @@ struct PixelSums {
 
 /// The pixels the silhouette crosses after the first samples: some of their camera rays hit
 /// and some missed, or a 4-neighbour's coverage differs (all against none).
-std::vector<uint8_t> silhouettePixels(const engine::LargeVector<PixelSums>& sums, int w, int h, float albedoStep) {
+std::vector<uint8_t> silhouettePixels(const engine::LargeVector<PixelSums>& sums, int w, int h, float albedoStep, float minNormalCos) {
     auto state = [&](size_t i) {
         const PixelSums& p = sums[i];
         return p.hits == 0 ? 0 : p.hits < p.samples ? 1 : 2;
@@ -232,7 +232,9 @@ std::vector<uint8_t> silhouettePixels(const engine::LargeVector<PixelSums>& sums
     auto differ = [&](size_t i, size_t j) {
         const int s = state(i);
         if (s != state(j)) return true;
-        if (s == 0 || !(albedoStep > 0)) return false;
+        if (s == 0) return false;
+        if (dot(normalizedOr(sums[i].normal, {0, 0, 1}), normalizedOr(sums[j].normal, {0, 0, 1})) < minNormalCos) return true;
+        if (!(albedoStep > 0)) return false;
         const Vec3f d = albedo(i) - albedo(j);
         return std::max(std::fabs(d.x), std::max(std::fabs(d.y), std::fabs(d.z))) > albedoStep;
     };
@@ -408,7 +410,7 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
     // fraction of their samples, so they get more of them, continuing their own sequences.
     const int edgeSamples = done == o.samplesPerPixel ? int(std::lround(float(done) * (o.silhouetteSampleFactor - 1))) : 0;
     if (edgeSamples > 0 && !overBudget()) {
-        const std::vector<uint8_t> edges = silhouettePixels(sums, w, h, o.edgeAlbedoStep);
+        const std::vector<uint8_t> edges = silhouettePixels(sums, w, h, o.edgeAlbedoStep, std::cos(o.edgeNormalDeg * kPi / 180));
         for (int first = done; first < done + edgeSamples; first += pass) tracePass(first, std::min(done + edgeSamples, first + pass), &edges);
     }
 

@@ -39,11 +39,14 @@ struct TracedRay {
 struct RenderOptions {
     int width = 256, height = 256;
     int samplesPerPixel = 16;        // with the denoiser: below the error of 64 raw samples (bench_render --quality)
-    // Pixels the silhouette crosses (found after the samplesPerPixel) get this × samplesPerPixel
-    // samples in all: their alpha is the fraction of camera rays that hit, which no denoiser
-    // smooths. 1: none extra.
-    float silhouetteSampleFactor = 4;
+    // Pixels the silhouette, an albedo edge or a crease crosses (found after the samplesPerPixel)
+    // get this × samplesPerPixel samples in all: their alpha and mean albedo are fractions of
+    // their samples, which no denoiser smooths. 1: none extra (the default: at 4 and 16 spp the
+    // five bench models' RMSE and SSIM beat 16 spp without, but at 1.3-1.9x the render's time;
+    // at 8 spp DamagedHelmet, the bunny and 2CylinderEngine fell short; bench/compare_baseline).
+    float silhouetteSampleFactor = 1;
     float edgeAlbedoStep = 0.1f;     // and pixels whose mean albedo differs from a 4-neighbour's by more (any channel); 0: off
+    float edgeNormalDeg = 25;        // or whose mean normal turns by more (a crease); 180: off
     int maxPathLength = 8;           // segments from the camera; 1 = direct light only (as Embree counts)
     float margin = 0.05f;            // of the frame, between the silhouette and the border
     float verticalFovDeg = 30;       // the lens; framing sets the distance
