@@ -41,9 +41,10 @@ struct RenderOptions {
     int samplesPerPixel = 16;        // with the denoiser: below the error of 64 raw samples (bench_render --quality)
     // Pixels the silhouette, an albedo edge or a crease crosses (found after the samplesPerPixel)
     // get this × samplesPerPixel samples in all: their alpha and mean albedo are fractions of
-    // their samples, which no denoiser smooths. 1: none extra (the default: at 4 and 16 spp the
-    // five bench models' RMSE and SSIM beat 16 spp without, but at 1.3-1.9x the render's time;
-    // at 8 spp DamagedHelmet, the bunny and 2CylinderEngine fell short; bench/compare_baseline).
+    // their samples, which no denoiser smooths. 1: none extra, the default. Measured with
+    // bench/compare_baseline at 256²: ×4 at 16 spp beat 16 spp without on Duck, DamagedHelmet,
+    // the bunny and 2CylinderEngine (RMSE and SSIM) at 1.3-1.9× the time; ×4 at 8 spp matched it
+    // on Duck only (the bunny's and 2CylinderEngine's fell short): quality, not speed.
     float silhouetteSampleFactor = 1;
     float edgeAlbedoStep = 0.1f;     // and pixels whose mean albedo differs from a 4-neighbour's by more (any channel); 0: off
     float edgeNormalDeg = 25;        // or whose mean normal turns by more (a crease); 180: off
