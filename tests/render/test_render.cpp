@@ -468,6 +468,7 @@ TEST(RenderRays, ARecordedFrameHoldsEveryRayItTracedAndChangesNoPixel) {
     render::RenderOptions o;
     o.width = o.height = 32;
     o.samplesPerPixel = 4;
+    o.silhouetteSampleFactor = 4;  // the silhouette's extra samples recorded too
     const render::CameraView cam = renderer.frame({1, 0.5f, 1}, o);
     const render::RenderResult plain = renderer.render(cam, o);
     std::vector<render::TracedRay> rays;
@@ -522,6 +523,7 @@ TEST(RenderSampling, TheSilhouettesExtraSamplesBringItsAlphaCloserAndLeaveTheIns
     render::RenderOptions o;
     o.width = o.height = 40;
     o.samplesPerPixel = 4;
+    o.silhouetteSampleFactor = 4;
     o.denoise = false;
     const render::CameraView cam = renderer.frame({0, 0, 1}, o);
     render::RenderOptions even = o, reference = o;
