@@ -1,7 +1,10 @@
 // Path tracing speed: our renderer on the shared OBJ scans at 256² and 512² with the default
 // options (rays/s, samples/s), and the peer, Embree's own `pathtracer` (embree-tools), on the
 // same OBJ with the same camera, resolution, samples per pixel and path length, in the same run.
-// bench_render [--spp N] [--path-length N] [--quality [--reference-spp N]] [MODEL_NAME...]
+// bench_render [--spp N] [--path-length N] [--quality [--reference-spp N]] [--rays] [MODEL_NAME...]
+// --rays: the render's rays per second against Embree alone on the same rays (one frame's
+// rays recorded through RenderOptions::rayLog, replayed with rtcIntersect1/rtcOccluded1 and no
+// shading) for the five models at 256².
 // --quality: error of 4-64 spp, with and without the denoiser, against a 1024-spp reference at
 // 256², in display values (tone-mapped sRGB, alpha-weighted): RMSE, and SSIM (the detail
 // measure: local means, contrasts and structure, Wang et al. 2004) over the model's pixels,
@@ -15,11 +18,18 @@
 // camera as OUT_PREFIX-camera.json for Cycles. --base V: every base colour a flat V (no
 // texture, no vertex colour): 0.5 tells texture decoding from the BSDF, 0 leaves the specular
 // lobe alone.
+#include "image_quality.hpp"
 #include "shared_models.hpp"
 
+#include "vantage/engine/mesh/embree_scene.hpp"
 #include "vantage/render/render.hpp"
 
+#include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <chrono>
 #include <cstdio>
@@ -52,67 +62,23 @@ double peerMilliseconds(const fs::path& obj, const render::CameraView& cam, int 
     return fps > 0 ? 1000 / fps : -1;
 }
 
-/// A pixel as displayed: PBR Neutral, sRGB, premultiplied by its alpha (over black).
-engine::Vec3f shown(const render::FloatImage& img, size_t i) {
-    engine::Vec3f c = render::toneMap({img.rgba[4 * i], img.rgba[4 * i + 1], img.rgba[4 * i + 2]}, render::ToneMap::PbrNeutral);
-    float alpha = img.rgba[4 * i + 3];
-    return engine::Vec3f{render::linearToSrgb(c.x) * alpha, render::linearToSrgb(c.y) * alpha, render::linearToSrgb(c.z) * alpha};
+/// An image as displayed: PBR Neutral, sRGB, premultiplied by its alpha (over black).
+vantage::bench::DisplayImage shown(const render::FloatImage& img) {
+    vantage::bench::DisplayImage d;
+    d.width = img.width, d.height = img.height;
+    const size_t n = size_t(img.width) * size_t(img.height);
+    d.rgb.resize(n), d.alpha.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+        engine::Vec3f c = render::toneMap({img.rgba[4 * i], img.rgba[4 * i + 1], img.rgba[4 * i + 2]}, render::ToneMap::PbrNeutral);
+        const float alpha = img.rgba[4 * i + 3];
+        d.rgb[i] = {render::linearToSrgb(c.x) * alpha, render::linearToSrgb(c.y) * alpha, render::linearToSrgb(c.z) * alpha};
+        d.alpha[i] = alpha;
+    }
+    return d;
 }
 
-/// Root-mean-square difference of the displayed images.
-double displayRmse(const render::FloatImage& a, const render::FloatImage& b) {
-    double sum = 0;
-    const size_t n = size_t(a.width) * size_t(a.height);
-    for (size_t i = 0; i < n; ++i) {
-        engine::Vec3f d = shown(a, i) - shown(b, i);
-        sum += double(dot(d, d)) / 3;
-    }
-    return std::sqrt(sum / double(n));
-}
-
-/// Mean SSIM (Wang, Bovik, Sheikh and Simoncelli 2004: an 11 × 11 Gaussian window of σ = 1.5,
-/// K1 = 0.01, K2 = 0.03, dynamic range 1) of the displayed luminance, over the pixels the
-/// reference `a` covers (the empty background would count as perfect). Written here: OpenImageIO
-/// has no SSIM, and the formula is a few lines of separable blurs.
-double displaySsim(const render::FloatImage& a, const render::FloatImage& b) {
-    const int w = a.width, h = a.height;
-    const size_t n = size_t(w) * size_t(h);
-    std::vector<double> x(n), y(n);
-    auto luma = [](engine::Vec3f c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; };
-    for (size_t i = 0; i < n; ++i) x[i] = luma(shown(a, i)), y[i] = luma(shown(b, i));
-    double kernel[11], ksum = 0;
-    for (int k = -5; k <= 5; ++k) ksum += kernel[k + 5] = std::exp(-k * k / (2 * 1.5 * 1.5));
-    for (double& k : kernel) k /= ksum;
-    auto blur = [&](const std::vector<double>& in) {  // separable, clamped at the borders
-        std::vector<double> tmp(n), out(n);
-        for (int r = 0; r < h; ++r)
-            for (int c = 0; c < w; ++c) {
-                double s = 0;
-                for (int k = -5; k <= 5; ++k) s += kernel[k + 5] * in[size_t(r) * size_t(w) + size_t(std::clamp(c + k, 0, w - 1))];
-                tmp[size_t(r) * size_t(w) + size_t(c)] = s;
-            }
-        for (int r = 0; r < h; ++r)
-            for (int c = 0; c < w; ++c) {
-                double s = 0;
-                for (int k = -5; k <= 5; ++k) s += kernel[k + 5] * tmp[size_t(std::clamp(r + k, 0, h - 1)) * size_t(w) + size_t(c)];
-                out[size_t(r) * size_t(w) + size_t(c)] = s;
-            }
-        return out;
-    };
-    std::vector<double> xx(n), yy(n), xy(n);
-    for (size_t i = 0; i < n; ++i) xx[i] = x[i] * x[i], yy[i] = y[i] * y[i], xy[i] = x[i] * y[i];
-    const std::vector<double> mx = blur(x), my = blur(y), sxx = blur(xx), syy = blur(yy), sxy = blur(xy);
-    const double c1 = 0.01 * 0.01, c2 = 0.03 * 0.03;
-    double sum = 0;
-    size_t counted = 0;
-    for (size_t i = 0; i < n; ++i) {
-        if (a.rgba[4 * i + 3] <= 0) continue;
-        const double vx = sxx[i] - mx[i] * mx[i], vy = syy[i] - my[i] * my[i], cov = sxy[i] - mx[i] * my[i];
-        sum += (2 * mx[i] * my[i] + c1) * (2 * cov + c2) / ((mx[i] * mx[i] + my[i] * my[i] + c1) * (vx + vy + c2));
-        ++counted;
-    }
-    return counted ? sum / double(counted) : 1;
-}
+double displayRmse(const render::FloatImage& a, const render::FloatImage& b) { return vantage::bench::displayRmse(shown(a), shown(b)); }
+double displaySsim(const render::FloatImage& a, const render::FloatImage& b) { return vantage::bench::displaySsim(shown(a), shown(b)); }
 
 struct NamedModel {
     std::string name, path;  // path under ../shared/models
@@ -178,6 +144,101 @@ void qualityTable(const fs::path& root, const std::vector<std::string>& only, co
     std::printf("%s\n", vantage::bench::machine().c_str());
 }
 
+/// The five models, for the --rays mode.
+const std::vector<NamedModel> kRayModels = {{"Duck", "gltf-sample-assets/Duck/glTF-Binary/Duck.glb"},
+                                            {"DamagedHelmet", "gltf-sample-assets/DamagedHelmet/glTF-Binary/DamagedHelmet.glb"},
+                                            {"stanford-bunny", "common-3d-test-models/stanford-bunny.obj"},
+                                            {"2CylinderEngine", "assimp-test-models/2CylinderEngine/2CylinderEngine.glb"},
+                                            {"armadillo", "odedstein-meshes/armadillo.obj"}};
+
+/// Milliseconds to trace `rays` through Embree alone: rtcIntersect1 or rtcOccluded1 each, no
+/// shading, in chunks of 1024 in parallel (TBB, as the renderer's tiles). Returns the hits seen.
+double replayMilliseconds(RTCScene scene, const std::vector<render::TracedRay>& rays, size_t& hits) {
+    std::atomic<size_t> seen{0};
+    const auto start = std::chrono::steady_clock::now();
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 1024), [&](const tbb::blocked_range<size_t>& range) {
+        RTCIntersectContext context;
+        rtcInitIntersectContext(&context);
+        size_t local = 0;
+        for (size_t i = range.begin(); i != range.end(); ++i) {
+            const render::TracedRay& r = rays[i];
+            if (r.shadow) {
+                RTCRay ray{};
+                ray.org_x = r.org.x, ray.org_y = r.org.y, ray.org_z = r.org.z, ray.dir_x = r.dir.x, ray.dir_y = r.dir.y, ray.dir_z = r.dir.z;
+                ray.tnear = 0, ray.tfar = INFINITY, ray.mask = ~0u;
+                rtcOccluded1(scene, &context, &ray);
+                local += ray.tfar < 0;
+            } else {
+                RTCRayHit rh{};
+                rh.ray.org_x = r.org.x, rh.ray.org_y = r.org.y, rh.ray.org_z = r.org.z;
+                rh.ray.dir_x = r.dir.x, rh.ray.dir_y = r.dir.y, rh.ray.dir_z = r.dir.z;
+                rh.ray.tnear = 0, rh.ray.tfar = INFINITY, rh.ray.mask = ~0u;
+                rh.hit.geomID = rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+                rtcIntersect1(scene, &context, &rh);
+                local += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+            }
+        }
+        seen += local;
+    });
+    hits = seen.load();
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// The --rays mode: one frame's rays (256², the default spp) recorded, then replayed through
+/// Embree alone on a flat scene of the model's world triangles (engine::EmbreeScene of the
+/// prepared surface, the renderer's build quality); the render's rays/s (with and without the
+/// denoiser) against Embree's on the same rays, alternating, medians of 5 rounds.
+void raysTable(const fs::path& root, const std::vector<std::string>& only, int spp, int pathLength) {
+    std::printf("256², %d spp, path length %d: one frame's rays, traced by the render and replayed by Embree alone\n", spp, pathLength);
+    std::printf("%-16s %9s %7s %9s %9s %9s %11s %11s %9s %9s\n", "model", "rays", "shadow", "render ms", "raw ms", "embree ms", "render Mr/s",
+                "embree Mr/s", "ratio", "raw ratio");
+    for (const auto& [name, rel] : kRayModels) {
+        if (!wanted(only, name)) continue;
+        if (!fs::exists(root / rel)) {
+            std::printf("%-16s missing (%s)\n", name.c_str(), (root / rel).c_str());
+            continue;
+        }
+        const engine::Scene scene = vantage::bench::loadScene(root / rel);
+        const engine::Surface surface = engine::prepare(scene);
+        const engine::EmbreeScene flat(surface.mesh);
+        render::Renderer renderer(scene);
+        render::RenderOptions o;
+        o.width = o.height = 256;
+        o.samplesPerPixel = spp, o.maxPathLength = pathLength;
+        const render::CameraView cam = renderer.frame(engine::Vec3f{0.3f, 0.35f, 1}, o);
+        std::vector<render::TracedRay> rays;
+        render::RenderOptions recording = o;
+        recording.rayLog = &rays;
+        const render::RenderStats stats = renderer.render(cam, recording).stats;
+        const size_t shadow = size_t(std::count_if(rays.begin(), rays.end(), [](const render::TracedRay& r) { return r.shadow; }));
+        render::RenderOptions raw = o;
+        raw.denoise = false;
+        std::vector<double> renderMs, rawMs, embreeMs, ratio, rawRatio;
+        size_t hits = 0;
+        for (int round = 0; round < 5; ++round) {
+            renderMs.push_back(renderer.render(cam, o).stats.milliseconds);
+            rawMs.push_back(renderer.render(cam, raw).stats.milliseconds);
+            embreeMs.push_back(replayMilliseconds(flat.scene, rays, hits));
+            // rays/s of the render over Embree's on the same rays = embree ms / render ms
+            ratio.push_back(embreeMs.back() / renderMs.back()), rawRatio.push_back(embreeMs.back() / rawMs.back());
+        }
+        auto median = [](std::vector<double> v) {
+            std::sort(v.begin(), v.end());
+            return v[v.size() / 2];
+        };
+        const double n = double(rays.size());
+        std::printf("%-16s %9zu %6.0f%% %9.0f %9.0f %9.0f %11.2f %11.2f %8.0f%% %8.0f%%", name.c_str(), rays.size(), 100.0 * double(shadow) / n,
+                    median(renderMs), median(rawMs), median(embreeMs), n / (median(rawMs) * 1e3), n / (median(embreeMs) * 1e3),
+                    100 * median(ratio), 100 * median(rawRatio));
+        if (stats.rays != rays.size()) std::printf("  (the render counted %llu rays)", static_cast<unsigned long long>(stats.rays));
+        std::printf("\n");
+        std::fflush(stdout);
+    }
+    std::printf("ratio = the render's rays/s over Embree's alone on the same rays (the issue's target: >= 70 %%); render Mr/s without "
+                "the denoiser (raw); %s\n",
+                vantage::bench::machine().c_str());
+}
+
 /// The --cycles-side mode (see the file's header).
 int cyclesSide(int argc, char** argv) {
     if (argc < 7) {
@@ -223,16 +284,21 @@ int main(int argc, char** argv) {
     render::RenderOptions defaults;
     int spp = defaults.samplesPerPixel, pathLength = defaults.maxPathLength;
     std::vector<std::string> only;
-    bool quality = false;
+    bool quality = false, rays = false;
     int referenceSpp = 1024;
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--quality")) quality = true;
+        else if (!std::strcmp(argv[i], "--rays")) rays = true;
         else if (!std::strcmp(argv[i], "--spp") && i + 1 < argc) spp = std::atoi(argv[++i]);
         else if (!std::strcmp(argv[i], "--path-length") && i + 1 < argc) pathLength = std::atoi(argv[++i]);
         else if (!std::strcmp(argv[i], "--reference-spp") && i + 1 < argc) referenceSpp = std::max(1, std::atoi(argv[++i]));
         else only.push_back(argv[i]);
     }
-    if (!knownNames(only, quality ? kQualityModels : kSpeedModels)) return 2;
+    if (!knownNames(only, rays ? kRayModels : quality ? kQualityModels : kSpeedModels)) return 2;
+    if (rays) {
+        raysTable(vantage::bench::sharedModels(), only, spp, pathLength);
+        return 0;
+    }
     if (quality) {
         qualityTable(vantage::bench::sharedModels(), only, kQualityModels, referenceSpp);
         return 0;

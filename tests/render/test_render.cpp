@@ -5,6 +5,7 @@
 #include "vantage/engine/core/error.hpp"
 #include "vantage/engine/core/sample_stream.hpp"
 #include "vantage/engine/load/load.hpp"
+#include "vantage/engine/mesh/embree_scene.hpp"
 #include "vantage/render/render.hpp"
 
 #include "bsdf.hpp"
@@ -455,6 +456,95 @@ TEST(RenderDeterminism, TheSameBytesForOneAndTwoThreads) {
         one = render::encodeImage(renderFrom(s, {1, 1, 1}, o).image, render::ImageFormat::Png);
     }
     EXPECT_EQ(one, two);
+}
+
+// bench_render --rays replays a recorded frame through Embree alone: the record must hold every
+// ray the render counted, leave the image as it was, and its camera rays must find the hits the
+// image shows (each camera ray that hits is one sample of a pixel's coverage).
+TEST(RenderRays, ARecordedFrameHoldsEveryRayItTracedAndChangesNoPixel) {
+    engine::Material m;
+    m.baseColorFactor = {0.7f, 0.6f, 0.5f, 1};
+    m.roughnessFactor = 0.5f;
+    const engine::TriangleMesh mesh = test::displacedSphere(3, [](Vec3f p) { return 1 + 0.2f * test::bump(p, {0, 1, 0}, 1, 0.3f); });
+    const engine::Scene s = sceneOf(mesh, m);
+    render::Renderer renderer(s);
+    render::RenderOptions o;
+    o.width = o.height = 32;
+    o.samplesPerPixel = 4;
+    o.silhouetteSampleFactor = 4;  // the silhouette's extra samples recorded too
+    const render::CameraView cam = renderer.frame({1, 0.5f, 1}, o);
+    const render::RenderResult plain = renderer.render(cam, o);
+    std::vector<render::TracedRay> rays;
+    render::RenderOptions recording = o;
+    recording.rayLog = &rays;
+    const render::RenderResult recorded = renderer.render(cam, recording);
+    EXPECT_EQ(plain.image.rgba, recorded.image.rgba);
+    ASSERT_EQ(rays.size(), recorded.stats.rays);
+    const engine::EmbreeScene flat(mesh);
+    auto fromEye = [&](const render::TracedRay& r) { return !r.shadow && r.org.x == cam.eye.x && r.org.y == cam.eye.y && r.org.z == cam.eye.z; };
+    auto cameraHits = [&](const std::vector<render::TracedRay>& log) {  // Embree alone, closest hits
+        size_t hits = 0;
+        for (const auto& r : log) {
+            if (!fromEye(r)) continue;
+            RTCIntersectContext context;
+            rtcInitIntersectContext(&context);
+            RTCRayHit rh{};
+            rh.ray.org_x = r.org.x, rh.ray.org_y = r.org.y, rh.ray.org_z = r.org.z;
+            rh.ray.dir_x = r.dir.x, rh.ray.dir_y = r.dir.y, rh.ray.dir_z = r.dir.z;
+            rh.ray.tfar = INFINITY, rh.ray.mask = ~0u;
+            rh.hit.geomID = rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+            rtcIntersect1(flat.scene, &context, &rh);
+            hits += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+        }
+        return hits;
+    };
+    const size_t shadow = size_t(std::count_if(rays.begin(), rays.end(), [](const render::TracedRay& r) { return r.shadow; }));
+    const size_t camera = size_t(std::count_if(rays.begin(), rays.end(), fromEye));
+    EXPECT_GT(shadow, 0u);
+    EXPECT_GT(rays.size(), camera + shadow);  // bounces too
+    EXPECT_GT(cameraHits(rays), 0u);
+    // Each camera ray that hits is a sample of its pixel's alpha; with the silhouette's pixels
+    // taking more samples than the others, the hits are Σ alpha × samples: known without them.
+    render::RenderOptions even = recording;
+    even.silhouetteSampleFactor = 1;
+    rays.clear();
+    const render::RenderResult evenly = renderer.render(cam, even);
+    double covered = 0;
+    for (size_t i = 0; i < size_t(o.width) * size_t(o.height); ++i) covered += evenly.image.rgba[4 * i + 3];
+    EXPECT_EQ(double(cameraHits(rays)), std::round(covered * o.samplesPerPixel));
+    EXPECT_LT(evenly.stats.rays, recorded.stats.rays);  // the silhouette's extra samples
+}
+
+// The silhouette's pixels take silhouetteSampleFactor × the samples: their alpha (the share of
+// camera rays that hit, which the denoiser leaves alone) comes closer to a 256-spp one's, and
+// only the pixels around the silhouette change.
+TEST(RenderSampling, TheSilhouettesExtraSamplesBringItsAlphaCloserAndLeaveTheInsideAlone) {
+    engine::Material m;
+    m.baseColorFactor = {0.6f, 0.6f, 0.6f, 1};
+    const engine::Scene s = sceneOf(test::icosphere(3), m);
+    render::Renderer renderer(s);
+    render::RenderOptions o;
+    o.width = o.height = 40;
+    o.samplesPerPixel = 4;
+    o.silhouetteSampleFactor = 4;
+    o.denoise = false;
+    const render::CameraView cam = renderer.frame({0, 0, 1}, o);
+    render::RenderOptions even = o, reference = o;
+    even.silhouetteSampleFactor = 1;
+    reference.silhouetteSampleFactor = 1, reference.samplesPerPixel = 256;
+    const render::FloatImage extra = renderer.render(cam, o).image, plain = renderer.render(cam, even).image,
+                             ref = renderer.render(cam, reference).image;
+    double extraError = 0, plainError = 0;
+    size_t changed = 0;
+    for (size_t i = 0; i < size_t(o.width) * size_t(o.height); ++i) {
+        const float a = ref.rgba[4 * i + 3];
+        extraError += std::pow(extra.rgba[4 * i + 3] - a, 2), plainError += std::pow(plain.rgba[4 * i + 3] - a, 2);
+        const bool differs = std::memcmp(&extra.rgba[4 * i], &plain.rgba[4 * i], 4 * sizeof(float)) != 0;
+        changed += differs;
+    }
+    EXPECT_LT(extraError, 0.5 * plainError);
+    EXPECT_GT(changed, 0u);
+    EXPECT_LT(changed, size_t(o.width) * size_t(o.height) / 4);  // the silhouette's ring, not the disc
 }
 
 TEST(RenderEncode, EveryFormatEncodesAndBadNamesAreRejected) {

@@ -31,9 +31,24 @@ struct EnvironmentMap {
 /// non-empty, Unsupported when the module cannot be loaded.
 std::shared_ptr<const EnvironmentMap> loadEnvironmentMap(const std::string& path);
 
+/// A ray as the renderer traced it, for a bench to replay through Embree alone.
+struct TracedRay {
+    Vec3f org, dir;       // tnear 0, tfar infinite
+    bool shadow = false;  // an occlusion test (rtcOccluded1); else a closest hit (rtcIntersect1)
+};
+
 struct RenderOptions {
     int width = 256, height = 256;
     int samplesPerPixel = 16;        // with the denoiser: below the error of 64 raw samples (bench_render --quality)
+    // Pixels the silhouette, an albedo edge or a crease crosses (found after the samplesPerPixel)
+    // get this × samplesPerPixel samples in all: their alpha and mean albedo are fractions of
+    // their samples, which no denoiser smooths. 1: none extra, the default. Measured with
+    // bench/compare_baseline at 256²: ×4 at 16 spp beat 16 spp without on Duck, DamagedHelmet,
+    // the bunny and 2CylinderEngine (RMSE and SSIM) at 1.3-1.9× the time; ×4 at 8 spp matched it
+    // on Duck only (the bunny's and 2CylinderEngine's fell short): quality, not speed.
+    float silhouetteSampleFactor = 1;
+    float edgeAlbedoStep = 0.1f;     // and pixels whose mean albedo differs from a 4-neighbour's by more (any channel); 0: off
+    float edgeNormalDeg = 25;        // or whose mean normal turns by more (a crease); 180: off
     int maxPathLength = 8;           // segments from the camera; 1 = direct light only (as Embree counts)
     float margin = 0.05f;            // of the frame, between the silhouette and the border
     float verticalFovDeg = 30;       // the lens; framing sets the distance
@@ -54,6 +69,9 @@ struct RenderOptions {
     float shadowOpacity = 1.f;
     double timeBudgetMs = 0;         // 0: none; else stops after the pass that crosses it
     const std::atomic<bool>* cancel = nullptr;  // checked per tile; throws Cancelled
+    // Non-null: every camera, bounce and shadow ray of the frame (not the shadow catcher's) is
+    // appended, pass by pass and tile by tile in order (bench_render --rays). Costs memory and time.
+    std::vector<TracedRay>* rayLog = nullptr;
 };
 
 /// A perspective camera looking from `eye` at `target`.
