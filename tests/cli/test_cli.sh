@@ -96,12 +96,13 @@ if [ -n "$models" ] && [ -f "$models/npm-bunny/bunny.obj" ]; then
   "$vantage" views "$models/npm-bunny/bunny.obj" --min-elevation 100 > /dev/null 2> "$work/err"; rc=$?
   check "views: bad elevation exits non-zero" test $rc -ne 0
   check "views: bad elevation, one error line" one_error_line bad_option "$work/err"
-  duck="$models/gltf-sample-assets/Duck/glTF-Binary/Duck.glb"
-  if [ -f "$duck" ]; then
-    "$vantage" thumbnail "$duck" -o "$work/duck" --size 32 --spp 2 --views 2 --directions "0.3,0.4,1" 2> "$work/err"; rc=$?
-    "$vantage" render "$duck" -o "$work/duck-render.png" --dir 0.3,0.4,1 --size 32 --spp 2 2> "$work/err"
-    check "thumbnail --directions renders the camera that render --dir does (the same bytes)" cmp -s "$work/duck/view-0.png" "$work/duck-render.png"
-    check "... and only that one" test ! -e "$work/duck/view-1.png"
+  # An untextured model: thumbnail decodes textures at the output's resolution, render whole.
+  bunny="$models/npm-bunny/bunny.obj"
+  if [ -f "$bunny" ]; then
+    "$vantage" thumbnail "$bunny" -o "$work/given" --size 32 --spp 2 --views 2 --directions "0.3,0.4,1" 2> "$work/err"; rc=$?
+    "$vantage" render "$bunny" -o "$work/given-render.png" --dir 0.3,0.4,1 --size 32 --spp 2 2> "$work/err"
+    check "thumbnail --directions renders the camera that render --dir does (the same bytes)" cmp -s "$work/given/view-0.png" "$work/given-render.png"
+    check "... and only that one" test ! -e "$work/given/view-1.png"
   fi
 else
   echo "shared models absent: roi on a real model skipped"
