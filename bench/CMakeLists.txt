@@ -23,12 +23,7 @@ target_include_directories(bench_upright PRIVATE ${PROJECT_SOURCE_DIR}/tests/eng
 target_link_libraries(bench_upright PRIVATE vantage_engine nlohmann_json::nlohmann_json)
 target_compile_definitions(bench_upright PRIVATE VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# The whole request against a baseline binary (issue 21); reads the builds' PNGs with libpng.
-find_package(PNG)
-if(PNG_FOUND)
-  add_executable(compare_baseline compare_baseline.cpp)
-  target_link_libraries(compare_baseline PRIVATE vantage_engine nlohmann_json::nlohmann_json PNG::PNG)
-  target_compile_definitions(compare_baseline PRIVATE VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VANTAGE_BINARY_DIR="${PROJECT_BINARY_DIR}")
-else()
-  message(STATUS "libpng not found: bench/compare_baseline is not built (apt-get install libpng-dev)")
-endif()
+# The whole request against a baseline binary (issue 21).
+add_executable(compare_baseline compare_baseline.cpp)
+target_link_libraries(compare_baseline PRIVATE vantage_engine nlohmann_json::nlohmann_json)
+target_compile_definitions(compare_baseline PRIVATE VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VANTAGE_BINARY_DIR="${PROJECT_BINARY_DIR}")

@@ -18,10 +18,10 @@
 // `thumbnail` (to try a setting: "--spp 8"). The last round's images stay in --images (DIR/last/):
 // two runs at once need their own.
 #include "image_quality.hpp"
+#include "vantage/engine/image/image_codec.hpp"
 #include "shared_models.hpp"
 
 #include <nlohmann/json.hpp>
-#include <png.h>
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -97,23 +97,22 @@ std::string readText(const fs::path& p) {
     return s.str();
 }
 
-/// An 8-bit PNG as displayed (sRGB × alpha); nullopt when it cannot be read. libpng's
-/// simplified API: the bench reads what the builds wrote, independent of either.
+/// An 8-bit PNG as displayed (sRGB × alpha); nullopt when it cannot be read. Decoded with the
+/// engine's libpng decoder (tested byte-identical to OpenImageIO's), the same for both builds.
 std::optional<bench::DisplayImage> readPng(const fs::path& p) {
-    png_image image;
-    std::memset(&image, 0, sizeof image);
-    image.version = PNG_IMAGE_VERSION;
-    if (!png_image_begin_read_from_file(&image, p.c_str())) return std::nullopt;
-    image.format = PNG_FORMAT_RGBA;
-    std::vector<uint8_t> px(PNG_IMAGE_SIZE(image));
-    if (!png_image_finish_read(&image, nullptr, px.data(), 0, nullptr)) return std::nullopt;
+    const std::string bytes = readText(p);
+    std::string problem;
+    const std::optional<engine::Image> image =
+        engine::decodeImage({reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()}, problem);
+    if (!image || image->channels < 3) return std::nullopt;
     bench::DisplayImage d;
-    d.width = int(image.width), d.height = int(image.height);
-    const size_t n = size_t(d.width) * size_t(d.height);
+    d.width = image->width, d.height = image->height;
+    const size_t n = size_t(d.width) * size_t(d.height), c = size_t(image->channels);
+    const uint8_t* px = image->pixels.data();
     d.rgb.resize(n), d.alpha.resize(n);
     for (size_t i = 0; i < n; ++i) {
-        const float a = px[4 * i + 3] / 255.f;
-        d.rgb[i] = {px[4 * i] / 255.f * a, px[4 * i + 1] / 255.f * a, px[4 * i + 2] / 255.f * a};
+        const float a = c == 4 ? px[c * i + 3] / 255.f : 1.f;
+        d.rgb[i] = {px[c * i] / 255.f * a, px[c * i + 1] / 255.f * a, px[c * i + 2] / 255.f * a};
         d.alpha[i] = a;
     }
     return d;

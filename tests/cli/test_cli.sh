@@ -6,13 +6,7 @@ vantage=$1
 models=${2:-}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-failures=0
-passes=0
-check() {  # check NAME CONDITION...
-  local name=$1
-  shift
-  if "$@"; then passes=$((passes + 1)); else echo "FAILED: $name"; failures=$((failures + 1)); fi
-}
+source "$(dirname "$0")/check.sh"
 one_error_line() {  # one_error_line CODE FILE
   [ "$(wc -l < "$2")" -eq 1 ] && grep -q "^vantage: error: $1: " "$2"
 }
@@ -108,5 +102,4 @@ else
   echo "shared models absent: roi on a real model skipped"
 fi
 
-echo "$passes passed, $failures failed"
-[ "$failures" -eq 0 ]
+checks_done

@@ -24,12 +24,7 @@ cleanup() {
   rm -rf "$work"
 }
 trap cleanup EXIT
-failures=0
-check() {  # check NAME CONDITION...
-  local name=$1
-  shift
-  if "$@"; then echo "ok: $name"; else echo "FAILED: $name"; failures=$((failures + 1)); fi
-}
+source "$(dirname "$0")/check.sh"
 free_port() { python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1]); s.close()'; }
 start_replica() {  # start_replica NAME: sets $pid and $port
   "$vantage" serve --host 127.0.0.1 --port 0 --queue.backend redis --queue.redis_url "redis://127.0.0.1:$redis_port" \
@@ -129,5 +124,4 @@ CONF
 else
   echo "nginx is not installed: the load-balancer check skipped"
 fi
-echo "$failures failed"
-[ "$failures" -eq 0 ]
+checks_done

@@ -7,12 +7,7 @@ vantage=$1
 models=${2:-}
 work=$(mktemp -d)
 trap 'kill -9 $pid 2>/dev/null; rm -rf "$work"' EXIT
-failures=0
-check() {  # check NAME CONDITION...
-  local name=$1
-  shift
-  if "$@"; then echo "ok: $name"; else echo "FAILED: $name"; failures=$((failures + 1)); fi
-}
+source "$(dirname "$0")/check.sh"
 
 "$vantage" serve --port 0 --host 127.0.0.1 --roi.max_vertices 600 --shutdown.grace_s 30 --log.json true > "$work/log" 2>&1 &
 pid=$!
@@ -47,5 +42,4 @@ check "logs that it stopped" grep -q '"stopped"' "$work/log"
 if [ -n "${id:-}" ]; then
   check "the running job finished before the exit" bash -c "! grep -q 'cancelled' '$work/log'"
 fi
-echo "$failures failed"
-[ "$failures" -eq 0 ]
+checks_done

@@ -8,13 +8,7 @@ vantage=$1
 models=${2:-}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-failures=0
-passes=0
-check() {  # check NAME CONDITION...
-  local name=$1
-  shift
-  if "$@"; then passes=$((passes + 1)); else echo "FAILED: $name"; failures=$((failures + 1)); fi
-}
+source "$(dirname "$0")/check.sh"
 not_linked() { ! readelf -d "$vantage" | grep NEEDED | grep -q -i openimageio; }
 loads() { grep -q "file=.*$1" "$2"; }
 no_load() { ! loads "$1" "$2"; }
@@ -44,5 +38,4 @@ else
   check "and writes a WebP" test "$(head -c 4 "$work/duck-webp/view-0.webp")$(head -c 12 "$work/duck-webp/view-0.webp" | tail -c 4)" = RIFFWEBP
 fi
 
-echo "$passes passed, $failures failed"
-[ "$failures" -eq 0 ]
+checks_done

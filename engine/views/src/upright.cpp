@@ -381,11 +381,11 @@ std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, 
     const std::optional<Vec3f> cutUp = cutBaseUp(in.mesh, centre, in.radius, o);
     if (onAxes) {
         for (Vec3f a : kFileAxes) add(a);
+        if (cutUp) add(*cutUp);
     } else {
         if (cutUp) add(*cutUp);
         for (const auto& [u, share] : restingFaces(hull, o)) add(u);
     }
-    if (cutUp) add(*cutUp);
     auto isCut = [&](Vec3f u) { return cutUp && dot(u, *cutUp) >= std::cos(o.facetMergeDeg * kDegree); };
 
     std::vector<UpCandidate> out;
