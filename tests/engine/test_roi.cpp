@@ -216,6 +216,26 @@ TEST(RoiExtremities, FourLimbsAreLimbLikeWithTipsAsExtremes) {
     for (size_t k = 0; k < limbs.size(); ++k) EXPECT_TRUE(tipFound[k]) << "no extreme vertex at limb " << k;
 }
 
+TEST(RoiExtremities, AStockyShapeHasItsTipsFoundButNoInterestFromThem) {
+    // A ball on four short stubs: its hull holds little more than it does (not limb-like, §2.2),
+    // so the stubs' tips get no extremity interest; they are still found, for the up estimate
+    // to stand it on them.
+    const std::vector<Vec3f> stubs = {{0.5f, -0.7f, 0.5f}, {-0.5f, -0.7f, 0.5f}, {0.5f, -0.7f, -0.5f}, {-0.5f, -0.7f, -0.5f}};
+    TriangleMesh m = displacedSphere(4, [&](Vec3f p) {
+        float r = 1;
+        for (const auto& d : stubs) r += 0.45f * std::pow(std::max(0.f, dot(p, normalizedOr(d, {}))), 60.f);
+        return r;
+    });
+    RoiResult r = computeRoiOnMesh(m);
+    EXPECT_FALSE(r.limbLike) << r.hullVolume << " / " << r.objectVolume;
+    for (float e : r.extremity) ASSERT_EQ(e, 0.f);
+    std::vector<bool> tipFound(stubs.size(), false);
+    for (uint32_t v : r.extremeVertices)
+        for (size_t k = 0; k < stubs.size(); ++k)
+            if (angleTo(normalizedOr(stubs[k], {}), m.positions[v]) < 0.2f) tipFound[k] = true;
+    for (size_t k = 0; k < stubs.size(); ++k) EXPECT_TRUE(tipFound[k]) << "no extreme vertex at stub " << k;
+}
+
 TEST(RoiExtremities, SphereAndCubeAreNotLimbLike) {
     EXPECT_FALSE(computeRoiOnMesh(icosphere(3)).limbLike);
     EXPECT_FALSE(computeRoiOnMesh(cube(12)).limbLike);

@@ -311,6 +311,20 @@ TEST_F(SharedModels, AHorseStandsOnItsFeetWhereverTheFileHasItsUp) {
     EXPECT_EQ(uprightUnder("libigl-tutorial-data/horse_quad.obj", sixAxesAndRandom(0)), 6);
 }
 
+TEST_F(SharedModels, ATruckWhoseWheelsAreNotLevelStandsOnThemWhereverTheFileHasItsUp) {
+    // The SUV's rear wheel hangs lowest in the file: on its lowest points it would tip, but it
+    // rocks 10° onto the face under its wheels and stands there steadier than any other way.
+    // When every candidate could rock, bench_upright measured 24/24 (was 4/24).
+    EXPECT_EQ(uprightUnder("libigl-tutorial-data/truck.obj", sixAxesAndRandom(0)), 6);
+}
+
+TEST_F(SharedModels, AStockyFigureStandsOnItsFeetUnderRandomRotations) {
+    // Spot the cartoon cow is not limb-like (§2.2: its hull holds little more than it does), but
+    // its four hooves are still its tips and put it on its feet. When the tips were found on
+    // every model, bench_upright measured 19/20 random rotations (was 1/20).
+    EXPECT_GE(uprightUnder("common-3d-test-models/spot/spot_triangulated.obj", sixAxesAndRandom(4)), 9) << "of 10";
+}
+
 TEST_F(SharedModels, UprightUnderTheAxisAlignedRotationsDoesNotRegress) {
     // The up estimate on two judged models (natural up +Y) turned by the 24 rotations that keep
     // the file's axes: each is read as an OBJ (+Y convention, the geometry may overturn it).

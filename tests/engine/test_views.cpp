@@ -555,7 +555,7 @@ TEST(Views, FeetAndCutsOverturnTheConventionOnlyWhereTheRulesSay) {
     // The rule on candidates given by hand (best first): the convention +Y, a figure's feet on +Z.
     auto candidate = [](Vec3f up, float margin, bool onFeet, bool cut) {
         UpCandidate c;
-        c.up = up, c.margin = margin, c.onFeet = onFeet, c.cut = cut, c.symmetric = true, c.score = 1;
+        c.up = up, c.margin = c.standingMargin = margin, c.onFeet = onFeet, c.cut = cut, c.symmetric = true, c.score = 1;
         return c;
     };
     const Vec3f y{0, 1, 0}, z{0, 0, 1};
@@ -571,6 +571,48 @@ TEST(Views, FeetAndCutsOverturnTheConventionOnlyWhereTheRulesSay) {
     EXPECT_TRUE(overturnsConvention({candidate(z, -0.05f, false, true), candidate(y, 0.3f, false, false)}, y, 0.f, o));
     // The convention on its own cut or feet stays.
     EXPECT_FALSE(overturnsConvention({candidate(z, 0.2f, true, false), candidate(y, -0.8f, false, true)}, y, 0.1f, o));
+    // A file stored upside down rocks onto its back and would stay there: that ranks it among
+    // the candidates, but it does not stand as stored, so the feet overturn it.
+    UpCandidate onItsBack = candidate(y, -0.8f, false, false);
+    onItsBack.rocks = true, onItsBack.standingMargin = 0.08f;
+    ASSERT_TRUE(onItsBack.valid());
+    EXPECT_TRUE(overturnsConvention({candidate(z, 0.2f, true, false), onItsBack}, y, 0.1f, o));
+}
+
+TEST(Views, EveryCandidateRocksOntoTheHullFaceBelowItsCentre) {
+    // The slab with one small foot near an edge and a mast on top, stored with its up along +Z
+    // (the OBJ convention +Y lays it on its side): +Z's lowest point is the foot, which does not
+    // hold the centre, but it rocks 1.6° onto the face from the foot to the far edge, which
+    // does, steadier than the slab stands on a side (the mast's tip is no base): +Z stands.
+    // With the foot 2 deep the face below is about 28° off: it does not rock.
+    auto slabWithFoot = [](float depth) {
+        TriangleMesh slab;
+        appendScaled(slab, cube(4), {4, 1, 4}, {0, 0.5f, 0});
+        appendScaled(slab, cube(1), {0.3f, depth, 0.3f}, {1.75f, -depth / 2, 0});
+        appendScaled(slab, cube(1), {0.2f, 2, 0.2f}, {0, 2, 0});
+        for (Vec3f& p : slab.positions) p = {p.x, -p.z, p.y};  // +Y up → +Z up
+        return slab;
+    };
+    const std::vector<SymmetryPlane> planes;
+    const std::vector<Vec3f> dirs = fibonacciDirections(50, {0, 1, 0});
+    const std::vector<double> scores(dirs.size(), 1.0);
+    for (float depth : {0.1f, 2.f}) {
+        const TriangleMesh m = slabWithFoot(depth);
+        const UprightInput in{m, boundOf(m).radius, planes, dirs, scores, nullptr};
+        const std::vector<UpCandidate> cs = upCandidates(in, {0, 1, 0});
+        const auto z = std::find_if(cs.begin(), cs.end(), [](const UpCandidate& c) { return c.up.z > 0.9999f; });
+        ASSERT_NE(z, cs.end());
+        EXPECT_LT(z->margin, 0.f);
+        if (depth < 1) {
+            EXPECT_TRUE(z->rocks);
+            EXPECT_NEAR(z->tiltDeg, std::atan(0.1f / 3.6f) / kDeg, 0.2f);
+            EXPECT_GT(z->standingMargin, 0.f);
+            EXPECT_TRUE(z->valid());
+        } else {
+            EXPECT_FALSE(z->rocks) << z->tiltDeg;
+            EXPECT_FALSE(z->valid());
+        }
+    }
 }
 
 TEST(Views, UpAxesParse) {

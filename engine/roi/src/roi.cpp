@@ -275,8 +275,10 @@ RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& o) {
     r.objectVolume = enclosedVolume(straightened, o.volumeResolution, o.volumeClosing);
     r.limbLike = r.objectVolume > 0 && r.hullVolume / r.objectVolume > o.limbRatio;
     r.extremity.assign(n, 0.f);
+    // The tips are found on every model (the up estimate stands a figure on them); only a
+    // limb-like one gets interest from them (§2.2).
+    r.extremeVertices = extremeVertices(mesh, geo, mds, hull, o.extremeNeighbourhood, o.extremeProminence);
     if (r.limbLike) {
-        r.extremeVertices = extremeVertices(mesh, geo, mds, hull, o.extremeNeighbourhood, o.extremeProminence);
         if (!r.extremeVertices.empty()) {
             std::vector<float> geodExt;
             std::vector<uint32_t> nearestExt;

@@ -389,26 +389,42 @@ std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, 
     auto isCut = [&](Vec3f u) { return cutUp && dot(u, *cutUp) >= std::cos(o.facetMergeDeg * kDegree); };
 
     std::vector<UpCandidate> out;
+    std::vector<float> rockedMargins;  // on the face each rocks onto (when it does)
     for (size_t k = 0; k < ups.size(); ++k) {
         const Vec3f u = ups[k];
         UpCandidate c;
         c.up = u;
         c.margin = stabilityMargin(hullPoints, centre, u, in.radius, o.supportTolerance);
-        // Would the file's own up fall over? Far off its lowest points, the model still rocks
-        // onto the hull face below its centre, and stays there if that face holds it (wheels or
-        // feet not level in the file).
-        if (k == 0 && c.margin < -o.toppleMargin) {
+        c.standingMargin = c.margin;
+        float rocked = 0;
+        // Off its lowest points, a model still rocks onto the hull face below its centre and
+        // stays there if that face holds it, within maxTiltDeg of the up.
+        if (!(c.margin > 0)) {
             const Resting rest = restingFace(hull, hullPoints, centre, u, in.radius, o.supportTolerance);
             c.tiltDeg = rest.tiltDeg;
-            c.topples = !(rest.tiltDeg <= o.maxTiltDeg && rest.margin > 0);
+            c.rocks = rest.tiltDeg <= o.maxTiltDeg && rest.margin > 0;
+            rocked = rest.margin;
         }
+        // Would the file's own up fall over at once?
+        c.topples = k == 0 && c.margin < -o.toppleMargin && !c.rocks;
         c.symmetric = inSymmetryPlane(u, in.planes, o.symmetryAngleDeg);
         c.cut = isCut(u);
-        c.band = bandShare(u, in, o);
+        out.push_back(c);
+        rockedMargins.push_back(rocked);
+    }
+    // A pose that must rock to stand is how the model stands only when it stands steadier so
+    // than any pose does on its lowest points: wheels not level in the file (a truck's rear
+    // wheel hangs lowest) rather than a figure upside down, rocking onto its ears and hands.
+    float steadiest = 0;
+    for (const UpCandidate& c : out)
+        if (c.margin > 0 && c.symmetric) steadiest = std::max(steadiest, c.margin);
+    for (size_t k = 0; k < out.size(); ++k) {
+        UpCandidate& c = out[k];
+        if (c.rocks && rockedMargins[k] > steadiest) c.standingMargin = rockedMargins[k];
+        c.band = bandShare(c.up, in, o);
         // A photographer sets the model down where it stands steadiest, then shoots from the
         // band: each marginScale of margin adds what the band sees once more.
-        c.score = c.band * (1 + std::max(c.margin, 0.f) / o.marginScale);
-        out.push_back(c);
+        c.score = c.band * (1 + std::max(c.standingMargin, 0.f) / o.marginScale);
     }
     markFeet(out, hullPoints, in, o);
     std::stable_sort(out.begin(), out.end(), [](const UpCandidate& a, const UpCandidate& b) {
@@ -431,7 +447,12 @@ bool overturnsConvention(const std::vector<UpCandidate>& candidates, Vec3f conve
     // Only a confident estimate overturns the file's up: a pose that cannot stand on its hull
     // (a rearing elephant, a raised foot) is still more often meant than a guess. A pose that
     // would fall over at once is not.
-    const bool stands = conv && conv->valid(), topples = conv && conv->topples;
+    // The file's up stands as stored: on its lowest points, not after rocking (a model stored
+    // upside down rocks onto its back; rocking ranks the candidates, it does not keep a file's up).
+    // Balanced on an edge (its centre within supportTolerance of the support's border) is not
+    // standing either.
+    const bool stands = conv && (conv->margin > o.supportTolerance || conv->cut) && conv->symmetric;
+    const bool topples = conv && conv->topples;
     // A model cut flat stands on its cut even when it could also lie steadily another way (a
     // bust on its back), so the cut overturns a convention that stands. So does a figure on its
     // feet when the file's up does not stand and is not the stance posed (footPoseDeg); a pose

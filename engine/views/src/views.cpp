@@ -513,7 +513,6 @@ ViewResult cameraPriorViews(const Sphere& bound, const ViewOptions& o) {
 
 std::vector<Vec3f> limbTips(const Surface& surface, const RoiResult& roi) {
     std::vector<Vec3f> tips;
-    if (!roi.limbLike) return tips;
     for (uint32_t v : roi.extremeVertices)
         if (v < surface.mesh.positions.size()) tips.push_back(surface.mesh.positions[v]);
     return tips;

@@ -84,7 +84,7 @@ struct RoiResult {
     std::vector<float> appearance;  // computeRoi with paint only (else empty)
     bool limbLike = false;
     double hullVolume = 0, objectVolume = 0;  // V_CH and V_O, both of the MDS mesh (normalised units)
-    std::vector<uint32_t> extremeVertices;    // indices into the mesh the result is for
+    std::vector<uint32_t> extremeVertices;    // indices into the mesh the result is for; found on every model, extremity interest only when limbLike
     std::map<std::string, double> timingsMs;  // per stage
     // computeRoi only: the working mesh the values were computed on (its vertices are surface
     // vertices) with its own interest, for the stages that also work at that size (views).

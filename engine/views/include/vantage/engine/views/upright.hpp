@@ -65,8 +65,8 @@ struct UprightOptions {
     float cutSide = 0.05f;
     float cutRise = 1.f;
     float cutOverhang = 0.6f;
-    // A figure stands on its feet: of a limb-like model (the regions of interest's extremities),
-    // the valid candidate that puts at least minFeet limb tips within footTolerance × R of the
+    // A figure stands on its feet: of the model's tips (the regions of interest's extreme
+    // vertices, limb-like or not), the valid candidate that puts at least minFeet limb tips within footTolerance × R of the
     // ground, more than any other candidate does, is how it stands (a horse on its four hooves,
     // not on its side; three is the fewest that stand), whatever the confidence.
     // Feet overturn only a convention that does not stand (its centre of mass beyond its lowest
@@ -94,15 +94,17 @@ std::optional<Vec3f> parseUpAxis(const std::string&);
 struct UpCandidate {
     Vec3f up;
     float margin = 0;        // stability margin / radius: > 0 when the centre projects inside the support
-    bool topples = false;    // the convention's: margin < −toppleMargin and the face below does not hold it
-    float tiltDeg = 0;       // the convention's, when far off its lowest points: to the face it rocks onto
+    bool rocks = false;      // margin ≤ 0, but the hull face below the centre holds it, within maxTiltDeg
+    float standingMargin = 0;  // on that face when it rocks and stands there steadier than any candidate on its lowest points; else `margin`
+    bool topples = false;    // the convention's: margin < −toppleMargin and it does not rock
+    float tiltDeg = 0;       // when margin ≤ 0: to the hull face below the centre
     bool symmetric = false;  // lies in one of the symmetry planes (true when there are none)
     bool cut = false;        // stands on a cut base (UprightOptions::cutPlanarity)
     int feet = 0;            // limb tips on the ground (UprightOptions::footTolerance)
     bool onFeet = false;     // puts the most limb tips on the ground, at least minFeet
     float band = 0;          // best Eq. 8 score from the photographer's band / the best from anywhere
     float score = 0;         // what ranks the valid candidates
-    bool valid() const { return (margin > 0 || cut) && symmetric; }
+    bool valid() const { return (standingMargin > 0 || cut) && symmetric; }
 };
 
 struct UpEstimate {

@@ -132,8 +132,8 @@ ViewResult selectViews(const TriangleMesh& occluder, const Sphere& bound, const 
                        const std::vector<float>& interest, const ViewOptions& = {},
                        const std::vector<Vec3f>& limbTips = {});
 
-/// The limb tips of a limb-like model (the regions of interest's extreme vertices on the
-/// surface); none otherwise.
+/// The model's tips (the regions of interest's extreme vertices on the surface), found on every
+/// model, limb-like or not (a stocky figure's hooves), for the up estimate's feet.
 std::vector<Vec3f> limbTips(const Surface&, const RoiResult&);
 
 /// The same on a prepared surface and its regions of interest (their working mesh).
