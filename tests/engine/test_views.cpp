@@ -568,6 +568,10 @@ TEST(Views, FeetAndCutsOverturnTheConventionOnlyWhereTheRulesSay) {
     EXPECT_TRUE(overturnsConvention({candidate(reared, 0.2f, true, false), candidate(y, -0.27f, false, false)}, y, 0.3f, o));
     // Standing steadily: feet do not overturn it, a cut does, at any confidence.
     EXPECT_FALSE(overturnsConvention({candidate(z, 0.2f, true, false), candidate(y, 0.3f, false, false)}, y, 0.1f, o));
+    // Nor does a steadier pose, however confident (a bowl on its foot is steadier on its rim).
+    EXPECT_FALSE(overturnsConvention({candidate(z, 0.5f, false, false), candidate(y, 0.08f, false, false)}, y, 0.9f, o));
+    // Balanced on an edge (within supportTolerance of its support's border) is not standing.
+    EXPECT_TRUE(overturnsConvention({candidate(z, 0.5f, false, false), candidate(y, 0.01f, false, false)}, y, 0.3f, o));
     EXPECT_TRUE(overturnsConvention({candidate(z, -0.05f, false, true), candidate(y, 0.3f, false, false)}, y, 0.f, o));
     // The convention on its own cut or feet stays.
     EXPECT_FALSE(overturnsConvention({candidate(z, 0.2f, true, false), candidate(y, -0.8f, false, true)}, y, 0.1f, o));
