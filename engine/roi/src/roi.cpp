@@ -10,6 +10,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <map>
@@ -161,10 +162,7 @@ std::vector<float> singleScaleDistinctness(const TriangleMesh& mesh, const std::
     const size_t m = diffusionEmbeddingSize(o.spinBins, diff);
     const size_t bins2 = size_t(o.spinBins) * size_t(o.spinBins);
     LargeVector<float> embedded(n * m);
-    tbb::parallel_for(size_t(0), n, [&](size_t i) {
-        auto e = diffusionEmbedding(images.data() + i * bins2, o.spinBins, diff);
-        std::copy(e.begin(), e.end(), embedded.begin() + std::ptrdiff_t(i * m));
-    });
+    tbb::parallel_for(size_t(0), n, [&](size_t i) { diffusionEmbedding(images.data() + i * bins2, o.spinBins, diff, embedded.data() + i * m); });
     const size_t k = std::clamp<size_t>(size_t(std::lround(o.neighbourFraction * float(n))), 1, n - 1);
     // d (Eq. 2) is symmetric: each pair is computed once, by the band of rows holding its lower
     // index, and stored for both. A band of kBand rows runs over tiles of kTile columns, four
@@ -208,16 +206,14 @@ std::vector<float> singleScaleDistinctness(const TriangleMesh& mesh, const std::
     return out;
 }
 
-RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& o) {
-    RoiResult r;
-    StageTimer timer(r.timingsMs, o.cancel);
-    const size_t n = mesh.positions.size();
-    if (n == 0) return r;
-    const std::vector<Vec3f> normals = areaWeightedNormals(mesh);
-    const DistanceMatrix geo = allPairsGeodesics(mesh, o.cancel);
-    timer.lap("geodesics");
+namespace {
 
-    // Multi-scale distinctness: F, F/2, F/4, the coarser ones carried back by closest point.
+/// Multi-scale distinctness (F, F/2, F/4, the coarser ones carried back by closest point),
+/// stretched to [0, 1] and faded on cuts; then patch association (Eq. 5): the 20 % most
+/// distinct vertices are the foci.
+void distinctnessAndAssociation(const TriangleMesh& mesh, const std::vector<Vec3f>& normals, const DistanceMatrix& geo,
+                                const RoiOptions& o, RoiResult& r, StageTimer& timer) {
+    const size_t n = mesh.positions.size();
     const float binScale = o.descriptorReferenceVertices && n > o.descriptorReferenceVertices
                                ? std::sqrt(float(n) / float(o.descriptorReferenceVertices))
                                : 1.f;
@@ -245,7 +241,6 @@ RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& o) {
     stretchToUnitRange(r.distinctness, o.distinctnessRange);
     fadeNearCuts(mesh, geo, r.distinctness, o.cutLength, o.cutFade);
 
-    // Patch association (Eq. 5): the 20 % most distinct vertices are the foci.
     std::vector<uint32_t> order(n);
     for (uint32_t v = 0; v < n; ++v) order[v] = v;
     const size_t nFoci = std::max<size_t>(1, size_t(std::lround(o.focusFraction * float(n))));
@@ -261,8 +256,13 @@ RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& o) {
     for (size_t v = 0; v < n; ++v)
         r.association[v] = r.distinctness[nearestFocus[v]] * std::exp(-geodFoci[v] * geodFoci[v] / s2);
     timer.lap("association");
+}
 
-    // Extremities (§2.2, Eq. 4 and 6).
+/// Extremities (§2.2, Eq. 4 and 6): the straightened (MDS) mesh, whether it is limb-like, its
+/// tips and the extremity field around them.
+void extremities(const TriangleMesh& mesh, const DistanceMatrix& geo, const RoiOptions& o, RoiResult& r,
+                 StageTimer& timer) {
+    const size_t n = mesh.positions.size();
     std::vector<Vec3f> mds = classicalMds(geo);
     timer.lap("mds");
     Hull hull = convexHull(mds);
@@ -281,10 +281,35 @@ RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& o) {
             std::vector<float> geodExt;
             std::vector<uint32_t> nearestExt;
             nearestSource(geo, r.extremeVertices, geodExt, nearestExt);
+            const float s2 = 2 * o.associationSigma * o.associationSigma;
             for (size_t v = 0; v < n; ++v) r.extremity[v] = std::exp(-geodExt[v] * geodExt[v] / s2);
         }
     }
     timer.lap("extremities");
+}
+
+}  // namespace
+
+RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& o) {
+    RoiResult r;
+    const size_t n = mesh.positions.size();
+    if (n == 0) return r;
+    const std::vector<Vec3f> normals = areaWeightedNormals(mesh);
+    StageTimer timer(r.timingsMs, o.cancel);
+    const DistanceMatrix geo = allPairsGeodesics(mesh, o.cancel);
+    timer.lap("geodesics");
+    // The two branches read only the geodesics and write disjoint fields of r. They run side by
+    // side so that the serial parts of the extremities (the MDS eigensolver, Qhull, the voxel
+    // volume: about a tenth of the stage on a 2,000-vertex mesh) overlap the distinctness's
+    // parallel loops; each is deterministic alone, so the result does not depend on the order.
+    // Each branch times its own stages (a std::map is not shared between threads).
+    std::map<std::string, double> extremityTimes;
+    tbb::parallel_invoke([&] { distinctnessAndAssociation(mesh, normals, geo, o, r, timer); },
+                         [&] {
+                             StageTimer own(extremityTimes, o.cancel);
+                             extremities(mesh, geo, o, r, own);
+                         });
+    for (const auto& [stage, ms] : extremityTimes) r.timingsMs[stage] = ms;
 
     r.interest.resize(n);
     for (size_t v = 0; v < n; ++v)
@@ -304,13 +329,23 @@ RoiResult computeRoi(const Surface& surface, const PaintSamples& paint, const Ro
                                   o.maxWorkingVertices);
     double simplifyMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     if (o.cancel && o.cancel->load()) throw Error(ErrorCode::Cancelled, "cancelled after simplification");
-    RoiResult w = computeRoiOnMesh(working.mesh, o);
+    RoiResult w;
+    std::vector<float> appearance;
+    double appearanceMs = 0;
+    // The appearance term needs only the working mesh and the paint: it runs beside the
+    // geometric interest, so that their serial parts overlap (both are deterministic alone).
+    auto paintTerm = [&] {
+        const auto begin = std::chrono::steady_clock::now();
+        appearance = appearanceInterest(working.mesh, paint, o.appearance);
+        appearanceMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
+    };
+    if (paint.empty()) w = computeRoiOnMesh(working.mesh, o);
+    else tbb::parallel_invoke([&] { w = computeRoiOnMesh(working.mesh, o); }, paintTerm);
     if (!paint.empty()) {
-        start = std::chrono::steady_clock::now();
-        w.appearance = appearanceInterest(working.mesh, paint, o.appearance);
+        w.appearance = std::move(appearance);
         for (size_t v = 0; v < w.interest.size(); ++v)
             w.interest[v] = std::max(w.interest[v], std::clamp(o.appearanceWeight * w.appearance[v], 0.f, 1.f));
-        w.timingsMs["appearance"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        w.timingsMs["appearance"] = appearanceMs;
     }
     start = std::chrono::steady_clock::now();
     SurfaceLocator locator(working.mesh);

@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <unordered_map>
 
@@ -182,6 +183,31 @@ __attribute__((target("avx2"))) void voteRunAvx2(float* img, const SpinFrame& f,
 }
 #endif
 
+/// False only when no voter in grid cell `c` (side `cell`) can vote into the image of p: the
+/// cell lies beyond the support sphere, or wholly above or below the image's rows (|h| past
+/// hMax). Skipping such a cell skips only votes voteOne would reject, so the images keep their
+/// bits (a cell's voters still vote in their order). The test is in double with a margin of
+/// 1 % of the support, since a voter's cell comes from a rounded division.
+bool cellMayVote(const std::array<int64_t, 3>& c, float cell, Vec3f p, Vec3f normal, float support, float hMax) {
+    const double side = double(cell);
+    const double lo[3] = {double(c[0]) * side, double(c[1]) * side, double(c[2]) * side};
+    const double q[3] = {p.x, p.y, p.z}, nrm[3] = {normal.x, normal.y, normal.z};
+    // Float rounding of the voters' cells and differences grows with the coordinates' size.
+    const double margin = 0.01 * double(support) + 1e-5 * (std::fabs(q[0]) + std::fabs(q[1]) + std::fabs(q[2]) + 3 * side);
+    double gap2 = 0, centre = 0, reach = 0;
+    for (int k = 0; k < 3; ++k) {
+        const double below = lo[k] - q[k], above = q[k] - (lo[k] + side);
+        const double gap = std::max({below, above, 0.0});
+        gap2 += gap * gap;
+        centre += nrm[k] * (lo[k] + side / 2 - q[k]);
+        reach += std::fabs(nrm[k]) * side / 2;
+    }
+    const double outer = double(support) + margin, slab = double(hMax) + margin;
+    if (gap2 > outer * outer) return false;
+    if (centre - reach > slab || centre + reach < -slab) return false;  // NaN keeps the cell
+    return true;
+}
+
 void voteRun(float* img, const SpinFrame& f, const VoterRuns& v, size_t begin, size_t end, bool simd) {
 #if defined(__x86_64__)
     if (simd) return voteRunAvx2(img, f, v, begin, end);
@@ -254,7 +280,9 @@ LargeVector<float> spinImages(const TriangleMesh& mesh, const std::vector<Vec3f>
         for (int dx = -2; dx <= 2; ++dx)
             for (int dy = -2; dy <= 2; ++dy)
                 for (int dz = -2; dz <= 2; ++dz) {
-                    auto it = runs.find({c[0] + dx, c[1] + dy, c[2] + dz});
+                    const std::array<int64_t, 3> at{c[0] + dx, c[1] + dy, c[2] + dz};
+                    if (!cellMayVote(at, cell, frame.p, frame.normal, support, hMax)) continue;
+                    auto it = runs.find(at);
                     if (it != runs.end()) voteRun(img, frame, soa, it->second.first, it->second.second, simd);
                 }
         if (!taps.empty()) {
@@ -283,28 +311,33 @@ std::vector<float> gaussianTaps(float sigma) {
 }
 
 /// One pyramid step on a size × size layer: separable blur (zero outside), then every other
-/// sample. A 1 × 1 layer stays 1 × 1.
-std::vector<float> pyramidStep(const std::vector<float>& in, int size, const std::vector<float>& taps) {
-    const int radius = int(taps.size() / 2);
-    std::vector<float> tmp(in.size(), 0.f), blurred(in.size(), 0.f);
+/// sample, into out (half × half, half = max(1, size / 2)); `rows` is scratch of size × half.
+/// A 1 × 1 layer stays 1 × 1. Only the kept samples are blurred: each is the same sum, in the
+/// same order, as in the whole blurred layer, without the three samples in four it drops.
+void pyramidStep(const float* in, int size, const std::vector<float>& taps, float* rows, float* out) {
+    const int radius = int(taps.size() / 2), half = std::max(1, size / 2);
     for (int y = 0; y < size; ++y)
-        for (int x = 0; x < size; ++x) {
+        for (int hx = 0; hx < half; ++hx) {
+            const int x = 2 * hx;
             float s = 0;
             for (int k = -radius; k <= radius; ++k)
                 if (x + k >= 0 && x + k < size) s += taps[size_t(k + radius)] * in[size_t(y * size + x + k)];
-            tmp[size_t(y * size + x)] = s;
+            rows[size_t(y * half + hx)] = s;
         }
-    for (int y = 0; y < size; ++y)
-        for (int x = 0; x < size; ++x) {
+    for (int hy = 0; hy < half; ++hy)
+        for (int hx = 0; hx < half; ++hx) {
+            const int y = 2 * hy;
             float s = 0;
             for (int k = -radius; k <= radius; ++k)
-                if (y + k >= 0 && y + k < size) s += taps[size_t(k + radius)] * tmp[size_t((y + k) * size + x)];
-            blurred[size_t(y * size + x)] = s;
+                if (y + k >= 0 && y + k < size) s += taps[size_t(k + radius)] * rows[size_t((y + k) * half + hx)];
+            out[size_t(hy * half + hx)] = s;
         }
-    int half = std::max(1, size / 2);
-    std::vector<float> out(size_t(half * half));
-    for (int y = 0; y < half; ++y)
-        for (int x = 0; x < half; ++x) out[size_t(y * half + x)] = blurred[size_t((2 * y) * size + 2 * x)];
+}
+
+std::vector<float> pyramidStep(const std::vector<float>& in, int size, const std::vector<float>& taps) {
+    const int half = std::max(1, size / 2);
+    std::vector<float> rows(size_t(size) * size_t(half)), out(size_t(half) * size_t(half));
+    pyramidStep(in.data(), size, taps, rows.data(), out.data());
     return out;
 }
 
@@ -316,15 +349,23 @@ size_t diffusionEmbeddingSize(int bins, const DiffusionOptions& options) {
     return total;
 }
 
-std::vector<float> diffusionEmbedding(const float* histogram, int bins, const DiffusionOptions& options) {
+void diffusionEmbedding(const float* histogram, int bins, const DiffusionOptions& options, float* out) {
     const auto taps = gaussianTaps(options.sigma);
-    std::vector<float> layer(histogram, histogram + size_t(bins) * size_t(bins));
-    std::vector<float> out = layer;
+    std::vector<float> rows(size_t(bins) * size_t(std::max(1, bins / 2)));
+    std::copy(histogram, histogram + size_t(bins) * size_t(bins), out);
+    const float* layer = out;
+    float* next = out + size_t(bins) * size_t(bins);
     for (int l = 1, s = bins; l <= options.levels; ++l) {
-        layer = pyramidStep(layer, s, taps);
+        pyramidStep(layer, s, taps, rows.data(), next);
         s = std::max(1, s / 2);
-        out.insert(out.end(), layer.begin(), layer.end());
+        layer = next;
+        next += size_t(s) * size_t(s);
     }
+}
+
+std::vector<float> diffusionEmbedding(const float* histogram, int bins, const DiffusionOptions& options) {
+    std::vector<float> out(diffusionEmbeddingSize(bins, options));
+    diffusionEmbedding(histogram, bins, options, out.data());
     return out;
 }
 

@@ -58,6 +58,8 @@ size_t diffusionEmbeddingSize(int bins, const DiffusionOptions& = {});
 /// The Gaussian pyramid of one histogram, concatenated: d_0 = h, d_l = (d_{l-1} * φ(σ))↓2.
 /// Each layer is linear in h, so D(h1, h2) = ‖P h1 − P h2‖₁ (Eq. 1 with k = L1) exactly.
 std::vector<float> diffusionEmbedding(const float* histogram, int bins, const DiffusionOptions& = {});
+/// The same into `out` (diffusionEmbeddingSize floats), without allocating per layer.
+void diffusionEmbedding(const float* histogram, int bins, const DiffusionOptions&, float* out);
 
 /// Eq. 1 straight from its definition, on the difference h1 − h2 (the reference for tests).
 float diffusionDistanceDirect(const float* h1, const float* h2, int bins, const DiffusionOptions& = {});
