@@ -139,7 +139,7 @@ CornerFrame cornerFrame(Vec3f a, Vec3f b, Vec3f c) {
 /// Distance at the corner of a planar wavefront that has distance da at a and db at b, or
 /// INFINITY when the ray from its virtual source to the corner misses the edge a-b. This is the
 /// triangle update of fast marching: it removes the zig-zag bias of paths along edges.
-float wavefrontUpdate(const CornerFrame& f, float da, float db) {
+[[gnu::always_inline]] inline float wavefrontUpdate(const CornerFrame& f, float da, float db) {
     if (!(f.len > 0) || std::fabs(da - db) >= f.len) return INFINITY;
     float sx = (da * da - db * db + f.len * f.len) / (2 * f.len);
     float sy2 = da * da - sx * sx;

@@ -145,6 +145,76 @@ DistanceMatrix subMatrix(const DistanceMatrix& fine, const std::vector<uint32_t>
     return m;
 }
 
+/// Σ of the k smallest values of a row of n other than its own entry (Eq. 3's sum over the K
+/// nearest), as a double. The reference copies the n − 1 values, nth_element's them and adds
+/// the first k in the order that leaves. The fast path finds the same k values among those at
+/// or below a threshold taken from every 8th value (a few times k of them instead of n − 1),
+/// and adds them in its own order, which gives the same double whenever their sum is exact:
+/// k floats whose exponents lie within 53 − 24 − log2 k of each other (checked; it holds by far
+/// on the shared models, the largest of the K distances within 200× the smallest). Otherwise,
+/// and for NaNs or short rows, the reference.
+class NearestSum {
+  public:
+    double operator()(const float* row, size_t n, size_t self, size_t k) {
+        if (n >= 512) {
+            double sum = 0;
+            if (fast(row, n, self, k, sum)) return sum;
+        }
+        return reference(row, n, self, k);
+    }
+
+  private:
+    double reference(const float* row, size_t n, size_t self, size_t k) {
+        others_.resize(n - 1);
+        std::copy(row, row + self, others_.begin());  // not its own neighbour
+        std::copy(row + self + 1, row + n, others_.begin() + std::ptrdiff_t(self));
+        std::nth_element(others_.begin(), others_.begin() + std::ptrdiff_t(k - 1), others_.end());
+        double sum = 0;
+        for (size_t q = 0; q < k; ++q) sum += others_[q];
+        return sum;
+    }
+
+    bool fast(const float* row, size_t n, size_t self, size_t k, double& sum) {
+        sample_.clear();
+        for (size_t j = 0; j < n; j += 8)
+            if (j != self) sample_.push_back(row[j]);
+        // About 1.5 k / 8 of the sample lie below: the threshold keeps about 1.5 k values.
+        const size_t rank = std::min(sample_.size() - 1, k * 3 / 16 + 2);
+        std::nth_element(sample_.begin(), sample_.begin() + std::ptrdiff_t(rank), sample_.end());
+        const float threshold = sample_[rank];
+        others_.resize(n);
+        size_t kept = 0;
+        bool nan = !(threshold == threshold);
+        for (size_t j = 0; j < n; ++j) {
+            const float v = row[j];
+            nan |= !(v == v);
+            others_[kept] = v;
+            kept += size_t(j != self && v <= threshold);
+        }
+        if (nan || kept < k) return false;
+        std::nth_element(others_.begin(), others_.begin() + std::ptrdiff_t(k - 1), others_.begin() + std::ptrdiff_t(kept));
+        float largest = 0, smallest = INFINITY;
+        for (size_t q = 0; q < k; ++q) {
+            if (others_[q] < 0) return false;  // the exactness bound below is for values >= 0
+            largest = std::max(largest, others_[q]);
+            if (others_[q] > 0) smallest = std::min(smallest, others_[q]);
+        }
+        if (std::isinf(largest)) return false;
+        if (largest > 0) {
+            int eMax = 0, eMin = 0, kBits = 0;
+            std::frexp(largest, &eMax);
+            std::frexp(smallest, &eMin);
+            while ((size_t(1) << kBits) < k) ++kBits;
+            if (eMax - eMin + 24 + kBits > 53) return false;  // the sum might round: the reference
+        }
+        sum = 0;
+        for (size_t q = 0; q < k; ++q) sum += others_[q];
+        return true;
+    }
+
+    std::vector<float> others_, sample_;
+};
+
 }  // namespace
 
 std::vector<float> singleScaleDistinctness(const TriangleMesh& mesh, const std::vector<Vec3f>& normals,
@@ -165,26 +235,26 @@ std::vector<float> singleScaleDistinctness(const TriangleMesh& mesh, const std::
     tbb::parallel_for(size_t(0), n, [&](size_t i) { diffusionEmbedding(images.data() + i * bins2, o.spinBins, diff, embedded.data() + i * m); });
     const size_t k = std::clamp<size_t>(size_t(std::lround(o.neighbourFraction * float(n))), 1, n - 1);
     // d (Eq. 2) is symmetric: each pair is computed once, by the band of rows holding its lower
-    // index, and stored for both. A band of kBand rows runs over tiles of kTile columns, four
+    // index, and stored for both. A band of kBand rows runs over tiles of kTile columns, eight
     // rows at a time (they share each read of a column's embedding); a tile stays in L2 for the
     // whole band, so the embeddings stream from memory once per band, not once per row.
-    constexpr size_t kBand = 32, kTile = 128;
+    constexpr size_t kBand = 32, kTile = 128, kRows = 8;
     LargeVector<float> d(n * n);
     const size_t bands = (n + kBand - 1) / kBand;
     tbb::parallel_for(size_t(0), bands, [&](size_t band) {
         const size_t first = band * kBand, last = std::min(n, first + kBand);
         for (size_t tile = first; tile < n; tile += kTile)
-            for (size_t block = first; block < last; block += 4) {
-                const float* rows[4];
-                size_t ids[4];
-                for (size_t r = 0; r < 4; ++r) {
+            for (size_t block = first; block < last; block += kRows) {
+                const float* rows[kRows];
+                size_t ids[kRows];
+                for (size_t r = 0; r < kRows; ++r) {
                     ids[r] = std::min(block + r, last - 1);  // a short block repeats its last row
                     rows[r] = embedded.data() + ids[r] * m;
                 }
                 for (size_t j = tile; j < std::min(n, tile + kTile); ++j) {
-                    float l1[4];
-                    l1Distance4(rows, embedded.data() + j * m, m, l1);
-                    for (size_t r = 0; r < 4; ++r) {
+                    float l1[kRows];
+                    l1Distance8(rows, embedded.data() + j * m, m, l1);
+                    for (size_t r = 0; r < kRows; ++r) {
                         const size_t i = ids[r];
                         d[i * n + j] = d[j * n + i] = l1[r] / (1 + o.geodesicWeight * geodesics(i, j));
                     }
@@ -192,16 +262,9 @@ std::vector<float> singleScaleDistinctness(const TriangleMesh& mesh, const std::
             }
     });
     tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 16), [&](const tbb::blocked_range<size_t>& range) {
-        std::vector<float> others(n - 1);
-        for (size_t i = range.begin(); i != range.end(); ++i) {
-            const float* row = d.data() + i * n;
-            std::copy(row, row + i, others.begin());  // not its own neighbour
-            std::copy(row + i + 1, row + n, others.begin() + std::ptrdiff_t(i));
-            std::nth_element(others.begin(), others.begin() + std::ptrdiff_t(k - 1), others.end());
-            double sum = 0;
-            for (size_t q = 0; q < k; ++q) sum += others[q];
-            out[i] = float(1 - std::exp(-sum / double(k)));  // Eq. 3
-        }
+        NearestSum nearest;
+        for (size_t i = range.begin(); i != range.end(); ++i)
+            out[i] = float(1 - std::exp(-nearest(d.data() + i * n, n, i, k) / double(k)));  // Eq. 3
     });
     return out;
 }

@@ -445,9 +445,39 @@ __attribute__((target("avx2"))) void l1Avx2x4(const float* const a[4], const flo
         out[r] = total;
     }
 }
+
+/// l1Avx2x4 for eight rows: eight chains of additions, b read once for eight rows (the four-row
+/// kernel is bound by its loads and the adds' latency).
+__attribute__((target("avx2"))) void l1Avx2x8(const float* const a[8], const float* b, size_t n, float out[8]) {
+    const __m256 signMask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7FFFFFFF));
+    __m256 acc[8];
+    for (int r = 0; r < 8; ++r) acc[r] = _mm256_setzero_ps();
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        const __m256 vb = _mm256_loadu_ps(b + i);
+        for (int r = 0; r < 8; ++r)
+            acc[r] = _mm256_add_ps(acc[r], _mm256_and_ps(signMask, _mm256_sub_ps(_mm256_loadu_ps(a[r] + i), vb)));
+    }
+    for (int r = 0; r < 8; ++r) {
+        __m128 pairs = _mm_add_ps(_mm256_castps256_ps128(acc[r]), _mm256_extractf128_ps(acc[r], 1));
+        alignas(16) float lanes[4];
+        _mm_store_ps(lanes, pairs);
+        float total = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+        for (size_t k = i; k < n; ++k) total += std::fabs(a[r][k] - b[k]);
+        out[r] = total;
+    }
+}
 #endif
 
 }  // namespace
+
+void l1Distance8(const float* const a[8], const float* b, size_t n, float out[8]) {
+#if defined(__x86_64__)
+    static const bool avx2 = __builtin_cpu_supports("avx2");
+    if (avx2) return l1Avx2x8(a, b, n, out);
+#endif
+    for (int r = 0; r < 8; ++r) out[r] = l1Sse2(a[r], b, n);
+}
 
 float l1Distance(const float* a, const float* b, size_t n) {
 #if defined(__x86_64__)

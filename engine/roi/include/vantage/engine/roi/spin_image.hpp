@@ -69,5 +69,7 @@ float l1Distance(const float* a, const float* b, size_t n);
 
 /// l1Distance of each of four rows to b, bit for bit, at about a quarter of the cost per row.
 void l1Distance4(const float* const a[4], const float* b, size_t n, float out[4]);
+/// The same for eight rows.
+void l1Distance8(const float* const a[8], const float* b, size_t n, float out[8]);
 
 }  // namespace vantage::engine
