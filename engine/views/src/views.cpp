@@ -161,6 +161,27 @@ struct Selector {
         return occluder.weights(center + dir * distance, points, normals, offset, &mask, twoSided,
                                 outside.empty() ? nullptr : &outside, insideWeight);
     }
+
+    /// Eq. 9's δ of `dir` over wMax, the same double as gain(interest, weights(dir), wMax) with
+    /// fewer rays: a sample whose weight from there could at most be sqrt|cos β| (unoccluded)
+    /// adds 0 when wMax already reaches that, occluded or not, so it gets no ray. (The margin
+    /// keeps the test conservative against the rounding of β.)
+    double gainOver(Vec3f dir, const std::vector<float>& wMax, std::vector<bool>& scratch) const {
+        const Vec3f eye = center + dir * distance;
+        scratch = mask;
+        bool any = false;
+        for (size_t i = 0; i < points.size(); ++i) {
+            if (!scratch[i] || !(wMax[i] > 0)) continue;
+            const Vec3f toEye = eye - points[i];
+            const float reach = std::sqrt(std::fabs(dot(normals[i], toEye) / length(toEye)));
+            if (std::isfinite(reach) && wMax[i] >= reach * (1 + 1e-4f) + 1e-6f) scratch[i] = false, any = true;
+        }
+        if (!any) return gain(*interest, weights(dir), wMax);
+        return gain(*interest,
+                    occluder.weights(eye, points, normals, offset, &scratch, twoSided, outside.empty() ? nullptr : &outside,
+                                     insideWeight),
+                    wMax);
+    }
 };
 
 struct Candidate {
@@ -175,7 +196,8 @@ Candidate bestOf(const Selector& s, const std::vector<Vec3f>& dirs, const std::v
                  const std::function<double(Vec3f)>& prefer = {}) {
     std::vector<double> scores(dirs.size()), ranked(dirs.size());
     tbb::parallel_for(size_t(0), dirs.size(), [&](size_t i) {
-        scores[i] = gain(*s.interest, s.weights(dirs[i]), wMax);
+        thread_local std::vector<bool> scratch;
+        scores[i] = s.gainOver(dirs[i], wMax, scratch);
         ranked[i] = prefer ? scores[i] * prefer(dirs[i]) : scores[i];
     });
     size_t best = size_t(std::max_element(ranked.begin(), ranked.end()) - ranked.begin());
