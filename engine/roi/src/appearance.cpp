@@ -13,6 +13,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <map>
 
 namespace vantage::engine {
 namespace {
@@ -84,6 +86,18 @@ Vec3f paintAt(const Scene& scene, const Primitive& prim, const std::array<uint32
                                                                          ? texel(scene, m.emissiveTexture, uvFor(m.emissiveTexture), true)
                                                                          : Vec3f{1, 1, 1});
     return base + emission;
+}
+
+/// For each vertex, the first vertex whose feature has the same bits (itself when none before).
+std::vector<uint32_t> firstWithSameFeature(const std::vector<std::array<float, 4>>& feature) {
+    std::map<std::array<uint32_t, 4>, uint32_t> first;
+    std::vector<uint32_t> out(feature.size());
+    for (uint32_t i = 0; i < feature.size(); ++i) {
+        std::array<uint32_t, 4> bits;
+        std::memcpy(bits.data(), feature[i].data(), sizeof bits);
+        out[i] = first.try_emplace(bits, i).first->second;
+    }
+    return out;
 }
 
 }  // namespace
@@ -185,8 +199,13 @@ std::vector<float> appearanceInterest(const TriangleMesh& mesh, const PaintSampl
     for (double w : weight) totalWeight += w;
     if (!(totalWeight > 0)) return out;
     const float inv = 1 / (o.scale * o.scale);
+    // A vertex's rarity depends on it only through its feature: vertices with the same feature
+    // (bit for bit) share one sum, computed once (a texture's flat areas: 466 features for
+    // Duck's 2,108 vertices), and get the same bits they would get alone.
+    const std::vector<uint32_t> representative = firstWithSameFeature(feature);
     std::vector<double> rarity(n);
     tbb::parallel_for(size_t(0), n, [&](size_t i) {
+        if (representative[i] != i) return;
         double alike = 0;
         for (size_t j = 0; j < n; ++j) {
             if (!(weight[j] > 0)) continue;
@@ -196,6 +215,7 @@ std::vector<float> appearanceInterest(const TriangleMesh& mesh, const PaintSampl
         }
         rarity[i] = 1 - alike / totalWeight;
     });
+    for (size_t i = 0; i < n; ++i) rarity[i] = rarity[representative[i]];
     const double common = *std::min_element(rarity.begin(), rarity.end());
     if (!(common < 1)) return out;
     for (size_t v = 0; v < n; ++v) out[v] = float(std::clamp((rarity[v] - common) / (1 - common), 0.0, 1.0));
