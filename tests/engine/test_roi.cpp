@@ -358,19 +358,20 @@ TEST(RoiDiffusion, L1KernelSumsInOneFixedOrder) {
     }
 }
 
-TEST(RoiDiffusion, FourRowKernelEqualsOneRowKernel) {
+TEST(RoiDiffusion, EightRowKernelEqualsOneRowKernel) {
     std::mt19937 rng(4);
     std::uniform_real_distribution<float> u(-1, 1);
     for (size_t n : {size_t(342), size_t(13), size_t(7)}) {
-        std::vector<std::vector<float>> rows(4, std::vector<float>(n));
+        std::vector<std::vector<float>> rows(8, std::vector<float>(n));
         std::vector<float> b(n);
         for (auto& r : rows)
             for (float& v : r) v = u(rng);
         for (float& v : b) v = u(rng);
-        const float* a[4] = {rows[0].data(), rows[1].data(), rows[2].data(), rows[3].data()};
-        float out[4];
-        l1Distance4(a, b.data(), n, out);
-        for (int r = 0; r < 4; ++r) EXPECT_EQ(out[r], l1Distance(a[r], b.data(), n)) << n << " row " << r;
+        const float* a[8];
+        for (int r = 0; r < 8; ++r) a[r] = rows[size_t(r)].data();
+        float out[8];
+        l1Distance8(a, b.data(), n, out);
+        for (int r = 0; r < 8; ++r) EXPECT_EQ(out[r], l1Distance(a[r], b.data(), n)) << n << " row " << r;
     }
 }
 
@@ -573,6 +574,101 @@ TEST(RoiSpinImage, VectorisedVotesEqualScalarVotes) {
         for (size_t k = 0; k < a.size(); ++k) differing += a[k] != b[k];
         EXPECT_EQ(differing, 0u) << samples;
     }
+}
+
+TEST(RoiSpinImage, CulledCellsCostNoVote) {
+    // Skipping the cells beyond the support or the image's rows must give the same bits, also
+    // far from the origin (larger rounding of the cells) and at another scale.
+    for (float scale : {1.f, 1e-3f})
+        for (Vec3f offset : {Vec3f{0, 0, 0}, Vec3f{2.5e3f, -1e3f, 4e2f}}) {
+            TriangleMesh m = displacedSphere(4, [](Vec3f p) { return 1 + bump(p, {0, 0, 1}, 0.3f, 0.25f); });
+            for (Vec3f& p : m.positions) p = p * scale + offset * scale;
+            const auto normals = areaWeightedNormals(m);
+            for (float samples : {0.f, 2.f}) {
+                SpinImageOptions culled, all;
+                culled.samplesPerVertex = all.samplesPerVertex = samples;
+                all.cullCells = false;
+                auto a = spinImages(m, normals, culled), b = spinImages(m, normals, all);
+                ASSERT_EQ(a.size(), b.size());
+                size_t differing = 0;
+                for (size_t k = 0; k < a.size(); ++k) differing += a[k] != b[k];
+                EXPECT_EQ(differing, 0u) << "scale " << scale << " offset " << offset.x << " samples " << samples;
+            }
+        }
+}
+
+TEST(RoiDiffusion, PyramidHasTheBitsOfTheWholeBlurredLayers) {
+    // The embedding blurs only the samples it keeps; this is the whole layer blurred (zero
+    // outside), then every other sample, in the same order of additions.
+    const float sigma = DiffusionOptions{}.sigma;
+    const int radius = std::max(1, int(std::ceil(3 * sigma)));
+    std::vector<float> taps(size_t(2 * radius + 1));
+    float tapSum = 0;
+    for (int k = -radius; k <= radius; ++k) tapSum += taps[size_t(k + radius)] = std::exp(-float(k * k) / (2 * sigma * sigma));
+    for (float& t : taps) t /= tapSum;
+    auto step = [&](const std::vector<float>& in, int size) {
+        std::vector<float> tmp(in.size()), blurred(in.size());
+        for (int y = 0; y < size; ++y)
+            for (int x = 0; x < size; ++x) {
+                float s = 0;
+                for (int k = -radius; k <= radius; ++k)
+                    if (x + k >= 0 && x + k < size) s += taps[size_t(k + radius)] * in[size_t(y * size + x + k)];
+                tmp[size_t(y * size + x)] = s;
+            }
+        for (int y = 0; y < size; ++y)
+            for (int x = 0; x < size; ++x) {
+                float s = 0;
+                for (int k = -radius; k <= radius; ++k)
+                    if (y + k >= 0 && y + k < size) s += taps[size_t(k + radius)] * tmp[size_t((y + k) * size + x)];
+                blurred[size_t(y * size + x)] = s;
+            }
+        const int half = std::max(1, size / 2);
+        std::vector<float> out(size_t(half * half));
+        for (int y = 0; y < half; ++y)
+            for (int x = 0; x < half; ++x) out[size_t(y * half + x)] = blurred[size_t(2 * y * size + 2 * x)];
+        return out;
+    };
+    std::mt19937 rng(11);
+    for (int trial = 0; trial < 20; ++trial) {
+        const auto h = randomHistogram(rng, 16);
+        std::vector<float> expected = h, layer = h;
+        for (int l = 1, s = 16; l <= DiffusionOptions{}.levels; ++l, s = std::max(1, s / 2)) {
+            layer = step(layer, s);
+            expected.insert(expected.end(), layer.begin(), layer.end());
+        }
+        EXPECT_EQ(diffusionEmbedding(h.data(), 16), expected) << trial;
+    }
+}
+
+TEST(RoiInterest, SingleScaleDistinctnessIsEq3OverTheWholeRow) {
+    // The K nearest are found among the values under a sampled threshold (rows of 512 or more):
+    // the result must be Eq. 3 over every other vertex, nth_element and all, bit for bit.
+    TriangleMesh m = displacedSphere(3, [](Vec3f p) { return 1 + bump(p, {0, 1, 0}, 0.3f, 0.3f) + bump(p, {1, 0, 0}, 0.2f, 0.2f); });
+    ASSERT_GE(m.positions.size(), 512u);
+    const auto normals = areaWeightedNormals(m);
+    const DistanceMatrix geo = allPairsGeodesics(m);
+    RoiOptions o;
+    const std::vector<float> got = singleScaleDistinctness(m, normals, geo, o);
+    SpinImageOptions spin;
+    spin.bins = o.spinBins, spin.binSize = medianEdgeLength(m), spin.smoothing = o.spinSmoothing;
+    spin.samplesPerVertex = o.spinSamplesPerVertex;
+    const auto images = spinImages(m, normals, spin);
+    const size_t n = m.positions.size(), bins2 = size_t(o.spinBins * o.spinBins);
+    std::vector<std::vector<float>> e(n);
+    for (size_t i = 0; i < n; ++i) e[i] = diffusionEmbedding(images.data() + i * bins2, o.spinBins, {o.diffusionLevels, o.diffusionSigma});
+    const size_t k = size_t(std::lround(o.neighbourFraction * float(n)));
+    size_t differing = 0;
+    for (size_t i = 0; i < n; ++i) {
+        std::vector<float> others;
+        for (size_t j = 0; j < n; ++j)
+            if (j != i)
+                others.push_back(l1Distance(e[i].data(), e[j].data(), e[i].size()) / (1 + o.geodesicWeight * geo(i, j)));
+        std::nth_element(others.begin(), others.begin() + std::ptrdiff_t(k - 1), others.end());
+        double sum = 0;
+        for (size_t q = 0; q < k; ++q) sum += others[q];
+        differing += got[i] != float(1 - std::exp(-sum / double(k)));
+    }
+    EXPECT_EQ(differing, 0u);
 }
 
 TEST(RoiSurfaceMap, SliversKeepTheirTiesWhateverTheHint) {

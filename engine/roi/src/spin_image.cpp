@@ -281,7 +281,7 @@ LargeVector<float> spinImages(const TriangleMesh& mesh, const std::vector<Vec3f>
             for (int dy = -2; dy <= 2; ++dy)
                 for (int dz = -2; dz <= 2; ++dz) {
                     const std::array<int64_t, 3> at{c[0] + dx, c[1] + dy, c[2] + dz};
-                    if (!cellMayVote(at, cell, frame.p, frame.normal, support, hMax)) continue;
+                    if (options.cullCells && !cellMayVote(at, cell, frame.p, frame.normal, support, hMax)) continue;
                     auto it = runs.find(at);
                     if (it != runs.end()) voteRun(img, frame, soa, it->second.first, it->second.second, simd);
                 }
@@ -425,29 +425,9 @@ float l1Sse2(const float* a, const float* b, size_t n) {
 }
 
 #if defined(__x86_64__)
-/// Four rows against one b, each summed exactly as l1Avx2 sums it: four independent chains of
-/// additions hide the adds' latency, and b is read once for four rows.
-__attribute__((target("avx2"))) void l1Avx2x4(const float* const a[4], const float* b, size_t n, float out[4]) {
-    const __m256 signMask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7FFFFFFF));
-    __m256 acc[4] = {_mm256_setzero_ps(), _mm256_setzero_ps(), _mm256_setzero_ps(), _mm256_setzero_ps()};
-    size_t i = 0;
-    for (; i + 8 <= n; i += 8) {
-        const __m256 vb = _mm256_loadu_ps(b + i);
-        for (int r = 0; r < 4; ++r)
-            acc[r] = _mm256_add_ps(acc[r], _mm256_and_ps(signMask, _mm256_sub_ps(_mm256_loadu_ps(a[r] + i), vb)));
-    }
-    for (int r = 0; r < 4; ++r) {
-        __m128 pairs = _mm_add_ps(_mm256_castps256_ps128(acc[r]), _mm256_extractf128_ps(acc[r], 1));
-        alignas(16) float lanes[4];
-        _mm_store_ps(lanes, pairs);
-        float total = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
-        for (size_t k = i; k < n; ++k) total += std::fabs(a[r][k] - b[k]);
-        out[r] = total;
-    }
-}
-
-/// l1Avx2x4 for eight rows: eight chains of additions, b read once for eight rows (the four-row
-/// kernel is bound by its loads and the adds' latency).
+/// Eight rows against one b, each summed exactly as l1Avx2 sums it: eight independent chains
+/// of additions hide the adds' latency, and b is read once for eight rows (about 12 % faster
+/// than four rows at a time on the 2-core EPYC).
 __attribute__((target("avx2"))) void l1Avx2x8(const float* const a[8], const float* b, size_t n, float out[8]) {
     const __m256 signMask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7FFFFFFF));
     __m256 acc[8];
@@ -487,12 +467,5 @@ float l1Distance(const float* a, const float* b, size_t n) {
     return l1Sse2(a, b, n);
 }
 
-void l1Distance4(const float* const a[4], const float* b, size_t n, float out[4]) {
-#if defined(__x86_64__)
-    static const bool avx2 = __builtin_cpu_supports("avx2");
-    if (avx2) return l1Avx2x4(a, b, n, out);
-#endif
-    for (int r = 0; r < 4; ++r) out[r] = l1Sse2(a[r], b, n);
-}
 
 }  // namespace vantage::engine

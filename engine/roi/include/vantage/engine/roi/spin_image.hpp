@@ -25,6 +25,9 @@ struct SpinImageOptions {
     // so that an image measures surface, not how densely each region happens to be sampled.
     float samplesPerVertex = 0;
     bool vectorised = true;  // false: the scalar path (the same bits; for tests)
+    // Grid cells that lie beyond the support or wholly above or below the image's rows are
+    // skipped (false: every voter of the 5 × 5 × 5 cells is tested; the same bits, for tests).
+    bool cullCells = true;
 };
 
 /// Points standing for the surface, each weighted by the area it stands for.
@@ -67,9 +70,7 @@ float diffusionDistanceDirect(const float* h1, const float* h2, int bins, const 
 /// Σ |a_i − b_i| over n floats, vectorised.
 float l1Distance(const float* a, const float* b, size_t n);
 
-/// l1Distance of each of four rows to b, bit for bit, at about a quarter of the cost per row.
-void l1Distance4(const float* const a[4], const float* b, size_t n, float out[4]);
-/// The same for eight rows.
+/// l1Distance of each of eight rows to b, bit for bit, b read once for the eight.
 void l1Distance8(const float* const a[8], const float* b, size_t n, float out[8]);
 
 }  // namespace vantage::engine
