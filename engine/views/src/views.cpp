@@ -10,6 +10,7 @@
 #include "vantage/engine/roi/roi.hpp"
 
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <chrono>
@@ -349,12 +350,18 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
     r.center = bound.center;
     r.radius = bound.radius > 0 ? bound.radius : 1;
 
+    // The symmetry planes and the visibility from every candidate do not depend on each other:
+    // they run side by side, so that the symmetry search's many small loops (a few hundred
+    // closest-point queries each, with serial steps between them) overlap the rays.
     auto start = std::chrono::steady_clock::now();
-    r.symmetryPlanes = detectSymmetryPlanes(samples, r.radius, o.symmetry);
-    r.timingsMs["symmetry"] = msSince(start);
+    double symmetryMs = 0;
+    auto symmetry = [&] {
+        const auto begin = std::chrono::steady_clock::now();
+        r.symmetryPlanes = detectSymmetryPlanes(samples, r.radius, o.symmetry);
+        symmetryMs = msSince(begin);
+    };
 
     // Visibility from every candidate on the sphere, whatever the up: the up estimate reads it.
-    start = std::chrono::steady_clock::now();
     const std::vector<Vec3f> normals = areaWeightedNormals(samples);
     Occluder occluder(occluderMesh);
     Selector sel{occluder, samples.positions, normals, &interestIn, {}, r.center, o.distanceFactor * r.radius,
@@ -370,8 +377,16 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
     for (size_t i = 0; i < interestIn.size(); ++i) sel.mask[i] = interestIn[i] > 0;
     const std::vector<Vec3f> sphere = fibonacciDirections(o.candidates, makeFrame(o.up, o.front).up);
     std::vector<std::vector<float>> sphereW(sphere.size());
-    tbb::parallel_for(size_t(0), sphere.size(), [&](size_t c) { sphereW[c] = sel.weights(sphere[c]); });
-    r.timingsMs["visibility"] = msSince(start);
+    double visibilityMs = 0;
+    auto visibility = [&] {
+        const auto begin = std::chrono::steady_clock::now();
+        tbb::parallel_for(size_t(0), sphere.size(), [&](size_t c) { sphereW[c] = sel.weights(sphere[c]); });
+        visibilityMs = msSince(begin);
+    };
+    const double setupMs = msSince(start);
+    tbb::parallel_invoke(symmetry, visibility);
+    r.timingsMs["symmetry"] = symmetryMs;
+    r.timingsMs["visibility"] = setupMs + visibilityMs;  // with the occluder's BVH
 
     start = std::chrono::steady_clock::now();
     const std::vector<double> sphereScores = firstScores(interestIn, sphereW);
