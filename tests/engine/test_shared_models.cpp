@@ -9,6 +9,7 @@
 #include "upright_trials.hpp"
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <filesystem>
 #include <fstream>
@@ -244,6 +245,36 @@ TEST_F(SharedModels, InterestAndViewsAreSaneAndDeterministicOnEveryModel) {
         ViewResult va = selectViews(surf, a), vb = selectViews(surf, b);
         ASSERT_EQ(va.views.size(), vb.views.size()) << path;
         for (size_t i = 0; i < va.views.size(); ++i) EXPECT_EQ(va.views[i].direction, vb.views[i].direction) << path;
+    }
+}
+
+TEST_F(SharedModels, PaintedInterestAndViewsAreTheSameBitsAtOneThread) {
+    // Duck at the default working size (2,108 vertices: anchored geodesics, the K-nearest fast
+    // path) with its paint: distinctness, extremities and appearance run side by side, the
+    // symmetry search beside the visibility; one thread must give the same bits as all.
+    const Scene scene = loadShared("gltf-sample-assets/Duck/glTF-Binary/Duck.glb");
+    const Surface surf = prepare(scene);
+    const PaintSamples paint = samplePaint(scene);
+    auto run = [&](RoiResult& roi, ViewResult& views) {
+        roi = computeRoi(surf, paint);
+        views = selectViews(surf, roi);
+    };
+    RoiResult many, one;
+    ViewResult manyViews, oneViews;
+    run(many, manyViews);
+    {
+        tbb::global_control single(tbb::global_control::max_allowed_parallelism, 1);
+        run(one, oneViews);
+    }
+    ASSERT_FALSE(many.appearance.empty());
+    EXPECT_EQ(many.interest, one.interest);
+    EXPECT_EQ(many.distinctness, one.distinctness);
+    EXPECT_EQ(many.appearance, one.appearance);
+    EXPECT_EQ(many.extremity, one.extremity);
+    ASSERT_EQ(manyViews.views.size(), oneViews.views.size());
+    for (size_t i = 0; i < manyViews.views.size(); ++i) {
+        EXPECT_EQ(manyViews.views[i].direction, oneViews.views[i].direction);
+        EXPECT_EQ(manyViews.views[i].score, oneViews.views[i].score);
     }
 }
 
