@@ -10,6 +10,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <map>
@@ -144,6 +145,76 @@ DistanceMatrix subMatrix(const DistanceMatrix& fine, const std::vector<uint32_t>
     return m;
 }
 
+/// Σ of the k smallest values of a row of n other than its own entry (Eq. 3's sum over the K
+/// nearest), as a double. The reference copies the n − 1 values, nth_element's them and adds
+/// the first k in the order that leaves. The fast path finds the same k values among those at
+/// or below a threshold taken from every 8th value (a few times k of them instead of n − 1),
+/// and adds them in its own order, which gives the same double whenever their sum is exact:
+/// k floats whose exponents lie within 53 − 24 − log2 k of each other (checked; it holds by far
+/// on the shared models, the largest of the K distances within 200× the smallest). Otherwise,
+/// and for NaNs or short rows, the reference.
+class NearestSum {
+  public:
+    double operator()(const float* row, size_t n, size_t self, size_t k) {
+        if (n >= 512) {
+            double sum = 0;
+            if (fast(row, n, self, k, sum)) return sum;
+        }
+        return reference(row, n, self, k);
+    }
+
+  private:
+    double reference(const float* row, size_t n, size_t self, size_t k) {
+        others_.resize(n - 1);
+        std::copy(row, row + self, others_.begin());  // not its own neighbour
+        std::copy(row + self + 1, row + n, others_.begin() + std::ptrdiff_t(self));
+        std::nth_element(others_.begin(), others_.begin() + std::ptrdiff_t(k - 1), others_.end());
+        double sum = 0;
+        for (size_t q = 0; q < k; ++q) sum += others_[q];
+        return sum;
+    }
+
+    bool fast(const float* row, size_t n, size_t self, size_t k, double& sum) {
+        sample_.clear();
+        for (size_t j = 0; j < n; j += 8)
+            if (j != self) sample_.push_back(row[j]);
+        // About 1.5 k / 8 of the sample lie below: the threshold keeps about 1.5 k values.
+        const size_t rank = std::min(sample_.size() - 1, k * 3 / 16 + 2);
+        std::nth_element(sample_.begin(), sample_.begin() + std::ptrdiff_t(rank), sample_.end());
+        const float threshold = sample_[rank];
+        others_.resize(n);
+        size_t kept = 0;
+        bool nan = !(threshold == threshold);
+        for (size_t j = 0; j < n; ++j) {
+            const float v = row[j];
+            nan |= !(v == v);
+            others_[kept] = v;
+            kept += size_t(j != self && v <= threshold);
+        }
+        if (nan || kept < k) return false;
+        std::nth_element(others_.begin(), others_.begin() + std::ptrdiff_t(k - 1), others_.begin() + std::ptrdiff_t(kept));
+        float largest = 0, smallest = INFINITY;
+        for (size_t q = 0; q < k; ++q) {
+            if (others_[q] < 0) return false;  // the exactness bound below is for values >= 0
+            largest = std::max(largest, others_[q]);
+            if (others_[q] > 0) smallest = std::min(smallest, others_[q]);
+        }
+        if (std::isinf(largest)) return false;
+        if (largest > 0) {
+            int eMax = 0, eMin = 0, kBits = 0;
+            std::frexp(largest, &eMax);
+            std::frexp(smallest, &eMin);
+            while ((size_t(1) << kBits) < k) ++kBits;
+            if (eMax - eMin + 24 + kBits > 53) return false;  // the sum might round: the reference
+        }
+        sum = 0;
+        for (size_t q = 0; q < k; ++q) sum += others_[q];
+        return true;
+    }
+
+    std::vector<float> others_, sample_;
+};
+
 }  // namespace
 
 std::vector<float> singleScaleDistinctness(const TriangleMesh& mesh, const std::vector<Vec3f>& normals,
@@ -161,32 +232,29 @@ std::vector<float> singleScaleDistinctness(const TriangleMesh& mesh, const std::
     const size_t m = diffusionEmbeddingSize(o.spinBins, diff);
     const size_t bins2 = size_t(o.spinBins) * size_t(o.spinBins);
     LargeVector<float> embedded(n * m);
-    tbb::parallel_for(size_t(0), n, [&](size_t i) {
-        auto e = diffusionEmbedding(images.data() + i * bins2, o.spinBins, diff);
-        std::copy(e.begin(), e.end(), embedded.begin() + std::ptrdiff_t(i * m));
-    });
+    tbb::parallel_for(size_t(0), n, [&](size_t i) { diffusionEmbedding(images.data() + i * bins2, o.spinBins, diff, embedded.data() + i * m); });
     const size_t k = std::clamp<size_t>(size_t(std::lround(o.neighbourFraction * float(n))), 1, n - 1);
     // d (Eq. 2) is symmetric: each pair is computed once, by the band of rows holding its lower
-    // index, and stored for both. A band of kBand rows runs over tiles of kTile columns, four
+    // index, and stored for both. A band of kBand rows runs over tiles of kTile columns, eight
     // rows at a time (they share each read of a column's embedding); a tile stays in L2 for the
     // whole band, so the embeddings stream from memory once per band, not once per row.
-    constexpr size_t kBand = 32, kTile = 128;
+    constexpr size_t kBand = 32, kTile = 128, kRows = 8;
     LargeVector<float> d(n * n);
     const size_t bands = (n + kBand - 1) / kBand;
     tbb::parallel_for(size_t(0), bands, [&](size_t band) {
         const size_t first = band * kBand, last = std::min(n, first + kBand);
         for (size_t tile = first; tile < n; tile += kTile)
-            for (size_t block = first; block < last; block += 4) {
-                const float* rows[4];
-                size_t ids[4];
-                for (size_t r = 0; r < 4; ++r) {
+            for (size_t block = first; block < last; block += kRows) {
+                const float* rows[kRows];
+                size_t ids[kRows];
+                for (size_t r = 0; r < kRows; ++r) {
                     ids[r] = std::min(block + r, last - 1);  // a short block repeats its last row
                     rows[r] = embedded.data() + ids[r] * m;
                 }
                 for (size_t j = tile; j < std::min(n, tile + kTile); ++j) {
-                    float l1[4];
-                    l1Distance4(rows, embedded.data() + j * m, m, l1);
-                    for (size_t r = 0; r < 4; ++r) {
+                    float l1[kRows];
+                    l1Distance8(rows, embedded.data() + j * m, m, l1);
+                    for (size_t r = 0; r < kRows; ++r) {
                         const size_t i = ids[r];
                         d[i * n + j] = d[j * n + i] = l1[r] / (1 + o.geodesicWeight * geodesics(i, j));
                     }
@@ -194,30 +262,21 @@ std::vector<float> singleScaleDistinctness(const TriangleMesh& mesh, const std::
             }
     });
     tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 16), [&](const tbb::blocked_range<size_t>& range) {
-        std::vector<float> others(n - 1);
-        for (size_t i = range.begin(); i != range.end(); ++i) {
-            const float* row = d.data() + i * n;
-            std::copy(row, row + i, others.begin());  // not its own neighbour
-            std::copy(row + i + 1, row + n, others.begin() + std::ptrdiff_t(i));
-            std::nth_element(others.begin(), others.begin() + std::ptrdiff_t(k - 1), others.end());
-            double sum = 0;
-            for (size_t q = 0; q < k; ++q) sum += others[q];
-            out[i] = float(1 - std::exp(-sum / double(k)));  // Eq. 3
-        }
+        NearestSum nearest;
+        for (size_t i = range.begin(); i != range.end(); ++i)
+            out[i] = float(1 - std::exp(-nearest(d.data() + i * n, n, i, k) / double(k)));  // Eq. 3
     });
     return out;
 }
 
-RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& o) {
-    RoiResult r;
-    StageTimer timer(r.timingsMs, o.cancel);
-    const size_t n = mesh.positions.size();
-    if (n == 0) return r;
-    const std::vector<Vec3f> normals = areaWeightedNormals(mesh);
-    const DistanceMatrix geo = allPairsGeodesics(mesh, o.cancel);
-    timer.lap("geodesics");
+namespace {
 
-    // Multi-scale distinctness: F, F/2, F/4, the coarser ones carried back by closest point.
+/// Multi-scale distinctness (F, F/2, F/4, the coarser ones carried back by closest point),
+/// stretched to [0, 1] and faded on cuts; then patch association (Eq. 5): the 20 % most
+/// distinct vertices are the foci.
+void distinctnessAndAssociation(const TriangleMesh& mesh, const std::vector<Vec3f>& normals, const DistanceMatrix& geo,
+                                const RoiOptions& o, RoiResult& r, StageTimer& timer) {
+    const size_t n = mesh.positions.size();
     const float binScale = o.descriptorReferenceVertices && n > o.descriptorReferenceVertices
                                ? std::sqrt(float(n) / float(o.descriptorReferenceVertices))
                                : 1.f;
@@ -245,7 +304,6 @@ RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& o) {
     stretchToUnitRange(r.distinctness, o.distinctnessRange);
     fadeNearCuts(mesh, geo, r.distinctness, o.cutLength, o.cutFade);
 
-    // Patch association (Eq. 5): the 20 % most distinct vertices are the foci.
     std::vector<uint32_t> order(n);
     for (uint32_t v = 0; v < n; ++v) order[v] = v;
     const size_t nFoci = std::max<size_t>(1, size_t(std::lround(o.focusFraction * float(n))));
@@ -261,8 +319,13 @@ RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& o) {
     for (size_t v = 0; v < n; ++v)
         r.association[v] = r.distinctness[nearestFocus[v]] * std::exp(-geodFoci[v] * geodFoci[v] / s2);
     timer.lap("association");
+}
 
-    // Extremities (§2.2, Eq. 4 and 6).
+/// Extremities (§2.2, Eq. 4 and 6): the straightened (MDS) mesh, whether it is limb-like, its
+/// tips and the extremity field around them.
+void extremities(const TriangleMesh& mesh, const DistanceMatrix& geo, const RoiOptions& o, RoiResult& r,
+                 StageTimer& timer) {
+    const size_t n = mesh.positions.size();
     std::vector<Vec3f> mds = classicalMds(geo);
     timer.lap("mds");
     Hull hull = convexHull(mds);
@@ -283,10 +346,35 @@ RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& o) {
             std::vector<float> geodExt;
             std::vector<uint32_t> nearestExt;
             nearestSource(geo, r.extremeVertices, geodExt, nearestExt);
+            const float s2 = 2 * o.associationSigma * o.associationSigma;
             for (size_t v = 0; v < n; ++v) r.extremity[v] = std::exp(-geodExt[v] * geodExt[v] / s2);
         }
     }
     timer.lap("extremities");
+}
+
+}  // namespace
+
+RoiResult computeRoiOnMesh(const TriangleMesh& mesh, const RoiOptions& o) {
+    RoiResult r;
+    const size_t n = mesh.positions.size();
+    if (n == 0) return r;
+    const std::vector<Vec3f> normals = areaWeightedNormals(mesh);
+    StageTimer timer(r.timingsMs, o.cancel);
+    const DistanceMatrix geo = allPairsGeodesics(mesh, o.cancel);
+    timer.lap("geodesics");
+    // The two branches read only the geodesics and write disjoint fields of r. They run side by
+    // side so that the serial parts of the extremities (the MDS eigensolver, Qhull, the voxel
+    // volume: about a tenth of the stage on a 2,000-vertex mesh) overlap the distinctness's
+    // parallel loops; each is deterministic alone, so the result does not depend on the order.
+    // Each branch times its own stages (a std::map is not shared between threads).
+    std::map<std::string, double> extremityTimes;
+    tbb::parallel_invoke([&] { distinctnessAndAssociation(mesh, normals, geo, o, r, timer); },
+                         [&] {
+                             StageTimer own(extremityTimes, o.cancel);
+                             extremities(mesh, geo, o, r, own);
+                         });
+    for (const auto& [stage, ms] : extremityTimes) r.timingsMs[stage] = ms;
 
     r.interest.resize(n);
     for (size_t v = 0; v < n; ++v)
@@ -306,13 +394,23 @@ RoiResult computeRoi(const Surface& surface, const PaintSamples& paint, const Ro
                                   o.maxWorkingVertices);
     double simplifyMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     if (o.cancel && o.cancel->load()) throw Error(ErrorCode::Cancelled, "cancelled after simplification");
-    RoiResult w = computeRoiOnMesh(working.mesh, o);
+    RoiResult w;
+    std::vector<float> appearance;
+    double appearanceMs = 0;
+    // The appearance term needs only the working mesh and the paint: it runs beside the
+    // geometric interest, so that their serial parts overlap (both are deterministic alone).
+    auto paintTerm = [&] {
+        const auto begin = std::chrono::steady_clock::now();
+        appearance = appearanceInterest(working.mesh, paint, o.appearance);
+        appearanceMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
+    };
+    if (paint.empty()) w = computeRoiOnMesh(working.mesh, o);
+    else tbb::parallel_invoke([&] { w = computeRoiOnMesh(working.mesh, o); }, paintTerm);
     if (!paint.empty()) {
-        start = std::chrono::steady_clock::now();
-        w.appearance = appearanceInterest(working.mesh, paint, o.appearance);
+        w.appearance = std::move(appearance);
         for (size_t v = 0; v < w.interest.size(); ++v)
             w.interest[v] = std::max(w.interest[v], std::clamp(o.appearanceWeight * w.appearance[v], 0.f, 1.f));
-        w.timingsMs["appearance"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        w.timingsMs["appearance"] = appearanceMs;
     }
     start = std::chrono::steady_clock::now();
     SurfaceLocator locator(working.mesh);

@@ -10,6 +10,7 @@
 #include "vantage/engine/roi/roi.hpp"
 
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <chrono>
@@ -161,6 +162,27 @@ struct Selector {
         return occluder.weights(center + dir * distance, points, normals, offset, &mask, twoSided,
                                 outside.empty() ? nullptr : &outside, insideWeight);
     }
+
+    /// Eq. 9's δ of `dir` over wMax, the same double as gain(interest, weights(dir), wMax) with
+    /// fewer rays: a sample whose weight from there could at most be sqrt|cos β| (unoccluded)
+    /// adds 0 when wMax already reaches that, occluded or not, so it gets no ray. (The margin
+    /// keeps the test conservative against the rounding of β.)
+    double gainOver(Vec3f dir, const std::vector<float>& wMax, std::vector<bool>& scratch) const {
+        const Vec3f eye = center + dir * distance;
+        scratch = mask;
+        bool any = false;
+        for (size_t i = 0; i < points.size(); ++i) {
+            if (!scratch[i] || !(wMax[i] > 0)) continue;
+            const Vec3f toEye = eye - points[i];
+            const float reach = std::sqrt(std::fabs(dot(normals[i], toEye) / length(toEye)));
+            if (std::isfinite(reach) && wMax[i] >= reach * (1 + 1e-4f) + 1e-6f) scratch[i] = false, any = true;
+        }
+        if (!any) return gain(*interest, weights(dir), wMax);
+        return gain(*interest,
+                    occluder.weights(eye, points, normals, offset, &scratch, twoSided, outside.empty() ? nullptr : &outside,
+                                     insideWeight),
+                    wMax);
+    }
 };
 
 struct Candidate {
@@ -175,7 +197,8 @@ Candidate bestOf(const Selector& s, const std::vector<Vec3f>& dirs, const std::v
                  const std::function<double(Vec3f)>& prefer = {}) {
     std::vector<double> scores(dirs.size()), ranked(dirs.size());
     tbb::parallel_for(size_t(0), dirs.size(), [&](size_t i) {
-        scores[i] = gain(*s.interest, s.weights(dirs[i]), wMax);
+        thread_local std::vector<bool> scratch;
+        scores[i] = s.gainOver(dirs[i], wMax, scratch);
         ranked[i] = prefer ? scores[i] * prefer(dirs[i]) : scores[i];
     });
     size_t best = size_t(std::max_element(ranked.begin(), ranked.end()) - ranked.begin());
@@ -327,12 +350,18 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
     r.center = bound.center;
     r.radius = bound.radius > 0 ? bound.radius : 1;
 
+    // The symmetry planes and the visibility from every candidate do not depend on each other:
+    // they run side by side, so that the symmetry search's many small loops (a few hundred
+    // closest-point queries each, with serial steps between them) overlap the rays.
     auto start = std::chrono::steady_clock::now();
-    r.symmetryPlanes = detectSymmetryPlanes(samples, r.radius, o.symmetry);
-    r.timingsMs["symmetry"] = msSince(start);
+    double symmetryMs = 0;
+    auto symmetry = [&] {
+        const auto begin = std::chrono::steady_clock::now();
+        r.symmetryPlanes = detectSymmetryPlanes(samples, r.radius, o.symmetry);
+        symmetryMs = msSince(begin);
+    };
 
     // Visibility from every candidate on the sphere, whatever the up: the up estimate reads it.
-    start = std::chrono::steady_clock::now();
     const std::vector<Vec3f> normals = areaWeightedNormals(samples);
     Occluder occluder(occluderMesh);
     Selector sel{occluder, samples.positions, normals, &interestIn, {}, r.center, o.distanceFactor * r.radius,
@@ -348,8 +377,16 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
     for (size_t i = 0; i < interestIn.size(); ++i) sel.mask[i] = interestIn[i] > 0;
     const std::vector<Vec3f> sphere = fibonacciDirections(o.candidates, makeFrame(o.up, o.front).up);
     std::vector<std::vector<float>> sphereW(sphere.size());
-    tbb::parallel_for(size_t(0), sphere.size(), [&](size_t c) { sphereW[c] = sel.weights(sphere[c]); });
-    r.timingsMs["visibility"] = msSince(start);
+    double visibilityMs = 0;
+    auto visibility = [&] {
+        const auto begin = std::chrono::steady_clock::now();
+        tbb::parallel_for(size_t(0), sphere.size(), [&](size_t c) { sphereW[c] = sel.weights(sphere[c]); });
+        visibilityMs = msSince(begin);
+    };
+    const double setupMs = msSince(start);
+    tbb::parallel_invoke(symmetry, visibility);
+    r.timingsMs["symmetry"] = symmetryMs;
+    r.timingsMs["visibility"] = setupMs + visibilityMs;  // with the occluder's BVH
 
     start = std::chrono::steady_clock::now();
     const std::vector<double> sphereScores = firstScores(interestIn, sphereW);

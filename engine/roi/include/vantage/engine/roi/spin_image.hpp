@@ -25,6 +25,9 @@ struct SpinImageOptions {
     // so that an image measures surface, not how densely each region happens to be sampled.
     float samplesPerVertex = 0;
     bool vectorised = true;  // false: the scalar path (the same bits; for tests)
+    // Grid cells that lie beyond the support or wholly above or below the image's rows are
+    // skipped (false: every voter of the 5 × 5 × 5 cells is tested; the same bits, for tests).
+    bool cullCells = true;
 };
 
 /// Points standing for the surface, each weighted by the area it stands for.
@@ -58,6 +61,8 @@ size_t diffusionEmbeddingSize(int bins, const DiffusionOptions& = {});
 /// The Gaussian pyramid of one histogram, concatenated: d_0 = h, d_l = (d_{l-1} * φ(σ))↓2.
 /// Each layer is linear in h, so D(h1, h2) = ‖P h1 − P h2‖₁ (Eq. 1 with k = L1) exactly.
 std::vector<float> diffusionEmbedding(const float* histogram, int bins, const DiffusionOptions& = {});
+/// The same into `out` (diffusionEmbeddingSize floats), without allocating per layer.
+void diffusionEmbedding(const float* histogram, int bins, const DiffusionOptions&, float* out);
 
 /// Eq. 1 straight from its definition, on the difference h1 − h2 (the reference for tests).
 float diffusionDistanceDirect(const float* h1, const float* h2, int bins, const DiffusionOptions& = {});
@@ -65,7 +70,7 @@ float diffusionDistanceDirect(const float* h1, const float* h2, int bins, const 
 /// Σ |a_i − b_i| over n floats, vectorised.
 float l1Distance(const float* a, const float* b, size_t n);
 
-/// l1Distance of each of four rows to b, bit for bit, at about a quarter of the cost per row.
-void l1Distance4(const float* const a[4], const float* b, size_t n, float out[4]);
+/// l1Distance of each of eight rows to b, bit for bit, b read once for the eight.
+void l1Distance8(const float* const a[8], const float* b, size_t n, float out[8]);
 
 }  // namespace vantage::engine
