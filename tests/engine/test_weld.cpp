@@ -208,6 +208,38 @@ TEST(Weld, AdversarialClustersMatchTheReference) {
     EXPECT_TRUE(a.of == b.of && sameBits(a.positions, b.positions));
 }
 
+TEST(Weld, DistinctPositionsTakeTheIsolationSweepAndMatchTheReference) {
+    // Positions that rarely repeat (a scan, a grid) are first swept for the isolated ones
+    // (nothing within the 27 cells around): a 150 × 150 grid, with pairs and chains about one
+    // tolerance apart across cell borders hidden in it, a few far duplicates (under 1 in 8, so
+    // the sweep is taken), NaN and Inf, shuffled.
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(-1, 1);
+    const float tol = 1e-3f;
+    std::vector<Vec3f> p;
+    for (int j = 0; j < 150; ++j)
+        for (int i = 0; i < 150; ++i) p.push_back({0.05f * float(i) - 3, 0.05f * float(j), 0.01f * std::sin(float(i + j))});
+    for (int c = 0; c < 400; ++c) {
+        // A chain along a random direction, steps just under and just over the tolerance, from a
+        // point on a cell border (cells are 8 tolerances wide).
+        Vec3f at{8 * tol * float(int(u(rng) * 300)), u(rng), u(rng)}, step{u(rng), u(rng), u(rng)};
+        step = step * (1 / length(step));
+        for (int k = 0; k < 4; ++k) p.push_back(at), at = at + step * (tol * (k % 2 ? 1.02f : 0.98f));
+    }
+    for (int k = 0; k < 300; ++k) p.push_back(p[size_t(rng()) % p.size()]);
+    p.push_back({NAN, 0, 0}), p.push_back({INFINITY, 1, 1});
+    std::shuffle(p.begin(), p.end(), rng);
+    std::vector<Vec3f> finite;
+    for (const Vec3f& q : p)
+        if (isFinite(q)) finite.push_back(q);
+    for (float t : {tol, 0.f, 0.3f}) expectSameAsReference(finite, t, "distinct, tolerance " + std::to_string(t));
+    // With the non-finite positions: each is its own vertex, and the rest weld as without them.
+    const Welded with = weldNew(p, tol), without = weldNew(finite, tol);
+    EXPECT_EQ(with.positions.size(), without.positions.size() + 2);
+    const Welded a = weldNew(p, tol), b = weldNew(p, tol);
+    EXPECT_TRUE(a.of == b.of && sameBits(a.positions, b.positions));
+}
+
 TEST(Weld, AnSTLStripMatchesTheReference) {
     // Unshared triangle corners, as a binary STL gives them: each vertex six times, far apart.
     std::vector<Vec3f> p;

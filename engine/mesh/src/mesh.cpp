@@ -2,6 +2,7 @@
 #include "vantage/engine/mesh/mesh.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <numeric>
 #include <optional>
@@ -195,8 +196,21 @@ Sphere minimalBoundingSphere(const std::vector<Vec3f>& points) {
     std::vector<D3> p(points.size());
     std::transform(points.begin(), points.end(), p.begin(), d3);
     // Welzl's expected linear time needs a random order; a fixed seed keeps it deterministic.
+    // The swaps' partners are drawn a batch ahead and prefetched: a million points' swaps were
+    // cache misses paid one at a time, half of this function's time. The same draws in the
+    // same order, so the same shuffle.
     std::mt19937_64 rng(0x5eed);
-    for (size_t i = p.size() - 1; i > 0; --i) std::swap(p[i], p[size_t(rng() % (i + 1))]);
+    constexpr size_t kBatch = 32;
+    for (size_t i = p.size() - 1; i > 0;) {
+        const size_t count = std::min(kBatch, i);
+        std::array<size_t, kBatch> partner;
+        for (size_t k = 0; k < count; ++k) {
+            partner[k] = size_t(rng() % (i - k + 1));
+            __builtin_prefetch(&p[partner[k]], 1);
+        }
+        for (size_t k = 0; k < count; ++k) std::swap(p[i - k], p[partner[k]]);
+        i -= count;
+    }
     D3 fixed[4];
     Ball b = welzl(p, p.size(), fixed, 0);
     Sphere s;

@@ -5,6 +5,8 @@
 
 #include "vantage/engine/mesh/prepare.hpp"
 
+#include "radix_sort.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -45,18 +47,27 @@ float median(std::vector<float> values) {
     return *mid;
 }
 
-/// Points sorted by their cell; a cell's points are one run of equal keys.
+/// Points sorted by their cell; a cell's points are one run of equal keys, in index order.
 class CellGrid {
   public:
     static constexpr int64_t kAxis = (int64_t(1) << 21) - 1;  // cells per axis that pack into 63 bits
 
     CellGrid(const std::vector<Vec3f>& points, Vec3f origin, double cell) : origin_(origin), inv_(1 / cell) {
+        // Keys pack each axis in the bits its largest cell needs, so that the radix sort has
+        // few passes; their order is (x, y, z)'s, as it was with 21 bits an axis.
+        std::array<int64_t, 3> top{};
+        for (const Vec3f& p : points) {
+            const auto c = cellOf(p);
+            for (size_t k = 0; k < 3; ++k) top[k] = std::max(top[k], c[k]);
+        }
+        for (size_t k = 0; k < 3; ++k) top_[k] = top[k], bits_[k] = bitsFor(uint64_t(top[k]));
         entries_.reserve(points.size());
         for (size_t i = 0; i < points.size(); ++i) {
             const auto c = cellOf(points[i]);
             entries_.emplace_back(key(c[0], c[1], c[2]), uint32_t(i));
         }
-        std::sort(entries_.begin(), entries_.end());
+        // Stable by key: the entries were made in index order, so this is their (key, index) order.
+        radixSort(entries_, 0, bits_[0] + bits_[1] + bits_[2], [](const auto& e) { return e.first; });
     }
     std::array<int64_t, 3> cellOf(Vec3f p) const {
         return {axis(p.x - origin_.x), axis(p.y - origin_.y), axis(p.z - origin_.z)};
@@ -64,7 +75,7 @@ class CellGrid {
     /// Calls f(index) for every point of cell (x, y, z); returns how many.
     template <class F>
     size_t visit(int64_t x, int64_t y, int64_t z, const F& f) const {
-        if (x < 0 || y < 0 || z < 0 || x > kAxis || y > kAxis || z > kAxis) return 0;
+        if (x < 0 || y < 0 || z < 0 || x > top_[0] || y > top_[1] || z > top_[2]) return 0;  // no point there
         const uint64_t k = key(x, y, z);
         auto it = std::lower_bound(entries_.begin(), entries_.end(), std::pair<uint64_t, uint32_t>{k, 0});
         size_t n = 0;
@@ -77,10 +88,14 @@ class CellGrid {
         const double c = std::floor(double(offset) * inv_);
         return c <= 0 ? 0 : c >= double(kAxis) ? kAxis : int64_t(c);
     }
-    static uint64_t key(int64_t x, int64_t y, int64_t z) { return uint64_t(x) << 42 | uint64_t(y) << 21 | uint64_t(z); }
+    uint64_t key(int64_t x, int64_t y, int64_t z) const {
+        return uint64_t(x) << (bits_[1] + bits_[2]) | uint64_t(y) << bits_[2] | uint64_t(z);
+    }
 
     Vec3f origin_;
     double inv_;
+    std::array<int64_t, 3> top_{};  // the largest cell coordinate of any point, per axis
+    std::array<int, 3> bits_{};
     std::vector<std::pair<uint64_t, uint32_t>> entries_;
 };
 
@@ -109,25 +124,50 @@ double ringSearch(const CellGrid& grid, const std::vector<Vec3f>& points, uint32
     return -1;
 }
 
-}  // namespace
-
-float pointSpacing(const std::vector<Vec3f>& input, const PointSpacingOptions& o) {
+/// The finite points' box and its diagonal (in double).
+struct Extent {
     Bounds3f box;
+    double diagonal = 0;  // 0 when there are not two distinct finite places, or it overflows
+    bool allFinite = true;
+};
+
+Extent extentOf(const std::vector<Vec3f>& input) {
+    Extent e;
+    // std::min and max, inlined, rather than Bounds3f::add's calls to fmin and fmax: the points
+    // are finite here, where they agree (up to the sign of a zero, which moves no cell).
+    Vec3f lo = e.box.min, hi = e.box.max;
     for (const Vec3f& p : input)
-        if (isFinite(p)) box.add(p);
-    if (box.empty()) return 0;
-    const Vec3f d = box.diagonal();
+        if (isFinite(p)) {
+            lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+            hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+        } else {
+            e.allFinite = false;
+        }
+    e.box.min = lo, e.box.max = hi;
+    if (e.box.empty()) return e;
+    const Vec3f d = e.box.diagonal();
     const double diagonal = std::sqrt(double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z);
-    if (!(diagonal > 0) || !std::isfinite(diagonal)) return 0;
-    // Points at the same place are one point (a scan's duplicates would give distance 0).
-    std::vector<Vec3f> points;
-    {
-        std::vector<Vec3f> finite;
-        finite.reserve(input.size());
-        for (const Vec3f& p : input)
-            if (isFinite(p)) finite.push_back(p);
-        weldPositions(finite, float(1e-6 * diagonal), points);
-    }
+    e.diagonal = diagonal > 0 && std::isfinite(diagonal) ? diagonal : 0;
+    return e;
+}
+
+float weldToleranceOf(const Extent& e) { return float(1e-6 * e.diagonal); }
+
+/// The finite points welded at the spacing's tolerance: points at the same place are one point
+/// (a scan's duplicates would give distance 0).
+std::vector<Vec3f> weldFinite(const std::vector<Vec3f>& input, const Extent& extent) {
+    std::vector<Vec3f> finite, welded;
+    finite.reserve(input.size());
+    for (const Vec3f& p : input)
+        if (isFinite(p)) finite.push_back(p);
+    weldPositions(finite, weldToleranceOf(extent), welded);
+    return welded;
+}
+
+/// The spacing of points welded already, with the extent of the points before welding.
+float spacingOfWelded(const std::vector<Vec3f>& points, const Extent& extent, const PointSpacingOptions& o) {
+    const Bounds3f& box = extent.box;
+    const double diagonal = extent.diagonal;
     const size_t n = points.size();
     if (n < 2) return 0;
     const size_t k = std::min(size_t(std::max(1, o.neighbours)), n - 1);
@@ -159,6 +199,22 @@ float pointSpacing(const std::vector<Vec3f>& input, const PointSpacingOptions& o
         if (2 * measured.size() >= tried) return median(std::move(measured));
     }
     return median(std::move(measured));
+}
+
+
+}  // namespace
+
+float pointSpacing(const std::vector<Vec3f>& input, const PointSpacingOptions& o) {
+    const Extent extent = extentOf(input);
+    return extent.diagonal == 0 ? 0 : spacingOfWelded(weldFinite(input, extent), extent, o);
+}
+
+float pointSpacing(const std::vector<Vec3f>& input, const std::vector<Vec3f>& welded, float weldedAt,
+                   const PointSpacingOptions& o) {
+    const Extent extent = extentOf(input);
+    if (extent.diagonal == 0) return 0;
+    return extent.allFinite && weldedAt == weldToleranceOf(extent) ? spacingOfWelded(welded, extent, o)
+                                               : spacingOfWelded(weldFinite(input, extent), extent, o);
 }
 
 }  // namespace vantage::engine

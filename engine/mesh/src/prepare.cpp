@@ -3,6 +3,9 @@
 #include "vantage/engine/mesh/prepare.hpp"
 
 #include "vantage/engine/core/error.hpp"
+#include "vantage/engine/mesh/point_spacing.hpp"
+
+#include "radix_sort.hpp"
 
 #include <algorithm>
 #include <array>
@@ -113,67 +116,191 @@ class RecentPositions {
     std::vector<Entry> entries_;
 };
 
+/// Per position, the first of its isolated group, or kNotIsolated. A group is the positions
+/// of a block of cells when they all have the same bits and the blocks around it are empty:
+/// then nothing else lies within the 27 cells around them (a match lies in a position's own
+/// cell or a neighbour, and so does any position it could be the match of). Its first position
+/// is a welded vertex of its own, the others weld to it (at distance 0, the only candidate),
+/// and leaving them out of the cell table changes no other match. A point cloud's positions
+/// are mostly groups of one, an STL's corners groups of about six. Non-finite positions lead
+/// themselves (they weld to nothing). Blocks are m³ cells, m a power of two (the cells around
+/// a cell lie in the blocks around its block): the largest that keeps blocks under an eighth
+/// of a surface's spacing (diagonal / √n), or larger where a block key and an index need it to
+/// pack into 63 bits. The packed values are radix-sorted, and for each block the 9 rows of 3
+/// neighbour keys (x ± 1, y ± 1, z − 1..z + 1) are ranges at fixed offsets from its key, which
+/// 9 cursors walk in order: a few streaming passes instead of a million cache misses in the
+/// cell table. Empty when nothing packs (every position goes to the table).
+constexpr uint32_t kNotIsolated = UINT32_MAX;
+
+std::vector<uint32_t> isolatedGroups(const std::vector<Vec3f>& positions, double inv) {
+    const size_t n = positions.size();
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (const Vec3f& p : positions) {
+        if (!isFinite(p)) continue;
+        const double c[3] = {std::floor(p.x * inv), std::floor(p.y * inv), std::floor(p.z * inv)};  // the weld's cells
+        for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], c[k]), hi[k] = std::max(hi[k], c[k]);
+    }
+    std::vector<uint32_t> lead(n);
+    for (size_t i = 0; i < n; ++i) lead[i] = uint32_t(i);
+    if (!(lo[0] <= hi[0])) return lead;  // nothing finite
+    const double diagonal = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    const int indexBits = bitsFor(n);
+    double m = 1;
+    while (2 * m <= diagonal / std::sqrt(double(n)) / 8) m *= 2;
+    // Blocks per axis, with one block of room on each side for the neighbours' keys.
+    auto spanOf = [&](int k, double m) { return std::floor(hi[k] / m) - std::floor(lo[k] / m) + 3; };
+    auto keyBits = [&](double m) { return std::log2(spanOf(0, m)) + std::log2(spanOf(1, m)) + std::log2(spanOf(2, m)); };
+    while (keyBits(m) + indexBits > 63 && m < 0x1p40) m *= 2;
+    if (keyBits(m) + indexBits > 63) return {};
+    const uint64_t ny = uint64_t(spanOf(1, m)), nz = uint64_t(spanOf(2, m));
+    const double base[3] = {std::floor(lo[0] / m) - 1, std::floor(lo[1] / m) - 1, std::floor(lo[2] / m) - 1};
+    std::vector<uint64_t> sorted;  // block key << indexBits | index
+    sorted.reserve(n);
+    for (size_t i = 0; i < n; ++i) {
+        const Vec3f& p = positions[i];
+        if (!isFinite(p)) continue;
+        const double c[3] = {std::floor(p.x * inv), std::floor(p.y * inv), std::floor(p.z * inv)};
+        const uint64_t x = uint64_t(std::floor(c[0] / m) - base[0]), y = uint64_t(std::floor(c[1] / m) - base[1]),
+                       z = uint64_t(std::floor(c[2] / m) - base[2]);
+        sorted.push_back(((x * ny + y) * nz + z) << indexBits | i);
+    }
+    // By key only: the values were pushed in index order, and the sort is stable.
+    radixSort(sorted, indexBits, int(std::ceil(keyBits(m))) + indexBits, [](uint64_t v) { return v; });
+    // Cursor o walks the row (dx, dy) = (o / 3 − 1, o % 3 − 1): keys from key + (dx·ny + dy)·nz − 1
+    // to that + 2. The keys a block asks each cursor for only grow as the blocks do. Every key
+    // is at least ny·nz + nz + 1 (each axis starts one block in), so the offsets stay unsigned.
+    std::array<int64_t, 9> offset;
+    std::array<size_t, 9> cursor{};
+    for (int o = 0; o < 9; ++o) offset[size_t(o)] = (int64_t(o / 3 - 1) * int64_t(ny) + int64_t(o % 3 - 1)) * int64_t(nz) - 1;
+    const size_t count = sorted.size();
+    auto keyAt = [&](size_t k) { return sorted[k] >> indexBits; };
+    auto indexAt = [&](size_t k) { return size_t(sorted[k] & ((uint64_t(1) << indexBits) - 1)); };
+    for (size_t r = 0; r < count;) {
+        const uint64_t key = keyAt(r);
+        size_t end = r + 1;
+        while (end < count && keyAt(end) == key) ++end;
+        bool alone = true;
+        for (size_t k = r + 1; k < end && alone; ++k) alone = std::memcmp(&positions[indexAt(k)], &positions[indexAt(r)], sizeof(Vec3f)) == 0;
+        for (size_t o = 0; o < 9 && alone; ++o) {
+            const uint64_t first = uint64_t(int64_t(key) + offset[o]), last = first + 2;
+            size_t& c = cursor[o];
+            while (c < count && keyAt(c) < first) ++c;
+            for (size_t k = c; k < count && keyAt(k) <= last; ++k)
+                if (k < r || k >= end) {  // another block's
+                    alone = false;
+                    break;
+                }
+        }
+        // The run is in index order (the sort is stable), so its first is the group's.
+        for (size_t k = r; k < end; ++k) lead[indexAt(k)] = alone ? uint32_t(indexAt(r)) : kNotIsolated;
+        r = end;
+    }
+    return lead;
+}
+
+/// The cells a finite position's matches can lie in, as hashed keys: its own cell first, then
+/// the neighbours along the axes where it lies within the tolerance of its cell's border (a
+/// point probes about two cells on average).
+struct CellProbe {
+    std::array<uint64_t, 8> keys;
+    int count = 0;
+    bool ready = false;  // computed ahead (and its cells prefetched)
+};
+
 }  // namespace
 
 std::vector<uint32_t> weldPositions(const std::vector<Vec3f>& positions, float tolerance, std::vector<Vec3f>& welded) {
     welded.clear();
     std::vector<uint32_t> of(positions.size());
     // Cells eight times the tolerance: a match can only lie in a neighbour cell along an axis
-    // where the point is within the tolerance of its cell's border, so a point probes about two
-    // cells on average (larger cells chain more vertices in dense regions). Each cell chains its
-    // welded vertices through `next`; keys are hashed cell coordinates (a collision only
-    // lengthens a chain: the distance test decides).
+    // where the point is within the tolerance of its cell's border (larger cells chain more
+    // vertices in dense regions). Each cell chains its welded vertices through `next`; keys
+    // are hashed cell coordinates (a collision only lengthens a chain: the distance test decides).
     const double tol = tolerance > 0 ? double(tolerance) : 0.0;
     const double cell = tol > 0 ? 8.0 * tol : 1.0;
     const double inv = 1.0 / cell;
-    auto cellOf = [inv](const Vec3f& p) {
-        return std::array<double, 3>{std::floor(p.x * inv), std::floor(p.y * inv), std::floor(p.z * inv)};
-    };
-    auto keyOf = [](const std::array<double, 3>& c, int dx, int dy, int dz) {
-        return cellKey(int64_t(c[0]) + dx, int64_t(c[1]) + dy, int64_t(c[2]) + dz);
-    };
-    CellTable head;
-    RecentPositions recent;
-    std::vector<uint32_t> next;
-    // The own cell of the point this far ahead is fetched while this one is welded: the table
-    // outgrows the cache on a million distinct points, and the misses would be paid one by one.
-    constexpr size_t kAhead = 16;
-    for (size_t i = 0; i < positions.size(); ++i) {
-        if (i + kAhead < positions.size() && isFinite(positions[i + kAhead]))
-            head.prefetch(keyOf(cellOf(positions[i + kAhead]), 0, 0, 0));
-        const Vec3f& p = positions[i];
-        if (!isFinite(p)) {  // matches nothing (its distances are NaN), and nothing matches it
-            of[i] = uint32_t(welded.size());
-            welded.push_back(p);
-            next.push_back(UINT32_MAX);
-            continue;
-        }
-        if (uint32_t seen = recent.find(p); seen != UINT32_MAX) {
-            of[i] = seen;
-            continue;
-        }
-        const std::array<double, 3> c = cellOf(p);
+    auto probeOf = [&](const Vec3f& p) {
+        const std::array<double, 3> c{std::floor(p.x * inv), std::floor(p.y * inv), std::floor(p.z * inv)};
         int lo[3], hi[3];
         for (int k = 0; k < 3; ++k) {
             double f = p[k] - c[size_t(k)] * cell;  // position inside the cell, in [0, cell)
             lo[k] = tol > 0 && f <= tol ? -1 : 0;
             hi[k] = tol > 0 && f >= cell - tol ? 1 : 0;
         }
-        uint32_t match = UINT32_MAX;
+        auto keyOf = [&c](int dx, int dy, int dz) {
+            return cellKey(int64_t(c[0]) + dx, int64_t(c[1]) + dy, int64_t(c[2]) + dz);
+        };
+        CellProbe probe;
+        probe.keys[size_t(probe.count++)] = keyOf(0, 0, 0);
         for (int dx = lo[0]; dx <= hi[0]; ++dx)
             for (int dy = lo[1]; dy <= hi[1]; ++dy)
                 for (int dz = lo[2]; dz <= hi[2]; ++dz)
-                    for (uint32_t w = head.find(keyOf(c, dx, dy, dz)); w != UINT32_MAX; w = next[w]) {
-                        Vec3f d = welded[w] - p;
-                        if (double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z <= tol * tol && w < match) match = w;
-                    }
+                    if (dx || dy || dz) probe.keys[size_t(probe.count++)] = keyOf(dx, dy, dz);
+        probe.ready = true;
+        return probe;
+    };
+    // Most positions of a large model are in isolated groups, which skip the table.
+    const std::vector<uint32_t> lead = positions.size() >= 4096 ? isolatedGroups(positions, inv) : std::vector<uint32_t>{};
+    auto grouped = [&lead](size_t i) { return !lead.empty() && lead[i] != kNotIsolated; };
+    CellTable head;
+    RecentPositions recent;
+    std::vector<uint32_t> next;
+    // Every cell the point this far ahead will probe is fetched while this one is welded: the
+    // table outgrows the cache on a million distinct points, and its misses (the neighbour
+    // cells' most of all) were half the weld's time when paid one by one. A position the
+    // recent-positions cache holds needs no cells; one it lost by then is probed unfetched.
+    constexpr size_t kAhead = 16;
+    std::array<CellProbe, kAhead> ahead{};  // ring: the probe of point i sits at i % kAhead
+    // The cache is consulted while it pays: when fewer than 1 in 8 of the first kTrial
+    // positions hit it (a point cloud's positions are all distinct), it is left out, which
+    // changes no result (a hit gives what the probes would).
+    constexpr size_t kTrial = size_t(1) << 14;
+    size_t tried = 0, hits = 0;
+    bool useRecent = true;
+    auto lookAhead = [&](size_t j) {
+        CellProbe& slot = ahead[j % kAhead];
+        slot.ready = false;
+        if (j >= positions.size() || grouped(j) || !isFinite(positions[j]) || (useRecent && recent.find(positions[j]) != UINT32_MAX)) return;
+        slot = probeOf(positions[j]);
+        for (int k = 0; k < slot.count; ++k) head.prefetch(slot.keys[size_t(k)]);
+    };
+    for (size_t j = 0; j < kAhead; ++j) lookAhead(j);
+    for (size_t i = 0; i < positions.size(); ++i) {
+        const CellProbe fetched = ahead[i % kAhead];
+        lookAhead(i + kAhead);
+        const Vec3f& p = positions[i];
+        if (grouped(i) && lead[i] != i) {  // the group's first came before
+            of[i] = of[lead[i]];
+            continue;
+        }
+        if (grouped(i) || !isFinite(p)) {  // matches nothing (a NaN's distances are NaN), and nothing matches it
+            of[i] = uint32_t(welded.size());
+            welded.push_back(p);
+            next.push_back(UINT32_MAX);
+            continue;
+        }
+        if (useRecent) {
+            if (uint32_t seen = recent.find(p); seen != UINT32_MAX) {
+                of[i] = seen;
+                ++hits;
+                continue;
+            }
+            if (++tried == kTrial && 8 * hits < tried + hits) useRecent = false;
+        }
+        const CellProbe probe = fetched.ready ? fetched : probeOf(p);
+        uint32_t match = UINT32_MAX;
+        for (int k = 0; k < probe.count; ++k)
+            for (uint32_t w = head.find(probe.keys[size_t(k)]); w != UINT32_MAX; w = next[w]) {
+                Vec3f d = welded[w] - p;
+                if (double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z <= tol * tol && w < match) match = w;
+            }
         if (match == UINT32_MAX) {
             match = uint32_t(welded.size());
             welded.push_back(p);
-            next.push_back(head.push(keyOf(c, 0, 0, 0), match));
+            next.push_back(head.push(probe.keys[0], match));
         }
         of[i] = match;
-        recent.remember(p, match);
+        if (useRecent) recent.remember(p, match);
     }
     return of;
 }
@@ -239,12 +366,16 @@ Surface preparePoints(const Scene& scene, const PrepareOptions& options) {
             appendWorld(prim.positions, inst.transform, world, inputBounds, "a point");
         }
     s.inputVertices = world.size();
-    s.weldedOf = weldPositions(world, options.weldTolerance * length(inputBounds.diagonal()), s.mesh.positions);
+    const float tolerance = options.weldTolerance * length(inputBounds.diagonal());
+    s.weldedOf = weldPositions(world, tolerance, s.mesh.positions);
     if (s.mesh.positions.size() < 2)
         throw Error(ErrorCode::Unprocessable, "every point of the point cloud is at the same place (" +
                                                   std::to_string(world.size()) + " points): nothing to frame");
     for (const auto& p : s.mesh.positions) s.bounds.add(p);
     s.boundingSphere = minimalBoundingSphere(s.mesh.positions);
+    // The spacing welds at its own tolerance, computed in double: where it is this weld's (the
+    // default options, nearly always), these welded points are its own, and its weld is skipped.
+    s.pointSpacing = pointSpacing(world, s.mesh.positions, tolerance);
     return s;
 }
 

@@ -24,4 +24,11 @@ struct PointSpacingOptions {
 /// widened 4× while most samples find no neighbours within its rings. Deterministic.
 float pointSpacing(const std::vector<Vec3f>& points, const PointSpacingOptions& = {});
 
+/// pointSpacing(points), the same value, for a caller that has welded them already (prepare):
+/// `welded` is weldPositions' output for the points at tolerance `weldedAt`. When that is not the
+/// tolerance pointSpacing welds at (1e-6 of the finite points' box diagonal, in double), or a
+/// point is not finite, it welds them itself.
+float pointSpacing(const std::vector<Vec3f>& points, const std::vector<Vec3f>& welded, float weldedAt,
+                   const PointSpacingOptions& = {});
+
 }  // namespace vantage::engine

@@ -21,6 +21,9 @@ struct Surface {
     Sphere boundingSphere;           // the smallest enclosing sphere
     size_t inputVertices = 0;        // world vertices before welding (instances expanded)
     std::vector<uint32_t> weldedOf;  // #inputVertices: welded vertex of each input vertex
+    // A point cloud's spacing in world units (pointSpacing of its world points), which the
+    // renderer sizes its spheres by (render::SceneFacts); 0 for a mesh.
+    float pointSpacing = 0;
     /// Points and no surface: nothing for the regions of interest, views from the camera prior.
     bool isPointCloud() const { return mesh.triangles.empty() && !mesh.positions.empty(); }
 };
