@@ -1,7 +1,8 @@
 // Load and load + prepare time for every model in ../shared/models (or the folder given by
 // VANTAGE_SHARED_MODELS), one row each, and for generated large files of the mesh formats
 // (a 1 M-triangle binary STL, a 1 M-vertex binary PLY grid, a 1 M-point binary PLY cloud, and
-// the cloud's spacing, which the renderer measures for its points' radius):
+// the cloud's spacing alone, with its own weld; prepare measures it from its welded points, for
+// the renderer's sphere radius, so the cloud's load+prepare row includes it):
 // bench_load [--benchmark_* flags]. Each load row also counts heap_B_per_load, the bytes still
 // allocated after a load per load (glibc's mallinfo2 across the row's timed loop, after one
 // untimed load; 0 unless a loader leaks, give or take the allocator's caches over a few

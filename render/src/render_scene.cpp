@@ -197,7 +197,26 @@ RTCGeometry RenderScene::geometry(const engine::Primitive& prim, const engine::M
     return prim.points ? pointGeometry(prim, toWorld, data) : triangleGeometry(prim, toWorld, data);
 }
 
-RenderScene::RenderScene(const engine::Scene& scene) : scene_(scene) {
+namespace {
+
+/// The one point set of the scene when it is placed by one instance: its primitive and the
+/// instance's transform; none for a scene without points or with several placements of them.
+std::pair<const engine::Primitive*, const engine::Mat4f*> onlyPointSet(const engine::Scene& scene) {
+    std::pair<const engine::Primitive*, const engine::Mat4f*> found{nullptr, nullptr};
+    for (const auto& inst : scene.instances) {
+        if (inst.mesh < 0 || size_t(inst.mesh) >= scene.meshes.size()) continue;
+        for (const auto& prim : scene.meshes[size_t(inst.mesh)].primitives)
+            if (prim.points) {
+                if (found.first) return {nullptr, nullptr};
+                found = {&prim, &inst.transform};
+            }
+    }
+    return found;
+}
+
+}  // namespace
+
+RenderScene::RenderScene(const engine::Scene& scene, const SceneFacts& facts) : scene_(scene) {
     for (int i = 0; i < 256; ++i) srgbToLinear_[size_t(i)] = srgbToLinear(float(i) / 255);
     // Which images hold colour (sRGB) and which data (normals, roughness), for their mip levels.
     std::vector<int> use(scene.images.size(), 0);  // bit 1: colour, bit 2: data
@@ -227,6 +246,8 @@ RenderScene::RenderScene(const engine::Scene& scene) : scene_(scene) {
     for (const auto& inst : scene.instances)
         if (inst.mesh >= 0 && size_t(inst.mesh) < scene.meshes.size()) ++uses[size_t(inst.mesh)];
 
+    const auto onlyPoints = onlyPointSet(scene);
+    const float onlyPointsScale = onlyPoints.second ? uniformScale(*onlyPoints.second) : 0.f;
     meshScenes_.assign(scene.meshes.size(), nullptr);
     geometries_.resize(scene.meshes.size());
     for (size_t m = 0; m < scene.meshes.size(); ++m) {
@@ -240,7 +261,11 @@ RenderScene::RenderScene(const engine::Scene& scene) : scene_(scene) {
                                     mat->occlusionTexture.present() || mat->emissiveTexture.present() || mat->roughnessTexture.present() ||
                                     mat->metallicTexture.present();
             if (prim.points) {
-                const float spacing = engine::pointSpacing(prim.positions);
+                // The caller's world spacing, in the primitive's units (the instance scales
+                // them back); else measured here.
+                const float spacing = onlyPoints.first == &prim && facts.pointSpacing > 0 && onlyPointsScale > 0
+                                          ? facts.pointSpacing / onlyPointsScale
+                                          : engine::pointSpacing(prim.positions);
                 if (!(spacing > 0))
                     throw Error(ErrorCode::Unprocessable, "every point of the point cloud is at the same place: nothing to frame");
                 geoms.back().pointRadius = kPointRadiusPerSpacing * spacing;

@@ -8,6 +8,7 @@
 #include "render_math.hpp"
 
 #include "vantage/engine/core/scene.hpp"
+#include "vantage/render/render.hpp"
 
 #include <embree3/rtcore.h>
 
@@ -40,7 +41,7 @@ struct PixelProjection {
 
 class RenderScene {
   public:
-    explicit RenderScene(const engine::Scene&);
+    explicit RenderScene(const engine::Scene&, const SceneFacts& = {});
     ~RenderScene();
     RenderScene(const RenderScene&) = delete;
     RenderScene& operator=(const RenderScene&) = delete;

@@ -23,13 +23,14 @@ using engine::ErrorCode;
 using engine::isFinite;
 
 struct Renderer::Impl {
-    explicit Impl(const engine::Scene& s) : scene(s), bound(engine::minimalBoundingSphere(scene.framingPoints())) {}
+    Impl(const engine::Scene& s, const SceneFacts& facts)
+        : scene(s, facts), bound(engine::minimalBoundingSphere(scene.framingPoints())) {}
     RenderScene scene;
     const EnergyTables& tables = EnergyTables::shared();
     engine::Sphere bound;
 };
 
-Renderer::Renderer(const engine::Scene& s) : impl_(std::make_unique<Impl>(s)) {}
+Renderer::Renderer(const engine::Scene& s, const SceneFacts& facts) : impl_(std::make_unique<Impl>(s, facts)) {}
 Renderer::~Renderer() = default;
 
 namespace {

@@ -159,7 +159,7 @@ Row runModel(const fs::path& path, const fs::path& root, const fs::path& out, co
             render::Renderer heat(painted);
             row.tiles.push_back({"interest", heat.render(heat.frame(views.views.at(0).direction, ro), ro).image, ""});
         }
-        render::Renderer renderer(scene);
+        render::Renderer renderer(scene, {surface.pointSpacing});
         for (size_t i = 0; i < views.views.size(); ++i) {
             const auto& v = views.views[i];
             row.tiles.push_back({"view " + std::to_string(i + 1) + " gain " + fmt("%.0f%%", 100 * v.interestGain) + " az " +

@@ -179,7 +179,7 @@ api::ThumbnailResult runPipeline(const engine::FileSet& files, const std::string
     if (o.heatmap && points) result.warnings.push_back("heatmap: a point cloud has no regions of interest to paint; none returned");
     const int renders = int(views.views.size()) + (heatmap ? 1 : 0);
     {
-        render::Renderer renderer(scene);
+        render::Renderer renderer(scene, {surface.pointSpacing});  // a point cloud's spacing, measured once
         for (size_t i = 0; i < views.views.size(); ++i) {
             report("render", 0.6f + 0.38f * float(i) / float(renders));
             const auto& v = views.views[i];

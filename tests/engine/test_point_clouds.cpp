@@ -134,6 +134,71 @@ TEST(PointClouds, PrepareGivesTheDistinctPointsAndRefusesOnePlace) {
     }
 }
 
+namespace {
+
+Scene pointScene(std::vector<Vec3f> points, const Mat4f& place = Mat4f::identity()) {
+    Scene scene;
+    Primitive p;
+    p.points = true;
+    p.positions = std::move(points);
+    scene.meshes.push_back({"points", {std::move(p)}});
+    scene.instances.push_back({0, place, false});
+    return scene;
+}
+
+/// The tolerance pointSpacing welds at: 1e-6 of the finite points' box diagonal, in double.
+float spacingTolerance(const std::vector<Vec3f>& points) {
+    Bounds3f box;
+    for (const Vec3f& q : points)
+        if (isFinite(q)) box.add(q);
+    const Vec3f d = box.diagonal();
+    return float(1e-6 * std::sqrt(double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z));
+}
+
+}  // namespace
+
+TEST(PointClouds, PrepareMeasuresTheSpacingTheRendererMeasuredBefore) {
+    // The renderer sized its spheres by pointSpacing of the primitive's positions; prepare now
+    // measures it once, from its own welded points, and must give the same value: exactly
+    // for a cloud placed by the identity (every PLY, OFF and OBJ), with duplicates, −0 and
+    // both code paths (every pair, the cell grid).
+    std::vector<Vec3f> dense = tiltedGrid(120, 0.25f);
+    for (size_t i = 0; i < dense.size(); i += 7) dense.push_back(dense[i]);
+    for (auto& q : dense)
+        if (std::fabs(q.z) < 0.3f) q.z = -0.f;
+    for (const auto& points : {tiltedGrid(30, 0.5f), tiltedGrid(300, 0.25f), dense}) {
+        SCOPED_TRACE(points.size());
+        const Surface s = prepare(pointScene(points));
+        EXPECT_EQ(s.pointSpacing, pointSpacing(points));
+        EXPECT_GT(s.pointSpacing, 0.f);
+    }
+    EXPECT_NEAR(prepare(pointScene(tiltedGrid(300, 0.25f))).pointSpacing, 0.25f, 1e-4f);
+    // Scaled by its instance (normalizeScale does this to a cloud at 1e-6 units): in world
+    // units, as pointSpacing of the world points; the renderer divides by the scale again.
+    Mat4f tiny = Mat4f::identity();
+    for (int k = 0; k < 3; ++k) tiny(k, k) = 1e-3f;
+    const Surface scaled = prepare(pointScene(tiltedGrid(300, 0.25f), tiny));
+    std::vector<Vec3f> world;
+    for (const Vec3f& q : tiltedGrid(300, 0.25f)) world.push_back(transformPoint(tiny, q));
+    EXPECT_EQ(scaled.pointSpacing, pointSpacing(world));
+    EXPECT_NEAR(scaled.pointSpacing, 1e-3f * pointSpacing(tiltedGrid(300, 0.25f)), 1e-9f);
+    // Another weld tolerance: the spacing welds at its own, as before.
+    PrepareOptions coarse;
+    coarse.weldTolerance = 1e-3f;
+    EXPECT_EQ(prepare(pointScene(dense), coarse).pointSpacing, pointSpacing(dense));
+    // And pointSpacing given welded points at another tolerance, or with a point not finite,
+    // welds them itself.
+    std::vector<Vec3f> welded;
+    weldPositions(dense, 0.3f, welded);
+    EXPECT_EQ(pointSpacing(dense, welded, 0.3f), pointSpacing(dense));
+    std::vector<Vec3f> withNan = dense;
+    withNan.push_back({NAN, 0, 0});
+    weldPositions(withNan, spacingTolerance(dense), welded);
+    EXPECT_EQ(pointSpacing(withNan, welded, spacingTolerance(dense)), pointSpacing(dense));
+    // A mesh has none.
+    EXPECT_EQ(prepare(loadText("m.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")).pointSpacing, 0.f);
+}
+
 TEST(PointClouds, AMeshDropsTheVerticesNoFaceUsesWithAWarning) {
     Scene obj = loadText("m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 7 7 7\nv 8 8 8\nf 1 2 3\n");
     EXPECT_EQ(obj.storedVertexCount(), 3u);

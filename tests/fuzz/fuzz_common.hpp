@@ -4,7 +4,6 @@
 
 #include "vantage/engine/core/error.hpp"
 #include "vantage/engine/load/load.hpp"
-#include "vantage/engine/mesh/point_spacing.hpp"
 #include "vantage/engine/mesh/prepare.hpp"
 
 #include <cstdint>
@@ -47,8 +46,7 @@ inline void loadAndPrepare(const char* name, const uint8_t* data, size_t size) {
     }
     try {
         engine::Scene scene = engine::loadScene(files, name, fuzzLimits());
-        engine::Surface surface = engine::prepare(scene);
-        if (surface.isPointCloud()) (void)engine::pointSpacing(surface.mesh.positions);
+        (void)engine::prepare(scene);  // a point cloud's spacing too
     } catch (const engine::Error&) {
     }
 }

@@ -125,6 +125,28 @@ TEST(RenderPoints, TheSameCloudRendersTheSameBytes) {
     EXPECT_EQ(a.render(a.frame({1, 1, 1}, o), o).image.rgba, b.render(b.frame({1, 1, 1}, o), o).image.rgba);
 }
 
+TEST(RenderPoints, TheSpacingPrepareCarriesGivesTheRadiusMeasuredBefore) {
+    // The pipeline hands the renderer prepare's spacing instead of having it measured again:
+    // the same radius, so the same bytes as the renderer measuring it itself.
+    engine::Scene scene = spherePoints(3000, {0.5f, -1, 2}, true);
+    const engine::Surface surface = engine::prepare(scene);
+    ASSERT_GT(surface.pointSpacing, 0.f);
+    render::RenderOptions o = uniformSky(32);
+    auto image = [&](const engine::Scene& sc, const render::SceneFacts& facts) {
+        render::Renderer r(sc, facts);
+        return r.render(r.frame({0.2f, 0.3f, 1}, o), o).image.rgba;
+    };
+    const auto measured = image(scene, {});
+    EXPECT_TRUE(image(scene, {surface.pointSpacing}) == measured);
+    // The facts are used: twice the spacing draws larger spheres.
+    EXPECT_FALSE(image(scene, {2 * surface.pointSpacing}) == measured);
+    // Two point sets: each one's own spacing is measured, whatever the facts say.
+    engine::Scene two = scene;
+    two.meshes[0].primitives.push_back(two.meshes[0].primitives[0]);
+    for (auto& q : two.meshes[0].primitives[1].positions) q = q + Vec3f{3, 0, 0};
+    EXPECT_TRUE(image(two, {10 * surface.pointSpacing}) == image(two, {}));
+}
+
 TEST(RenderPoints, ACloudAtOnePlaceIsRefusedNotDrawn) {
     engine::Scene scene = spherePoints(1, {0, 0, 0}, false);
     try {
@@ -171,6 +193,11 @@ TEST(RenderPoints, EverySharedPointCloudRendersFramed) {
         ASSERT_FALSE(views.views.empty());
         render::Renderer r(scene);
         render::RenderOptions o = uniformSky(32);
+        {  // the spacing prepare carries gives the radius the renderer measures (the same bytes)
+            render::Renderer carried(scene, {s.pointSpacing});
+            const render::CameraView cam = r.frame(views.views[0].direction, o);
+            EXPECT_TRUE(carried.render(cam, o).image.rgba == r.render(cam, o).image.rgba);
+        }
         for (const auto& v : views.views) {
             render::RenderResult result = r.render(r.frame(v.direction, o), o);
             float covered = 0, border = 0;

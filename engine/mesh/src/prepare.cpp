@@ -86,25 +86,23 @@ class CellTable {
     size_t mask_ = 0, used_ = 0;
 };
 
-/// A direct-mapped cache of recently welded positions, by their bits. A position bit-equal to
-/// an earlier input's welds to the same vertex: the cells it probes are the same, and the only
-/// welded vertices added since have larger indices (the smallest match wins) or are itself.
-/// So a hit skips the cell probes exactly; STL's shared corners, a few facets apart, mostly hit.
+/// A direct-mapped cache of recent positions by their bits, each with the index of its first
+/// occurrence: most of an STL's corners (a vertex's six, a few facets apart) are found in it.
 class RecentPositions {
   public:
-    static constexpr size_t kSize = size_t(1) << 14;  // 256 KB: in L2 beside the table's hot part
+    static constexpr size_t kSize = size_t(1) << 14;  // 256 KB: in L2
     RecentPositions() : entries_(kSize) {}
-    /// The welded vertex of a bit-equal earlier position, or UINT32_MAX.
+    /// The index of a bit-equal earlier position, or UINT32_MAX.
     uint32_t find(const Vec3f& p) const {
         const Entry& e = entries_[indexOf(p)];
-        return e.welded != UINT32_MAX && std::memcmp(&e.p, &p, sizeof p) == 0 ? e.welded : UINT32_MAX;
+        return e.index != UINT32_MAX && std::memcmp(&e.p, &p, sizeof p) == 0 ? e.index : UINT32_MAX;
     }
-    void remember(const Vec3f& p, uint32_t welded) { entries_[indexOf(p)] = {p, welded}; }
+    void remember(const Vec3f& p, uint32_t index) { entries_[indexOf(p)] = {p, index}; }
 
   private:
     struct Entry {
         Vec3f p;
-        uint32_t welded = UINT32_MAX;
+        uint32_t index = UINT32_MAX;
     };
     static size_t indexOf(const Vec3f& p) {
         uint32_t b[3];
@@ -116,13 +114,39 @@ class RecentPositions {
     std::vector<Entry> entries_;
 };
 
+/// Per position, an earlier position with the same bits (by the recent-positions cache), or
+/// itself. Such a position welds to what that one welded to: the cells it probes are the same,
+/// and the only welded vertices added since have larger indices (the smallest match wins) or
+/// are that one's. Not for a non-finite position, which welds to nothing. While it pays: when fewer than 1 in 8 of the first 16,384 positions repeat
+/// (a point cloud's never do), the rest are their own (which changes no result).
+std::vector<uint32_t> repeatsOf(const std::vector<Vec3f>& positions) {
+    std::vector<uint32_t> same(positions.size());
+    RecentPositions recent;
+    constexpr size_t kTrial = size_t(1) << 14;
+    size_t hits = 0;
+    for (size_t i = 0; i < positions.size(); ++i) {
+        same[i] = uint32_t(i);
+        if (!isFinite(positions[i])) continue;  // each its own vertex, even with the same bits
+        if (i < kTrial || 8 * hits >= kTrial) {
+            if (uint32_t seen = recent.find(positions[i]); seen != UINT32_MAX) {
+                same[i] = seen;
+                hits += i < kTrial;
+            } else {
+                recent.remember(positions[i], uint32_t(i));
+            }
+        }
+    }
+    return same;
+}
+
 /// Per position, the first of its isolated group, or kNotIsolated. A group is the positions
 /// of a block of cells when they all have the same bits and the blocks around it are empty:
 /// then nothing else lies within the 27 cells around them (a match lies in a position's own
 /// cell or a neighbour, and so does any position it could be the match of). Its first position
 /// is a welded vertex of its own, the others weld to it (at distance 0, the only candidate),
 /// and leaving them out of the cell table changes no other match. A point cloud's positions
-/// are mostly groups of one, an STL's corners groups of about six. Non-finite positions lead
+/// are mostly groups of one (an STL's corners too, once their repeats are set aside by
+/// repeatsOf). Only positions that are their own first (same[i] == i) are grouped; non-finite ones lead
 /// themselves (they weld to nothing). Blocks are m³ cells, m a power of two (the cells around
 /// a cell lie in the blocks around its block): the largest that keeps blocks under an eighth
 /// of a surface's spacing (diagonal / √n), or larger where a block key and an index need it to
@@ -132,10 +156,10 @@ class RecentPositions {
 /// cell table. Empty when nothing packs (every position goes to the table).
 constexpr uint32_t kNotIsolated = UINT32_MAX;
 
-std::vector<uint32_t> isolatedGroups(const std::vector<Vec3f>& positions, double inv) {
+std::vector<uint32_t> isolatedGroups(const std::vector<Vec3f>& positions, const std::vector<uint32_t>& same, double inv) {
     const size_t n = positions.size();
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    for (const Vec3f& p : positions) {
+    for (const Vec3f& p : positions) {  // a repeat's cell is its first's
         if (!isFinite(p)) continue;
         const double c[3] = {std::floor(p.x * inv), std::floor(p.y * inv), std::floor(p.z * inv)};  // the weld's cells
         for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], c[k]), hi[k] = std::max(hi[k], c[k]);
@@ -154,14 +178,17 @@ std::vector<uint32_t> isolatedGroups(const std::vector<Vec3f>& positions, double
     if (keyBits(m) + indexBits > 63) return {};
     const uint64_t ny = uint64_t(spanOf(1, m)), nz = uint64_t(spanOf(2, m));
     const double base[3] = {std::floor(lo[0] / m) - 1, std::floor(lo[1] / m) - 1, std::floor(lo[2] / m) - 1};
+    // Only the positions that are their own first: a repeat has its first's cell and bits, so
+    // the groups are the same without them (they follow their first in weldPositions).
     std::vector<uint64_t> sorted;  // block key << indexBits | index
     sorted.reserve(n);
+    const double perBlock = 1 / m;  // exact: m is a power of two
     for (size_t i = 0; i < n; ++i) {
         const Vec3f& p = positions[i];
-        if (!isFinite(p)) continue;
+        if (!isFinite(p) || same[i] != i) continue;
         const double c[3] = {std::floor(p.x * inv), std::floor(p.y * inv), std::floor(p.z * inv)};
-        const uint64_t x = uint64_t(std::floor(c[0] / m) - base[0]), y = uint64_t(std::floor(c[1] / m) - base[1]),
-                       z = uint64_t(std::floor(c[2] / m) - base[2]);
+        const uint64_t x = uint64_t(std::floor(c[0] * perBlock) - base[0]), y = uint64_t(std::floor(c[1] * perBlock) - base[1]),
+                       z = uint64_t(std::floor(c[2] * perBlock) - base[2]);
         sorted.push_back(((x * ny + y) * nz + z) << indexBits | i);
     }
     // By key only: the values were pushed in index order, and the sort is stable.
@@ -239,55 +266,45 @@ std::vector<uint32_t> weldPositions(const std::vector<Vec3f>& positions, float t
         probe.ready = true;
         return probe;
     };
-    // Most positions of a large model are in isolated groups, which skip the table.
-    const std::vector<uint32_t> lead = positions.size() >= 4096 ? isolatedGroups(positions, inv) : std::vector<uint32_t>{};
+    // Repeats follow their first; most other positions of a large model are in isolated groups;
+    // only the rest go through the cell table.
+    const std::vector<uint32_t> same = repeatsOf(positions);
+    const std::vector<uint32_t> lead = positions.size() >= 4096 ? isolatedGroups(positions, same, inv) : std::vector<uint32_t>{};
     auto grouped = [&lead](size_t i) { return !lead.empty() && lead[i] != kNotIsolated; };
+    auto probed = [&](size_t i) { return same[i] == i && !grouped(i) && isFinite(positions[i]); };
     CellTable head;
-    RecentPositions recent;
     std::vector<uint32_t> next;
     // Every cell the point this far ahead will probe is fetched while this one is welded: the
     // table outgrows the cache on a million distinct points, and its misses (the neighbour
-    // cells' most of all) were half the weld's time when paid one by one. A position the
-    // recent-positions cache holds needs no cells; one it lost by then is probed unfetched.
+    // cells' most of all) were half the weld's time when paid one by one.
     constexpr size_t kAhead = 16;
     std::array<CellProbe, kAhead> ahead{};  // ring: the probe of point i sits at i % kAhead
-    // The cache is consulted while it pays: when fewer than 1 in 8 of the first kTrial
-    // positions hit it (a point cloud's positions are all distinct), it is left out, which
-    // changes no result (a hit gives what the probes would).
-    constexpr size_t kTrial = size_t(1) << 14;
-    size_t tried = 0, hits = 0;
-    bool useRecent = true;
     auto lookAhead = [&](size_t j) {
         CellProbe& slot = ahead[j % kAhead];
         slot.ready = false;
-        if (j >= positions.size() || grouped(j) || !isFinite(positions[j]) || (useRecent && recent.find(positions[j]) != UINT32_MAX)) return;
+        if (j >= positions.size() || !probed(j)) return;
         slot = probeOf(positions[j]);
         for (int k = 0; k < slot.count; ++k) head.prefetch(slot.keys[size_t(k)]);
     };
     for (size_t j = 0; j < kAhead; ++j) lookAhead(j);
     for (size_t i = 0; i < positions.size(); ++i) {
-        const CellProbe fetched = ahead[i % kAhead];
+        const CellProbe probe = ahead[i % kAhead];
         lookAhead(i + kAhead);
         const Vec3f& p = positions[i];
+        if (same[i] != i) {  // a repeat of an earlier position
+            of[i] = of[same[i]];
+            continue;
+        }
         if (grouped(i) && lead[i] != i) {  // the group's first came before
             of[i] = of[lead[i]];
             continue;
         }
-        if (grouped(i) || !isFinite(p)) {  // matches nothing (a NaN's distances are NaN), and nothing matches it
+        if (!probe.ready) {  // a group's first, or not finite: matches nothing (a NaN's distances are NaN), and nothing matches it
             of[i] = uint32_t(welded.size());
             welded.push_back(p);
             next.push_back(UINT32_MAX);
             continue;
         }
-        if (useRecent) {
-            if (uint32_t seen = recent.find(p); seen != UINT32_MAX) {
-                of[i] = seen;
-                ++hits;
-                continue;
-            }
-            if (++tried == kTrial && 8 * hits < tried + hits) useRecent = false;
-        }
-        const CellProbe probe = fetched.ready ? fetched : probeOf(p);
         uint32_t match = UINT32_MAX;
         for (int k = 0; k < probe.count; ++k)
             for (uint32_t w = head.find(probe.keys[size_t(k)]); w != UINT32_MAX; w = next[w]) {
@@ -300,7 +317,6 @@ std::vector<uint32_t> weldPositions(const std::vector<Vec3f>& positions, float t
             next.push_back(head.push(probe.keys[0], match));
         }
         of[i] = match;
-        if (useRecent) recent.remember(p, match);
     }
     return of;
 }

@@ -98,11 +98,21 @@ struct RenderResult {
     CameraView camera;
 };
 
+/// What the caller has measured of the scene already (engine::prepare's Surface), so that the
+/// renderer does not measure it again.
+struct SceneFacts {
+    // The spacing of the scene's points in world units (engine::Surface::pointSpacing). Their
+    // spheres' radius follows from it when the scene has one point set placed once (every PLY,
+    // OFF and OBJ point cloud). 0 (the default), or any other scene: each point set's spacing
+    // is measured (engine::pointSpacing), in its own units.
+    float pointSpacing = 0;
+};
+
 /// The scene's BVH (Embree instances of per-mesh scenes) and its materials. The scene must
 /// outlive the renderer. Rendering is deterministic: the same bytes for any thread count.
 class Renderer {
   public:
-    explicit Renderer(const engine::Scene&);
+    explicit Renderer(const engine::Scene&, const SceneFacts& = {});
     ~Renderer();
     Renderer(const Renderer&) = delete;
     Renderer& operator=(const Renderer&) = delete;
