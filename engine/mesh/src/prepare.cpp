@@ -167,6 +167,10 @@ std::vector<uint32_t> isolatedGroups(const std::vector<Vec3f>& positions, const 
     std::vector<uint32_t> lead(n);
     for (size_t i = 0; i < n; ++i) lead[i] = uint32_t(i);
     if (!(lo[0] <= hi[0])) return lead;  // nothing finite
+    // Cell coordinates past 2^52 are not every integer, and their differences not exact in
+    // double: such a model (1e11 diagonals from the origin) goes to the table, as before.
+    for (int k = 0; k < 3; ++k)
+        if (!(std::fabs(lo[k]) < 0x1p52 && std::fabs(hi[k]) < 0x1p52)) return {};
     const double diagonal = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
     const int indexBits = bitsFor(n);
     double m = 1;
