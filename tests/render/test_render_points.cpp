@@ -2,6 +2,8 @@
 // projects and leave the rest background; their colours survive; the image is deterministic;
 // a cloud at one place is refused; the shared point clouds all render. Skips the shared part
 // with a message when ../shared is absent.
+#include "mesh_builders.hpp"
+
 #include "vantage/engine/core/error.hpp"
 #include "vantage/engine/load/load.hpp"
 #include "vantage/engine/mesh/prepare.hpp"
@@ -97,6 +99,36 @@ TEST(RenderPoints, PointsOnASphereCoverWhereTheSphereProjects) {
         if (result.image.rgba[4 * i + 3] > 0.99f) sum += result.image.rgba[4 * i];
     EXPECT_GT(sum / double(inside), 0.2);
     EXPECT_LT(sum / double(inside), 1.2);
+}
+
+TEST(RenderPoints, ACloudSampledFromASurfaceCoversWhatTheSurfaceDoes) {
+    // The vertices of a bumpy sphere (2,562, about one edge apart) as a point cloud, against the
+    // mesh itself, from the same camera: the covered pixels agree but for the rim.
+    const engine::TriangleMesh mesh =
+        vantage::test::displacedSphere(4, [](Vec3f p) { return 1 + 0.25f * vantage::test::bump(p, {0, 1, 0}, 1, 0.5f); });
+    engine::Scene surface;
+    engine::Primitive tri;
+    tri.positions = mesh.positions, tri.triangles = mesh.triangles;
+    surface.meshes.push_back({"mesh", {tri}});
+    surface.instances.push_back({0, engine::Mat4f::identity(), false});
+    engine::Scene cloud = surface;
+    cloud.meshes[0].primitives[0].triangles.clear();
+    cloud.meshes[0].primitives[0].points = true;
+    render::RenderOptions o = uniformSky(64);
+    render::Renderer meshRenderer(surface), cloudRenderer(cloud);
+    const render::CameraView cam = meshRenderer.frame({0.3f, 0.5f, 1}, o);
+    const render::FloatImage a = meshRenderer.render(cam, o).image, b = cloudRenderer.render(cam, o).image;
+    size_t both = 0, either = 0, meshCovered = 0, cloudCovered = 0;
+    for (int y = 0; y < o.height; ++y)
+        for (int x = 0; x < o.width; ++x) {
+            const bool m = alphaAt(a, x, y) > 0.5f, c = alphaAt(b, x, y) > 0.5f;
+            both += m && c, either += m || c, meshCovered += m, cloudCovered += c;
+        }
+    // The disagreement is a band about a pixel wide at the silhouette: the spheres reach 0.75
+    // spacing past it (2534 pixels covered by either, 2276 by both, when written).
+    EXPECT_GT(meshCovered, 1000u);
+    EXPECT_NEAR(double(cloudCovered) / double(meshCovered), 1.0, 0.1) << cloudCovered << " against " << meshCovered;
+    EXPECT_GT(double(both) / double(either), 0.85) << both << " of " << either << " pixels covered by both";
 }
 
 TEST(RenderPoints, ColoursOfThePointsReachTheImage) {

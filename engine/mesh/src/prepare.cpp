@@ -433,6 +433,8 @@ Surface prepare(const Scene& scene, const PrepareOptions& options) {
 
     // Keep only triangles that are still triangles, and only the vertices they use.
     std::vector<uint32_t> compact(welded.size(), UINT32_MAX);
+    s.mesh.positions.reserve(welded.size());
+    s.mesh.triangles.reserve(triangles.size());
     for (const auto& t : triangles) {
         uint32_t a = weldedOf[t[0]], b = weldedOf[t[1]], c = weldedOf[t[2]];
         if (a == b || b == c || a == c) continue;
