@@ -125,9 +125,11 @@ TEST(RenderPoints, ACloudSampledFromASurfaceCoversWhatTheSurfaceDoes) {
             both += m && c, either += m || c, meshCovered += m, cloudCovered += c;
         }
     // The disagreement is a band about a pixel wide at the silhouette: the spheres reach 0.75
-    // spacing past it (2534 pixels covered by either, 2276 by both, when written).
+    // spacing past it (when written: 2276 pixels covered by the mesh, 2534 by the cloud and
+    // 2276 by both, 11 % more), and the cloud leaves no hole inside it.
     EXPECT_GT(meshCovered, 1000u);
-    EXPECT_NEAR(double(cloudCovered) / double(meshCovered), 1.0, 0.1) << cloudCovered << " against " << meshCovered;
+    EXPECT_GE(cloudCovered, meshCovered) << cloudCovered << " against " << meshCovered;
+    EXPECT_LT(double(cloudCovered) / double(meshCovered), 1.2) << cloudCovered << " against " << meshCovered;
     EXPECT_GT(double(both) / double(either), 0.85) << both << " of " << either << " pixels covered by both";
 }
 
