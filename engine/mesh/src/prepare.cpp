@@ -114,11 +114,12 @@ class RecentPositions {
     std::vector<Entry> entries_;
 };
 
-/// Per position, an earlier position with the same bits (by the recent-positions cache), or
-/// itself. Such a position welds to what that one welded to: the cells it probes are the same,
-/// and the only welded vertices added since have larger indices (the smallest match wins) or
-/// are that one's. Not for a non-finite position, which welds to nothing. While it pays: when fewer than 1 in 8 of the first 16,384 positions repeat
-/// (a point cloud's never do), the rest are their own (which changes no result).
+/// Per position, the first earlier position with the same bits (by the recent-positions
+/// cache), or itself. Such a position welds to what that one welded to: the cells it probes are
+/// the same, and the only welded vertices added since have larger indices (the smallest match
+/// wins) or are that one's. Not for a non-finite position, which welds to nothing. While it
+/// pays: when fewer than 1 in 8 of the first 16,384 positions repeat (a point cloud's never
+/// do), the rest are their own (which changes no result).
 std::vector<uint32_t> repeatsOf(const std::vector<Vec3f>& positions) {
     std::vector<uint32_t> same(positions.size());
     RecentPositions recent;
