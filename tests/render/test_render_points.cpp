@@ -2,6 +2,8 @@
 // projects and leave the rest background; their colours survive; the image is deterministic;
 // a cloud at one place is refused; the shared point clouds all render. Skips the shared part
 // with a message when ../shared is absent.
+#include "mesh_builders.hpp"
+
 #include "vantage/engine/core/error.hpp"
 #include "vantage/engine/load/load.hpp"
 #include "vantage/engine/mesh/prepare.hpp"
@@ -99,6 +101,38 @@ TEST(RenderPoints, PointsOnASphereCoverWhereTheSphereProjects) {
     EXPECT_LT(sum / double(inside), 1.2);
 }
 
+TEST(RenderPoints, ACloudSampledFromASurfaceCoversWhatTheSurfaceDoes) {
+    // The vertices of a bumpy sphere (2,562, about one edge apart) as a point cloud, against the
+    // mesh itself, from the same camera: the covered pixels agree but for the rim.
+    const engine::TriangleMesh mesh =
+        vantage::test::displacedSphere(4, [](Vec3f p) { return 1 + 0.25f * vantage::test::bump(p, {0, 1, 0}, 1, 0.5f); });
+    engine::Scene surface;
+    engine::Primitive tri;
+    tri.positions = mesh.positions, tri.triangles = mesh.triangles;
+    surface.meshes.push_back({"mesh", {tri}});
+    surface.instances.push_back({0, engine::Mat4f::identity(), false});
+    engine::Scene cloud = surface;
+    cloud.meshes[0].primitives[0].triangles.clear();
+    cloud.meshes[0].primitives[0].points = true;
+    render::RenderOptions o = uniformSky(64);
+    render::Renderer meshRenderer(surface), cloudRenderer(cloud);
+    const render::CameraView cam = meshRenderer.frame({0.3f, 0.5f, 1}, o);
+    const render::FloatImage a = meshRenderer.render(cam, o).image, b = cloudRenderer.render(cam, o).image;
+    size_t both = 0, either = 0, meshCovered = 0, cloudCovered = 0;
+    for (int y = 0; y < o.height; ++y)
+        for (int x = 0; x < o.width; ++x) {
+            const bool m = alphaAt(a, x, y) > 0.5f, c = alphaAt(b, x, y) > 0.5f;
+            both += m && c, either += m || c, meshCovered += m, cloudCovered += c;
+        }
+    // The disagreement is a band about a pixel wide at the silhouette: the spheres reach 0.75
+    // spacing past it (when written: 2276 pixels covered by the mesh, 2534 by the cloud and
+    // 2276 by both, 11 % more), and the cloud leaves no hole inside it.
+    EXPECT_GT(meshCovered, 1000u);
+    EXPECT_GE(cloudCovered, meshCovered) << cloudCovered << " against " << meshCovered;
+    EXPECT_LT(double(cloudCovered) / double(meshCovered), 1.2) << cloudCovered << " against " << meshCovered;
+    EXPECT_GT(double(both) / double(either), 0.85) << both << " of " << either << " pixels covered by both";
+}
+
 TEST(RenderPoints, ColoursOfThePointsReachTheImage) {
     engine::Scene scene = spherePoints(4000, {0, 0, 0}, true);
     render::Renderer r(scene);
@@ -123,6 +157,28 @@ TEST(RenderPoints, TheSameCloudRendersTheSameBytes) {
     render::RenderOptions o = uniformSky(32);
     render::Renderer a(scene), b(scene);
     EXPECT_EQ(a.render(a.frame({1, 1, 1}, o), o).image.rgba, b.render(b.frame({1, 1, 1}, o), o).image.rgba);
+}
+
+TEST(RenderPoints, TheSpacingPrepareCarriesGivesTheRadiusMeasuredBefore) {
+    // The pipeline hands the renderer prepare's spacing instead of having it measured again:
+    // the same radius, so the same bytes as the renderer measuring it itself.
+    engine::Scene scene = spherePoints(3000, {0.5f, -1, 2}, true);
+    const engine::Surface surface = engine::prepare(scene);
+    ASSERT_GT(surface.pointSpacing, 0.f);
+    render::RenderOptions o = uniformSky(32);
+    auto image = [&](const engine::Scene& sc, const render::SceneFacts& facts) {
+        render::Renderer r(sc, facts);
+        return r.render(r.frame({0.2f, 0.3f, 1}, o), o).image.rgba;
+    };
+    const auto measured = image(scene, {});
+    EXPECT_TRUE(image(scene, {surface.pointSpacing}) == measured);
+    // The facts are used: twice the spacing draws larger spheres.
+    EXPECT_FALSE(image(scene, {2 * surface.pointSpacing}) == measured);
+    // Two point sets: each one's own spacing is measured, whatever the facts say.
+    engine::Scene two = scene;
+    two.meshes[0].primitives.push_back(two.meshes[0].primitives[0]);
+    for (auto& q : two.meshes[0].primitives[1].positions) q = q + Vec3f{3, 0, 0};
+    EXPECT_TRUE(image(two, {10 * surface.pointSpacing}) == image(two, {}));
 }
 
 TEST(RenderPoints, ACloudAtOnePlaceIsRefusedNotDrawn) {
@@ -171,6 +227,11 @@ TEST(RenderPoints, EverySharedPointCloudRendersFramed) {
         ASSERT_FALSE(views.views.empty());
         render::Renderer r(scene);
         render::RenderOptions o = uniformSky(32);
+        {  // the spacing prepare carries gives the radius the renderer measures (the same bytes)
+            render::Renderer carried(scene, {s.pointSpacing});
+            const render::CameraView cam = r.frame(views.views[0].direction, o);
+            EXPECT_TRUE(carried.render(cam, o).image.rgba == r.render(cam, o).image.rgba);
+        }
         for (const auto& v : views.views) {
             render::RenderResult result = r.render(r.frame(v.direction, o), o);
             float covered = 0, border = 0;

@@ -3,6 +3,9 @@
 #include "vantage/engine/mesh/prepare.hpp"
 
 #include "vantage/engine/core/error.hpp"
+#include "vantage/engine/mesh/point_spacing.hpp"
+
+#include "radix_sort.hpp"
 
 #include <algorithm>
 #include <array>
@@ -83,25 +86,23 @@ class CellTable {
     size_t mask_ = 0, used_ = 0;
 };
 
-/// A direct-mapped cache of recently welded positions, by their bits. A position bit-equal to
-/// an earlier input's welds to the same vertex: the cells it probes are the same, and the only
-/// welded vertices added since have larger indices (the smallest match wins) or are itself.
-/// So a hit skips the cell probes exactly; STL's shared corners, a few facets apart, mostly hit.
+/// A direct-mapped cache of recent positions by their bits, each with the index of its first
+/// occurrence: most of an STL's corners (a vertex's six, a few facets apart) are found in it.
 class RecentPositions {
   public:
-    static constexpr size_t kSize = size_t(1) << 14;  // 256 KB: in L2 beside the table's hot part
+    static constexpr size_t kSize = size_t(1) << 14;  // 256 KB: in L2
     RecentPositions() : entries_(kSize) {}
-    /// The welded vertex of a bit-equal earlier position, or UINT32_MAX.
+    /// The index of a bit-equal earlier position, or UINT32_MAX.
     uint32_t find(const Vec3f& p) const {
         const Entry& e = entries_[indexOf(p)];
-        return e.welded != UINT32_MAX && std::memcmp(&e.p, &p, sizeof p) == 0 ? e.welded : UINT32_MAX;
+        return e.index != UINT32_MAX && std::memcmp(&e.p, &p, sizeof p) == 0 ? e.index : UINT32_MAX;
     }
-    void remember(const Vec3f& p, uint32_t welded) { entries_[indexOf(p)] = {p, welded}; }
+    void remember(const Vec3f& p, uint32_t index) { entries_[indexOf(p)] = {p, index}; }
 
   private:
     struct Entry {
         Vec3f p;
-        uint32_t welded = UINT32_MAX;
+        uint32_t index = UINT32_MAX;
     };
     static size_t indexOf(const Vec3f& p) {
         uint32_t b[3];
@@ -113,67 +114,214 @@ class RecentPositions {
     std::vector<Entry> entries_;
 };
 
+/// Per position, the first earlier position with the same bits (by the recent-positions
+/// cache), or itself. Such a position welds to what that one welded to: the cells it probes are
+/// the same, and the only welded vertices added since have larger indices (the smallest match
+/// wins) or are that one's. Not for a non-finite position, which welds to nothing. While it
+/// pays: when fewer than 1 in 8 of the first 16,384 positions repeat (a point cloud's never
+/// do), the rest are their own (which changes no result).
+std::vector<uint32_t> repeatsOf(const std::vector<Vec3f>& positions) {
+    std::vector<uint32_t> same(positions.size());
+    RecentPositions recent;
+    constexpr size_t kTrial = size_t(1) << 14;
+    size_t hits = 0;
+    for (size_t i = 0; i < positions.size(); ++i) {
+        same[i] = uint32_t(i);
+        if (!isFinite(positions[i])) continue;  // each its own vertex, even with the same bits
+        if (i < kTrial || 8 * hits >= kTrial) {
+            if (uint32_t seen = recent.find(positions[i]); seen != UINT32_MAX) {
+                same[i] = seen;
+                hits += i < kTrial;
+            } else {
+                recent.remember(positions[i], uint32_t(i));
+            }
+        }
+    }
+    return same;
+}
+
+/// Per position, the first of its isolated group, or kNotIsolated. A group is the positions
+/// of a block of cells when they all have the same bits and the blocks around it are empty:
+/// then nothing else lies within the 27 cells around them (a match lies in a position's own
+/// cell or a neighbour, and so does any position it could be the match of). Its first position
+/// is a welded vertex of its own, the others weld to it (at distance 0, the only candidate),
+/// and leaving them out of the cell table changes no other match. A point cloud's positions
+/// are mostly groups of one (an STL's corners too, once their repeats are set aside by
+/// repeatsOf). Only positions that are their own first (same[i] == i) are grouped; non-finite ones lead
+/// themselves (they weld to nothing). Blocks are m³ cells, m a power of two (the cells around
+/// a cell lie in the blocks around its block): the largest that keeps blocks under an eighth
+/// of a surface's spacing (diagonal / √n), or larger where a block key and an index need it to
+/// pack into 63 bits. The packed values are radix-sorted, and for each block the 9 rows of 3
+/// neighbour keys (x ± 1, y ± 1, z − 1..z + 1) are ranges at fixed offsets from its key, which
+/// 9 cursors walk in order: a few streaming passes instead of a million cache misses in the
+/// cell table. Empty when nothing packs (every position goes to the table).
+constexpr uint32_t kNotIsolated = UINT32_MAX;
+
+std::vector<uint32_t> isolatedGroups(const std::vector<Vec3f>& positions, const std::vector<uint32_t>& same, double inv) {
+    const size_t n = positions.size();
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (const Vec3f& p : positions) {  // a repeat's cell is its first's
+        if (!isFinite(p)) continue;
+        const double c[3] = {std::floor(p.x * inv), std::floor(p.y * inv), std::floor(p.z * inv)};  // the weld's cells
+        for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], c[k]), hi[k] = std::max(hi[k], c[k]);
+    }
+    std::vector<uint32_t> lead(n);
+    for (size_t i = 0; i < n; ++i) lead[i] = uint32_t(i);
+    if (!(lo[0] <= hi[0])) return lead;  // nothing finite
+    // Cell coordinates past 2^52 are not every integer, and their differences not exact in
+    // double: such a model (1e11 diagonals from the origin) goes to the table, as before.
+    for (int k = 0; k < 3; ++k)
+        if (!(std::fabs(lo[k]) < 0x1p52 && std::fabs(hi[k]) < 0x1p52)) return {};
+    const double diagonal = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    const int indexBits = bitsFor(n);
+    double m = 1;
+    while (2 * m <= diagonal / std::sqrt(double(n)) / 8) m *= 2;
+    // Blocks per axis, with one block of room on each side for the neighbours' keys.
+    auto spanOf = [&](int k, double m) { return std::floor(hi[k] / m) - std::floor(lo[k] / m) + 3; };
+    auto keyBits = [&](double m) { return std::log2(spanOf(0, m)) + std::log2(spanOf(1, m)) + std::log2(spanOf(2, m)); };
+    while (keyBits(m) + indexBits > 63 && m < 0x1p40) m *= 2;
+    if (keyBits(m) + indexBits > 63) return {};
+    const uint64_t ny = uint64_t(spanOf(1, m)), nz = uint64_t(spanOf(2, m));
+    const double base[3] = {std::floor(lo[0] / m) - 1, std::floor(lo[1] / m) - 1, std::floor(lo[2] / m) - 1};
+    // Only the positions that are their own first: a repeat has its first's cell and bits, so
+    // the groups are the same without them (they follow their first in weldPositions).
+    std::vector<uint64_t> sorted;  // block key << indexBits | index
+    sorted.reserve(n);
+    const double perBlock = 1 / m;  // exact: m is a power of two
+    for (size_t i = 0; i < n; ++i) {
+        const Vec3f& p = positions[i];
+        if (!isFinite(p) || same[i] != i) continue;
+        const double c[3] = {std::floor(p.x * inv), std::floor(p.y * inv), std::floor(p.z * inv)};
+        const uint64_t x = uint64_t(std::floor(c[0] * perBlock) - base[0]), y = uint64_t(std::floor(c[1] * perBlock) - base[1]),
+                       z = uint64_t(std::floor(c[2] * perBlock) - base[2]);
+        sorted.push_back(((x * ny + y) * nz + z) << indexBits | i);
+    }
+    // By key only: the values were pushed in index order, and the sort is stable.
+    radixSort(sorted, indexBits, int(std::ceil(keyBits(m))) + indexBits, [](uint64_t v) { return v; });
+    // Cursor o walks the row (dx, dy) = (o / 3 − 1, o % 3 − 1): keys from key + (dx·ny + dy)·nz − 1
+    // to that + 2. The keys a block asks each cursor for only grow as the blocks do. Every key
+    // is at least ny·nz + nz + 1 (each axis starts one block in), so the offsets stay unsigned.
+    std::array<int64_t, 9> offset;
+    std::array<size_t, 9> cursor{};
+    for (int o = 0; o < 9; ++o) offset[size_t(o)] = (int64_t(o / 3 - 1) * int64_t(ny) + int64_t(o % 3 - 1)) * int64_t(nz) - 1;
+    const size_t count = sorted.size();
+    auto keyAt = [&](size_t k) { return sorted[k] >> indexBits; };
+    auto indexAt = [&](size_t k) { return size_t(sorted[k] & ((uint64_t(1) << indexBits) - 1)); };
+    for (size_t r = 0; r < count;) {
+        const uint64_t key = keyAt(r);
+        size_t end = r + 1;
+        while (end < count && keyAt(end) == key) ++end;
+        bool alone = true;
+        for (size_t k = r + 1; k < end && alone; ++k) alone = std::memcmp(&positions[indexAt(k)], &positions[indexAt(r)], sizeof(Vec3f)) == 0;
+        for (size_t o = 0; o < 9 && alone; ++o) {
+            const uint64_t first = uint64_t(int64_t(key) + offset[o]), last = first + 2;
+            size_t& c = cursor[o];
+            while (c < count && keyAt(c) < first) ++c;
+            for (size_t k = c; k < count && keyAt(k) <= last; ++k)
+                if (k < r || k >= end) {  // another block's
+                    alone = false;
+                    break;
+                }
+        }
+        // The run is in index order (the sort is stable), so its first is the group's.
+        for (size_t k = r; k < end; ++k) lead[indexAt(k)] = alone ? uint32_t(indexAt(r)) : kNotIsolated;
+        r = end;
+    }
+    return lead;
+}
+
+/// The cells a finite position's matches can lie in, as hashed keys: its own cell first, then
+/// the neighbours along the axes where it lies within the tolerance of its cell's border (a
+/// point probes about two cells on average).
+struct CellProbe {
+    std::array<uint64_t, 8> keys;
+    int count = 0;
+    bool ready = false;  // computed ahead (and its cells prefetched)
+};
+
 }  // namespace
 
 std::vector<uint32_t> weldPositions(const std::vector<Vec3f>& positions, float tolerance, std::vector<Vec3f>& welded) {
     welded.clear();
     std::vector<uint32_t> of(positions.size());
     // Cells eight times the tolerance: a match can only lie in a neighbour cell along an axis
-    // where the point is within the tolerance of its cell's border, so a point probes about two
-    // cells on average (larger cells chain more vertices in dense regions). Each cell chains its
-    // welded vertices through `next`; keys are hashed cell coordinates (a collision only
-    // lengthens a chain: the distance test decides).
+    // where the point is within the tolerance of its cell's border (larger cells chain more
+    // vertices in dense regions). Each cell chains its welded vertices through `next`; keys
+    // are hashed cell coordinates (a collision only lengthens a chain: the distance test decides).
     const double tol = tolerance > 0 ? double(tolerance) : 0.0;
     const double cell = tol > 0 ? 8.0 * tol : 1.0;
     const double inv = 1.0 / cell;
-    auto cellOf = [inv](const Vec3f& p) {
-        return std::array<double, 3>{std::floor(p.x * inv), std::floor(p.y * inv), std::floor(p.z * inv)};
-    };
-    auto keyOf = [](const std::array<double, 3>& c, int dx, int dy, int dz) {
-        return cellKey(int64_t(c[0]) + dx, int64_t(c[1]) + dy, int64_t(c[2]) + dz);
-    };
-    CellTable head;
-    RecentPositions recent;
-    std::vector<uint32_t> next;
-    // The own cell of the point this far ahead is fetched while this one is welded: the table
-    // outgrows the cache on a million distinct points, and the misses would be paid one by one.
-    constexpr size_t kAhead = 16;
-    for (size_t i = 0; i < positions.size(); ++i) {
-        if (i + kAhead < positions.size() && isFinite(positions[i + kAhead]))
-            head.prefetch(keyOf(cellOf(positions[i + kAhead]), 0, 0, 0));
-        const Vec3f& p = positions[i];
-        if (!isFinite(p)) {  // matches nothing (its distances are NaN), and nothing matches it
-            of[i] = uint32_t(welded.size());
-            welded.push_back(p);
-            next.push_back(UINT32_MAX);
-            continue;
-        }
-        if (uint32_t seen = recent.find(p); seen != UINT32_MAX) {
-            of[i] = seen;
-            continue;
-        }
-        const std::array<double, 3> c = cellOf(p);
+    auto probeOf = [&](const Vec3f& p) {
+        const std::array<double, 3> c{std::floor(p.x * inv), std::floor(p.y * inv), std::floor(p.z * inv)};
         int lo[3], hi[3];
         for (int k = 0; k < 3; ++k) {
             double f = p[k] - c[size_t(k)] * cell;  // position inside the cell, in [0, cell)
             lo[k] = tol > 0 && f <= tol ? -1 : 0;
             hi[k] = tol > 0 && f >= cell - tol ? 1 : 0;
         }
-        uint32_t match = UINT32_MAX;
+        auto keyOf = [&c](int dx, int dy, int dz) {
+            return cellKey(int64_t(c[0]) + dx, int64_t(c[1]) + dy, int64_t(c[2]) + dz);
+        };
+        CellProbe probe;
+        probe.keys[size_t(probe.count++)] = keyOf(0, 0, 0);
         for (int dx = lo[0]; dx <= hi[0]; ++dx)
             for (int dy = lo[1]; dy <= hi[1]; ++dy)
                 for (int dz = lo[2]; dz <= hi[2]; ++dz)
-                    for (uint32_t w = head.find(keyOf(c, dx, dy, dz)); w != UINT32_MAX; w = next[w]) {
-                        Vec3f d = welded[w] - p;
-                        if (double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z <= tol * tol && w < match) match = w;
-                    }
+                    if (dx || dy || dz) probe.keys[size_t(probe.count++)] = keyOf(dx, dy, dz);
+        probe.ready = true;
+        return probe;
+    };
+    // Repeats follow their first; most other positions of a large model are in isolated groups;
+    // only the rest go through the cell table.
+    const std::vector<uint32_t> same = repeatsOf(positions);
+    const std::vector<uint32_t> lead = positions.size() >= 4096 ? isolatedGroups(positions, same, inv) : std::vector<uint32_t>{};
+    auto grouped = [&lead](size_t i) { return !lead.empty() && lead[i] != kNotIsolated; };
+    auto probed = [&](size_t i) { return same[i] == i && !grouped(i) && isFinite(positions[i]); };
+    CellTable head;
+    std::vector<uint32_t> next;
+    // Every cell the point this far ahead will probe is fetched while this one is welded: the
+    // table outgrows the cache on a million distinct points, and its misses (the neighbour
+    // cells' most of all) were half the weld's time when paid one by one.
+    constexpr size_t kAhead = 16;
+    std::array<CellProbe, kAhead> ahead{};  // ring: the probe of point i sits at i % kAhead
+    auto lookAhead = [&](size_t j) {
+        CellProbe& slot = ahead[j % kAhead];
+        slot.ready = false;
+        if (j >= positions.size() || !probed(j)) return;
+        slot = probeOf(positions[j]);
+        for (int k = 0; k < slot.count; ++k) head.prefetch(slot.keys[size_t(k)]);
+    };
+    for (size_t j = 0; j < kAhead; ++j) lookAhead(j);
+    for (size_t i = 0; i < positions.size(); ++i) {
+        const CellProbe probe = ahead[i % kAhead];
+        lookAhead(i + kAhead);
+        const Vec3f& p = positions[i];
+        if (same[i] != i) {  // a repeat of an earlier position
+            of[i] = of[same[i]];
+            continue;
+        }
+        if (grouped(i) && lead[i] != i) {  // the group's first came before
+            of[i] = of[lead[i]];
+            continue;
+        }
+        if (!probe.ready) {  // a group's first, or not finite: matches nothing (a NaN's distances are NaN), and nothing matches it
+            of[i] = uint32_t(welded.size());
+            welded.push_back(p);
+            next.push_back(UINT32_MAX);
+            continue;
+        }
+        uint32_t match = UINT32_MAX;
+        for (int k = 0; k < probe.count; ++k)
+            for (uint32_t w = head.find(probe.keys[size_t(k)]); w != UINT32_MAX; w = next[w]) {
+                Vec3f d = welded[w] - p;
+                if (double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z <= tol * tol && w < match) match = w;
+            }
         if (match == UINT32_MAX) {
             match = uint32_t(welded.size());
             welded.push_back(p);
-            next.push_back(head.push(keyOf(c, 0, 0, 0), match));
+            next.push_back(head.push(probe.keys[0], match));
         }
         of[i] = match;
-        recent.remember(p, match);
     }
     return of;
 }
@@ -239,12 +387,16 @@ Surface preparePoints(const Scene& scene, const PrepareOptions& options) {
             appendWorld(prim.positions, inst.transform, world, inputBounds, "a point");
         }
     s.inputVertices = world.size();
-    s.weldedOf = weldPositions(world, options.weldTolerance * length(inputBounds.diagonal()), s.mesh.positions);
+    const float tolerance = options.weldTolerance * length(inputBounds.diagonal());
+    s.weldedOf = weldPositions(world, tolerance, s.mesh.positions);
     if (s.mesh.positions.size() < 2)
         throw Error(ErrorCode::Unprocessable, "every point of the point cloud is at the same place (" +
                                                   std::to_string(world.size()) + " points): nothing to frame");
     for (const auto& p : s.mesh.positions) s.bounds.add(p);
     s.boundingSphere = minimalBoundingSphere(s.mesh.positions);
+    // The spacing welds at its own tolerance, computed in double: where it is this weld's (the
+    // default options, nearly always), these welded points are its own, and its weld is skipped.
+    s.pointSpacing = pointSpacing(world, s.mesh.positions, tolerance);
     return s;
 }
 
@@ -282,6 +434,8 @@ Surface prepare(const Scene& scene, const PrepareOptions& options) {
 
     // Keep only triangles that are still triangles, and only the vertices they use.
     std::vector<uint32_t> compact(welded.size(), UINT32_MAX);
+    s.mesh.positions.reserve(welded.size());
+    s.mesh.triangles.reserve(triangles.size());
     for (const auto& t : triangles) {
         uint32_t a = weldedOf[t[0]], b = weldedOf[t[1]], c = weldedOf[t[2]];
         if (a == b || b == c || a == c) continue;
