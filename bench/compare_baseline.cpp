@@ -6,7 +6,8 @@
 // RMSE and SSIM; bench/image_quality.hpp).
 //
 // compare_baseline --baseline BIN [--candidate BIN] [--rounds N] [--sizes 256,512] [--views N]
-//                  [--reference-spp N] [--cache DIR] [--images DIR] [--candidate-args "ARGS"] [--quick] [MODEL_NAME...]
+//                  [--reference-spp N] [--cache DIR] [--images DIR] [--candidate-args "ARGS"] [--straight-candidate]
+//                  [--reuse-baseline] [--quick] [MODEL_NAME...]
 //
 // The candidate renders the baseline's camera directions (`thumbnail --directions`, taken from
 // the baseline's first result), so a build that chose fewer views would gain nothing; it still
@@ -14,9 +15,16 @@
 // within a round (the shared machine drifts) and their medians printed. The references are
 // `BASELINE render MODEL --dir D --size S --spp 1024` (no denoiser above 256 spp), cached in
 // DIR by the baseline binary's size and time, the model, the direction, the size and the spp.
+// --reuse-baseline: the baseline's run kept in --images is measured again instead of being run
+// (to try candidate settings in turn; its times are that run's, not this one's).
 // --quick: Duck at 256² in one round. --candidate-args: extra options for the candidate's
-// `thumbnail` (to try a setting: "--spp 8"). The last round's images stay in --images (DIR/last/):
-// two runs at once need their own.
+// `thumbnail` (to try a setting: "--spp 8").
+// The baseline (0693841, before a94c368) wrote PNGs whose partly covered pixels OpenImageIO
+// divided by alpha a second time (it takes 8-bit RGBA as premultiplied and unassociates it:
+// v/a in float, clamped, rounded), and its references are such PNGs. So that the silhouette
+// compares like with like, the candidate's PNGs are put through the same division before they
+// are measured (`--straight-candidate`: measured as they are). The last round's images stay in
+// --images (DIR/last/): two runs at once need their own.
 #include "image_quality.hpp"
 #include "vantage/engine/image/image_codec.hpp"
 #include "shared_models.hpp"
@@ -67,6 +75,8 @@ struct Options {
     std::vector<int> sizes{256, 512};
     fs::path cache, images;  // images: where the last round's images stay (default cache/last)
     std::vector<std::string> candidateArgs, only;
+    bool baselineAlpha = true;
+    bool reuseBaseline = false;  // the baseline's run kept in `images` instead of a new one  // measure the candidate's PNGs divided by alpha again, as the baseline's were
 };
 
 /// Runs argv with stdout and stderr to `log`; the exit status (-1: not started) and the wall
@@ -99,7 +109,9 @@ std::string readText(const fs::path& p) {
 
 /// An 8-bit PNG as displayed (sRGB × alpha); nullopt when it cannot be read. Decoded with the
 /// engine's libpng decoder (tested byte-identical to OpenImageIO's), the same for both builds.
-std::optional<bench::DisplayImage> readPng(const fs::path& p) {
+/// `divideByAlpha`: each partly covered pixel's colour first divided by its alpha, clamped and
+/// rounded to 8 bits, as OpenImageIO's PNG writer did to the baseline's straight colours.
+std::optional<bench::DisplayImage> readPng(const fs::path& p, bool divideByAlpha = false) {
     const std::string bytes = readText(p);
     std::string problem;
     const std::optional<engine::Image> image =
@@ -112,7 +124,12 @@ std::optional<bench::DisplayImage> readPng(const fs::path& p) {
     d.rgb.resize(n), d.alpha.resize(n);
     for (size_t i = 0; i < n; ++i) {
         const float a = c == 4 ? px[c * i + 3] / 255.f : 1.f;
-        d.rgb[i] = {px[c * i] / 255.f * a, px[c * i + 1] / 255.f * a, px[c * i + 2] / 255.f * a};
+        auto value = [&](size_t k) {
+            const float v = px[c * i + k] / 255.f;
+            if (!divideByAlpha || a <= 0 || a >= 1) return v;
+            return float(std::lround(std::clamp(v / a, 0.f, 1.f) * 255)) / 255.f;
+        };
+        d.rgb[i] = {value(0) * a, value(1) * a, value(2) * a};
         d.alpha[i] = a;
     }
     return d;
@@ -131,6 +148,20 @@ std::string directionText(const nlohmann::json& d) {
     return text;
 }
 
+/// A finished `thumbnail` run in `out`: its result's timings, directions and images, and the
+/// wall time written beside them.
+Run readRun(const fs::path& out) {
+    const nlohmann::json r = nlohmann::json::parse(readText(out / "result.json"));
+    Run run;
+    run.wall = std::atof(readText(out / "wall-ms.txt").c_str());
+    for (int s = 0; s < kStageCount; ++s) run.stages[s] = r["timings_ms"].value(kStages[s], 0.0);
+    for (const auto& v : r["views"]) {
+        run.directions.push_back(directionText(v["direction"]));
+        run.images.push_back(out / ("view-" + std::to_string(v["rank"].get<int>()) + ".png"));
+    }
+    return run;
+}
+
 /// One `thumbnail` into `out`; throws with the process's log when it fails.
 Run thumbnail(const std::string& binary, const fs::path& model, int size, const Options& o, const std::vector<std::string>& directions,
               const std::vector<std::string>& extra, const fs::path& out) {
@@ -146,15 +177,8 @@ Run thumbnail(const std::string& binary, const fs::path& model, int size, const 
     args.insert(args.end(), extra.begin(), extra.end());
     const auto [rc, wall] = runProcess(args, out / "log.txt");
     if (rc != 0) throw std::runtime_error(binary + " thumbnail " + model.string() + " failed (" + std::to_string(rc) + "): " + readText(out / "log.txt"));
-    const nlohmann::json r = nlohmann::json::parse(readText(out / "result.json"));
-    Run run;
-    run.wall = wall;
-    for (int s = 0; s < kStageCount; ++s) run.stages[s] = r["timings_ms"].value(kStages[s], 0.0);
-    for (const auto& v : r["views"]) {
-        run.directions.push_back(directionText(v["direction"]));
-        run.images.push_back(out / ("view-" + std::to_string(v["rank"].get<int>()) + ".png"));
-    }
-    return run;
+    std::ofstream(out / "wall-ms.txt") << wall << "\n";
+    return readRun(out);
 }
 
 /// The baseline's `render` of one direction at `spp`, cached on disk.
@@ -191,10 +215,10 @@ struct Quality {
     double rmse = 0, ssim = 0;  // means over the views
 };
 
-Quality quality(const std::vector<fs::path>& images, const std::vector<fs::path>& references) {
+Quality quality(const std::vector<fs::path>& images, const std::vector<fs::path>& references, bool divideByAlpha) {
     Quality q;
     for (size_t i = 0; i < images.size(); ++i) {
-        auto a = readPng(references[i]), b = readPng(images[i]);
+        auto a = readPng(references[i]), b = readPng(images[i], divideByAlpha);
         if (!a || !b || a->width != b->width || a->height != b->height) throw std::runtime_error("cannot compare " + images[i].string());
         q.rmse += bench::displayRmse(*a, *b) / double(images.size());
         q.ssim += bench::displaySsim(*a, *b) / double(images.size());
@@ -216,7 +240,8 @@ Summary compare(const Options& o, const NamedModel& m, int size) {
     std::vector<Run> base, cand;
     std::vector<std::string> directions;
     for (int round = 0; round < o.rounds; ++round) {
-        base.push_back(thumbnail(o.baseline, model, size, o, {}, {}, last / "baseline"));
+        base.push_back(o.reuseBaseline && fs::exists(last / "baseline" / "wall-ms.txt") ? readRun(last / "baseline")
+                                                                                         : thumbnail(o.baseline, model, size, o, {}, {}, last / "baseline"));
         if (round == 0) directions = base[0].directions;
         else if (base.back().directions != directions) std::printf("  warning: the baseline chose other directions in round %d\n", round);
         cand.push_back(thumbnail(o.candidate, model, size, o, directions, o.candidateArgs, last / "candidate"));
@@ -225,8 +250,8 @@ Summary compare(const Options& o, const NamedModel& m, int size) {
     for (const auto& d : directions) references.push_back(reference(o, model, m.path, size, d));
     Summary s;
     s.model = m.name, s.size = size, s.views = directions.size();
-    s.base = quality(base.back().images, references);
-    s.cand = quality(cand.back().images, references);
+    s.base = quality(base.back().images, references, false);
+    s.cand = quality(cand.back().images, references, o.baselineAlpha);
 
     auto stageMedian = [](const std::vector<Run>& runs, int stage) {
         std::vector<double> v;
@@ -300,6 +325,8 @@ int main(int argc, char** argv) {
         else if (a == "--images") o.images = value();
         else if (a == "--candidate-args") o.candidateArgs = splitWords(value());
         else if (a == "--quick") quick = true;
+        else if (a == "--straight-candidate") o.baselineAlpha = false;
+        else if (a == "--reuse-baseline") o.reuseBaseline = true;
         else if (a.rfind("--", 0) == 0) {
             std::fprintf(stderr, "compare_baseline: unknown option %s\n", a.c_str());
             return 2;
@@ -324,8 +351,9 @@ int main(int argc, char** argv) {
     fs::create_directories(o.cache);
     std::printf("baseline  %s\ncandidate %s", o.baseline.c_str(), o.candidate.c_str());
     for (const auto& a : o.candidateArgs) std::printf(" %s", a.c_str());
-    std::printf("\nmachine   %s\nquality against the baseline's %d-spp render of each view; RMSE and SSIM of the displayed values (sRGB × alpha)\n\n",
-                bench::machine().c_str(), o.referenceSpp);
+    std::printf("\nmachine   %s\nquality against the baseline's %d-spp render of each view; RMSE and SSIM of the displayed values (sRGB × alpha)%s\n\n",
+                bench::machine().c_str(), o.referenceSpp,
+                o.baselineAlpha ? ";\n          the candidate's partly covered pixels divided by alpha again, as the baseline's PNGs were" : "");
     std::vector<Summary> all;
     try {
         for (const auto& m : kModels) {

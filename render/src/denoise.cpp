@@ -166,9 +166,95 @@ __attribute__((target("avx2"))) void filterEight(const Planes& P, int w, int h, 
 }
 #endif
 
+/// The intercept of the weighted least-squares fit whose normal equations are A·β = B (A's
+/// upper triangle, K × K; B: three right-hand sides), with `ridge` × A[0][0] added to the
+/// slopes' diagonal; never below 0 (a fit overshoots where the light is not linear in the
+/// features). The weighted mean B[0] / A[0][0] where A is singular even so.
+template <int K>
+Vec3f fitIntercept(double (&A)[K][K], const double (&B)[K][3], float ridge) {
+    for (int i = 1; i < K; ++i) A[i][i] += double(ridge) * A[0][0];
+    double L[K][K] = {};  // A = L·Lᵀ
+    for (int j = 0; j < K; ++j) {
+        double d = A[j][j];
+        for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
+        if (!(d > 1e-12 * A[0][0])) return {float(B[0][0] / A[0][0]), float(B[0][1] / A[0][0]), float(B[0][2] / A[0][0])};
+        L[j][j] = std::sqrt(d);
+        for (int i = j + 1; i < K; ++i) {
+            double v = A[j][i];
+            for (int k = 0; k < j; ++k) v -= L[i][k] * L[j][k];
+            L[i][j] = v / L[j][j];
+        }
+    }
+    float beta0[3];
+    for (int c = 0; c < 3; ++c) {
+        double z[K], b[K];
+        for (int i = 0; i < K; ++i) {  // L·z = B
+            double v = B[i][c];
+            for (int k = 0; k < i; ++k) v -= L[i][k] * z[k];
+            z[i] = v / L[i][i];
+        }
+        for (int i = K - 1; i >= 0; --i) {  // Lᵀ·b = z
+            double v = z[i];
+            for (int k = i + 1; k < K; ++k) v -= L[k][i] * b[k];
+            b[i] = v / L[i][i];
+        }
+        beta0[c] = std::max(0.f, float(b[0]));
+    }
+    return {beta0[0], beta0[1], beta0[2]};
+}
+
+/// DenoiseOptions' regression of `in` into `out` (see denoise.hpp): at each covered pixel, the
+/// covered pixels of its (2r + 1)² window weighted by a Gaussian of σ = r / 2, the albedo,
+/// surface and depth stops, cos^normalPower of the normals' angle and the luminance stop on
+/// `var` (the variance of `in`'s luminance); features 1, the normal and the relative depth, all
+/// relative to the centre's, so the fit's intercept is the centre's value. Solved in double by
+/// Cholesky with a ridge on the slopes; the mean of the taps where it is singular. Written here:
+/// no Debian library has a per-pixel regression filter.
+void regress(const Planes& P, int w, int h, const engine::LargeVector<Vec3f>& in, const engine::LargeVector<float>& var,
+             const DenoiseOptions& o, engine::LargeVector<Vec3f>& out) {
+    constexpr int K = 5;  // 1, nx, ny, nz, relative depth
+    const int r = o.regressionRadius;
+    const float invTwoSigma2 = 2.f / (float(r) * float(r));  // 1 / (2σ²), σ = r / 2
+    tbb::parallel_for(0, h, [&](int y) {
+        for (int x = 0; x < w; ++x) {
+            const size_t p = size_t(y) * size_t(w) + size_t(x);
+            if (P.covered[p] == 0) {
+                out[p] = in[p];
+                continue;
+            }
+            double A[K][K] = {}, B[K][3] = {};
+            const float depthScale = 1 / (0.02f * P.depth[p] * float(r) + 1e-6f), invDepth = 1 / std::max(P.depth[p], 1e-6f);
+            const float lumScale = o.regressionLuminanceStop > 0 ? 1 / (o.regressionLuminanceStop * std::sqrt(std::max(var[p], 0.f)) + 1e-3f) : 0.f;
+            const float lumP = luminance(in[p]);
+            for (int qy = std::max(0, y - r); qy <= std::min(h - 1, y + r); ++qy)
+                for (int qx = std::max(0, x - r); qx <= std::min(w - 1, x + r); ++qx) {
+                    const size_t q = size_t(qy) * size_t(w) + size_t(qx);
+                    if (P.covered[q] == 0) continue;
+                    const float c = P.nx[p] * P.nx[q] + P.ny[p] * P.ny[q] + P.nz[p] * P.nz[q];
+                    if (!(c > 0)) continue;  // facing away: another surface
+                    const float dax = P.ax[p] - P.ax[q], day = P.ay[p] - P.ay[q], daz = P.az[p] - P.az[q];
+                    const float dsr = P.sr[p] - P.sr[q], dsm = P.sm[p] - P.sm[q], dso = P.so[p] - P.so[q];
+                    const float dx = float(qx - x), dy = float(qy - y);
+                    const float e = (dx * dx + dy * dy) * invTwoSigma2 + (dax * dax + day * day + daz * daz) * kAlbedoStop +
+                                    (dsr * dsr + dsm * dsm + dso * dso) * kSurfaceStop + std::fabs(P.depth[p] - P.depth[q]) * depthScale +
+                                    std::fabs(lumP - luminance(in[q])) * lumScale;
+                    const float wt = std::pow(c, o.regressionNormalPower) * expNegative(e);
+                    if (!(wt > 1e-6f)) continue;
+                    const float f[K] = {1, P.nx[q] - P.nx[p], P.ny[q] - P.ny[p], P.nz[q] - P.nz[p], (P.depth[q] - P.depth[p]) * invDepth};
+                    for (int i = 0; i < K; ++i) {
+                        const double wf = double(wt) * double(f[i]);
+                        for (int j = i; j < K; ++j) A[i][j] += wf * double(f[j]);
+                        B[i][0] += wf * double(in[q].x), B[i][1] += wf * double(in[q].y), B[i][2] += wf * double(in[q].z);
+                    }
+                }
+            out[p] = A[0][0] > 0 ? fitIntercept(A, B, o.regressionRidge) : in[p];
+        }
+    });
+}
+
 }  // namespace
 
-void denoise(GuideBuffers& g, int iterations) {
+void denoise(GuideBuffers& g, const DenoiseOptions& o) {
     const int w = g.width, h = g.height;
     const size_t n = size_t(w) * size_t(h);
     auto demodulate = [](Vec3f a) { return Vec3f{std::max(a.x, 0.02f), std::max(a.y, 0.02f), std::max(a.z, 0.02f)}; };
@@ -193,7 +279,7 @@ void denoise(GuideBuffers& g, int iterations) {
         planes.sr[i] = surface.x, planes.sm[i] = surface.y, planes.so[i] = surface.z;
         planes.depth[i] = g.depth[i], planes.covered[i] = g.coverage[i] > 0 ? 1.f : 0.f;
     }
-    for (int it = 0, step = 1; it < iterations; ++it, step *= 2) {
+    for (int it = 0, step = 1; it < o.iterations; ++it, step *= 2) {
         for (size_t i = 0; i < n; ++i) {
             planes.r[i] = irr[i].x, planes.g[i] = irr[i].y, planes.b[i] = irr[i].z;
             planes.lum[i] = luminance(irr[i]), planes.var[i] = var[i];
@@ -211,6 +297,10 @@ void denoise(GuideBuffers& g, int iterations) {
         });
         std::swap(irr, next);
         std::swap(var, nextVar);
+    }
+    if (o.regressionRadius > 0) {
+        regress(planes, w, h, irr, var, o, next);
+        std::swap(irr, next);
     }
     for (size_t i = 0; i < n; ++i) {
         g.color[i] = mul(irr[i], demodulate(g.albedo[i]));

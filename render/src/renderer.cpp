@@ -54,6 +54,12 @@ void validate(const RenderOptions& o) {
     if (o.samplesPerPixel < 1 || o.samplesPerPixel > 65536) bad("samples per pixel must be in 1..65536");
     if (o.maxPathLength < 1 || o.maxPathLength > 64) bad("path length must be in 1..64");
     if (!(o.silhouetteSampleFactor >= 1 && o.silhouetteSampleFactor <= 16)) bad("silhouette sample factor must be in 1..16");
+    const DenoiseOptions& d = o.denoiser;
+    if (d.iterations < 0 || d.iterations > 12) bad("denoiser iterations must be in 0..12");
+    if (d.regressionRadius < 0 || d.regressionRadius > 8) bad("denoiser regression radius must be in 0..8");
+    if (!(d.regressionLuminanceStop >= 0 && d.regressionLuminanceStop < 1e6f) || !(d.regressionNormalPower >= 0 && d.regressionNormalPower <= 1024) ||
+        !(d.regressionRidge >= 0 && d.regressionRidge <= 1e6f))
+        bad("denoiser regression stops must be finite and >= 0");
     if (!(o.margin >= 0 && o.margin < 0.45f)) bad("margin must be in [0, 0.45)");
     if (!(o.verticalFovDeg >= 1 && o.verticalFovDeg <= 120)) bad("field of view must be in 1..120 degrees");
     if (!(o.lightIntensity >= 0) || !std::isfinite(o.lightIntensity)) bad("light intensity must be finite and >= 0");
@@ -428,7 +434,7 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
         float mean = p.lum * inv;
         g.variance[i] = p.hits > 1 ? std::max(0.f, p.lum2 * inv - mean * mean) / (p.hits - 1) : 1e4f;
     }
-    if (o.denoise && done <= o.denoiseMaxSpp) denoise(g);
+    if (o.denoise && done <= o.denoiseMaxSpp) denoise(g, o.denoiser);
 
     ShadowGrid shadow;
     if (o.shadowCatcher && !(o.cancel && o.cancel->load())) {

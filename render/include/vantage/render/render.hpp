@@ -37,23 +37,45 @@ struct TracedRay {
     bool shadow = false;  // an occlusion test (rtcOccluded1); else a closest hit (rtcIntersect1)
 };
 
+/// The denoiser: an edge-avoiding à-trous filter, then a first-order regression of its output
+/// on the features (render/src/denoise.hpp says how each works).
+struct DenoiseOptions {
+    int iterations = 5;             // à-trous passes (3 × 3 taps at steps 1, 2, 4, …)
+    // The regression's window: (2 × radius + 1)² pixels; 0: none. 2: measured with
+    // bench/compare_baseline at 256² (16 spp): lower RMSE and higher SSIM on Duck, the bunny,
+    // 2CylinderEngine and armadillo than the à-trous filter alone; 3 and 4 blurred more.
+    int regressionRadius = 2;
+    // A tap whose filtered luminance differs from the centre's by more than this × the filtered
+    // value's standard deviation weighs under e^−1: keeps light that the features do not explain
+    // (DamagedHelmet's reflections and occlusion). 0: no luminance stop.
+    float regressionLuminanceStop = 4;
+    float regressionNormalPower = 4;  // a tap's weight × cos^this of the normals' angle
+    float regressionRidge = 1e-3f;    // × the weight sum, added to the slopes' diagonal (flat windows)
+};
+
 struct RenderOptions {
     int width = 256, height = 256;
-    int samplesPerPixel = 16;        // with the denoiser: below the error of 64 raw samples (bench_render --quality)
+    // With the edge samples below and the denoiser, 10 beat the baseline's 16 (à-trous alone, no
+    // edge samples) on Duck, the bunny, 2CylinderEngine and armadillo in RMSE and SSIM against
+    // 1,024 spp (bench/compare_baseline, 256²), at 0.68× the bunny's and Duck's rays and 1.15×
+    // 2CylinderEngine's (most of its pixels are edges).
+    int samplesPerPixel = 10;
     // Pixels the silhouette, an albedo edge or a crease crosses (found after the samplesPerPixel)
-    // get this × samplesPerPixel samples in all: their alpha and mean albedo are fractions of
-    // their samples, which no denoiser smooths. 1: none extra, the default. Measured with
-    // bench/compare_baseline at 256²: ×4 at 16 spp beat 16 spp without on Duck, DamagedHelmet,
-    // the bunny and 2CylinderEngine (RMSE and SSIM) at 1.3-1.9× the time; ×4 at 8 spp matched it
-    // on Duck only (the bunny's and 2CylinderEngine's fell short): quality, not speed.
-    float silhouetteSampleFactor = 1;
+    // get this × samplesPerPixel samples in all, continuing their own sequences: their alpha, mean
+    // albedo and mean normal are fractions of their samples, which no denoiser smooths. 1: none
+    // extra. Measured with bench/compare_baseline at 256² against the baseline's 16 spp: 10 spp
+    // × 2.4 with creases over 45° beat it on four of the five models (above); × 2 without creases
+    // left 2CylinderEngine short (RMSE 0.0180 against 0.0172), × 3 at 8 spp with the silhouette
+    // alone left Duck, the bunny and armadillo just short.
+    float silhouetteSampleFactor = 2.4f;
     float edgeAlbedoStep = 0.1f;     // and pixels whose mean albedo differs from a 4-neighbour's by more (any channel); 0: off
-    float edgeNormalDeg = 25;        // or whose mean normal turns by more (a crease); 180: off
+    float edgeNormalDeg = 45;        // or whose mean normal turns by more (a crease); 180: off
     int maxPathLength = 8;           // segments from the camera; 1 = direct light only (as Embree counts)
     float margin = 0.05f;            // of the frame, between the silhouette and the border
     float verticalFovDeg = 30;       // the lens; framing sets the distance
     bool denoise = true;             // applied when samplesPerPixel <= denoiseMaxSpp
     int denoiseMaxSpp = 256;
+    DenoiseOptions denoiser;
     bool transparentBackground = true;
     Vec3f backgroundColor{1, 1, 1};  // linear RGB, when not transparent
     Vec3f up{0, 1, 0};
