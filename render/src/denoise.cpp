@@ -167,17 +167,24 @@ __attribute__((target("avx2"))) void filterEight(const Planes& P, int w, int h, 
 #endif
 
 /// The intercept of the weighted least-squares fit whose normal equations are A·β = B (A's
-/// upper triangle, K × K; B: three right-hand sides), with `ridge` × A[0][0] added to the
-/// slopes' diagonal; never below 0 (a fit overshoots where the light is not linear in the
-/// features). The weighted mean B[0] / A[0][0] where A is singular even so.
+/// upper triangle, K × K, A[0][0] > 0; B: three right-hand sides), with `ridge` × A[0][0] added
+/// to the slopes' diagonal; never below 0 (a fit overshoots where the light is not linear in
+/// the features). A feature that the earlier ones already explain (a pivot under 1e-9 of
+/// A[0][0]: all depths equal, or all normals) is left out of the fit.
 template <int K>
 Vec3f fitIntercept(double (&A)[K][K], const double (&B)[K][3], float ridge) {
     for (int i = 1; i < K; ++i) A[i][i] += double(ridge) * A[0][0];
-    double L[K][K] = {};  // A = L·Lᵀ
+    double L[K][K] = {};  // A = L·Lᵀ over the features kept
+    bool dropped[K] = {};
     for (int j = 0; j < K; ++j) {
         double d = A[j][j];
         for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
-        if (!(d > 1e-12 * A[0][0])) return {float(B[0][0] / A[0][0]), float(B[0][1] / A[0][0]), float(B[0][2] / A[0][0])};
+        if (!(d > 1e-9 * A[0][0])) {  // as if its column were absent: L's row and column 0, pivot 1
+            dropped[j] = true;
+            for (int k = 0; k < j; ++k) L[j][k] = 0;
+            L[j][j] = 1;
+            continue;
+        }
         L[j][j] = std::sqrt(d);
         for (int i = j + 1; i < K; ++i) {
             double v = A[j][i];
@@ -191,7 +198,7 @@ Vec3f fitIntercept(double (&A)[K][K], const double (&B)[K][3], float ridge) {
         for (int i = 0; i < K; ++i) {  // L·z = B
             double v = B[i][c];
             for (int k = 0; k < i; ++k) v -= L[i][k] * z[k];
-            z[i] = v / L[i][i];
+            z[i] = dropped[i] ? 0 : v / L[i][i];
         }
         for (int i = K - 1; i >= 0; --i) {  // Lᵀ·b = z
             double v = z[i];

@@ -9,6 +9,7 @@
 #include "vantage/render/render.hpp"
 
 #include "bsdf.hpp"
+#include "denoise.hpp"
 #include "render_math.hpp"
 #include "render_scene.hpp"
 
@@ -1209,4 +1210,89 @@ TEST(RenderDenoiser, KeepsAFineRoughnessTextureOnMetal) {
     const DenoiseErrors e = denoiseErrors(s);
     EXPECT_LT(e.denoised, 0.6 * e.raw);
     EXPECT_GT(e.detailKept, 0.93);
+}
+
+TEST(RenderDenoiser, TheRegressionGivesLightLinearInTheNormalBackExactly) {
+    // Every pixel's normal differs from its neighbours' by up to 50° (a fin's faces, a pixel
+    // apart), and its light is a + b · n: the first-order fit over the 5 × 5 window reproduces
+    // it (the intercept at the centre's features), where an average of the neighbours would not.
+    // With noise of σ = 0.05 added, the fit lowers the error (measured: 0.0494 to 0.0369; its
+    // window is small, σ = 1 pixel: it refines the à-trous filter's output, it does not replace it).
+    const int w = 24, h = 24;
+    const size_t n = size_t(w) * size_t(h);
+    auto light = [](Vec3f nrm) { return Vec3f{0.5f + 0.3f * nrm.x, 0.4f + 0.2f * nrm.y - 0.1f * nrm.z, 0.3f + 0.25f * nrm.z}; };
+    render::GuideBuffers g;
+    g.width = w, g.height = h;
+    g.color.resize(n), g.albedo.assign(n, {1, 1, 1}), g.normal.resize(n), g.depth.assign(n, 2.f), g.coverage.assign(n, 1.f),
+        g.variance.assign(n, 0.0025f);
+    std::vector<Vec3f> want(n);
+    for (size_t i = 0; i < n; ++i) {
+        render::Sampler s(uint32_t(i), 0);
+        const engine::Vec2f u = s.next2();
+        const float phi = 2 * render::kPi * u.x, tilt = 0.87f * u.y;  // up to 50° from +Z
+        g.normal[i] = {std::sin(tilt) * std::cos(phi), std::sin(tilt) * std::sin(phi), std::cos(tilt)};
+        g.color[i] = want[i] = light(g.normal[i]);
+    }
+    render::DenoiseOptions o;
+    o.iterations = 0, o.regressionLuminanceStop = 0, o.regressionRidge = 0;
+    render::GuideBuffers exact = g;
+    render::denoise(exact, o);
+    double worst = 0;
+    for (size_t i = 0; i < n; ++i) worst = std::max({worst, double(std::fabs(exact.color[i].x - want[i].x)), double(std::fabs(exact.color[i].y - want[i].y)),
+                                                     double(std::fabs(exact.color[i].z - want[i].z))});
+    EXPECT_LT(worst, 1e-4);
+    auto rmse = [&](const render::GuideBuffers& b) {
+        double sum = 0;
+        for (size_t i = 0; i < n; ++i) {
+            const Vec3f d = b.color[i] - want[i];
+            sum += double(d.x * d.x + d.y * d.y + d.z * d.z) / 3;
+        }
+        return std::sqrt(sum / double(n));
+    };
+    render::GuideBuffers noisy = g;
+    for (size_t i = 0; i < n; ++i) {
+        render::Sampler s(uint32_t(i), 1);
+        const engine::Vec2f a = s.next2(), b = s.next2();
+        const float r = 0.05f * std::sqrt(-2 * std::log(std::max(a.x, 1e-6f)));  // Box-Muller
+        noisy.color[i] += Vec3f{r * std::cos(2 * render::kPi * a.y), r * std::sin(2 * render::kPi * a.y), 0.05f * (2 * b.x - 1) * 1.732f};
+    }
+    const double before = rmse(noisy);
+    render::denoise(noisy, o);
+    EXPECT_LT(rmse(noisy), 0.85 * before) << before;
+}
+
+TEST(RenderDenoiser, TheRegressionLowersTheErrorOfARidgedSphere) {
+    // A sphere with 24 ridges around it (a fin every few pixels at 64²): the à-trous filter's
+    // normal stop keeps the ridges' faces apart, so each pixel keeps most of its own noise; the
+    // regression pools them. Luminance RMSE against 512 samples, 10 spp, no edge samples.
+    // Measured: à-trous alone 0.0379, with the regression 0.0286.
+    engine::Material m;
+    m.baseColorFactor = {0.8f, 0.8f, 0.8f, 1}, m.metallicFactor = 0, m.roughnessFactor = 0.5f;
+    const engine::TriangleMesh ridged = test::displacedSphere(5, [](Vec3f p) { return 1 + 0.04f * std::sin(24 * std::atan2(p.z, p.x)); });
+    const engine::Scene s = sceneOf(ridged, m);
+    render::Renderer renderer(s);
+    render::RenderOptions o;
+    o.width = o.height = 64;
+    o.silhouetteSampleFactor = 1;
+    const render::CameraView cam = renderer.frame({0.3f, 0.5f, 1}, o);
+    render::RenderOptions ref = o;
+    ref.samplesPerPixel = 512, ref.denoise = false;
+    const render::FloatImage want = renderer.render(cam, ref).image;
+    auto error = [&](const render::RenderOptions& opt) {
+        const render::FloatImage got = renderer.render(cam, opt).image;
+        double sum = 0;
+        size_t count = 0;
+        for (size_t i = 0; i < size_t(o.width) * size_t(o.height); ++i) {
+            if (want.rgba[4 * i + 3] < 1) continue;
+            const double d = render::luminance({got.rgba[4 * i], got.rgba[4 * i + 1], got.rgba[4 * i + 2]}) -
+                             render::luminance({want.rgba[4 * i], want.rgba[4 * i + 1], want.rgba[4 * i + 2]});
+            sum += d * d, ++count;
+        }
+        return std::sqrt(sum / double(count));
+    };
+    render::RenderOptions atrous = o;
+    atrous.denoiser.regressionRadius = 0;
+    const double without = error(atrous), with = error(o);
+    std::printf("ridged sphere, luminance RMSE: à-trous %.4f, with the regression %.4f\n", without, with);
+    EXPECT_LT(with, 0.9 * without);
 }
