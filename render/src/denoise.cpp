@@ -172,9 +172,9 @@ __attribute__((target("avx2"))) void filterEight(const Planes& P, int w, int h, 
 /// the features). A feature that the earlier ones already explain (a pivot under 1e-9 of
 /// A[0][0]: all depths equal, or all normals) is left out of the fit.
 template <int K>
-Vec3f fitIntercept(double (&A)[K][K], const double (&B)[K][3], float ridge) {
-    for (int i = 1; i < K; ++i) A[i][i] += double(ridge) * A[0][0];
-    double L[K][K] = {};  // A = L·Lᵀ over the features kept
+Vec3f fitIntercept(float (&A)[K][K], const float (&B)[K][3], float ridge) {
+    for (int i = 1; i < K; ++i) A[i][i] += ridge * A[0][0];
+    double L[K][K] = {};  // A = L·Lᵀ over the features kept (in double: the sums are float)
     bool dropped[K] = {};
     for (int j = 0; j < K; ++j) {
         double d = A[j][j];
@@ -222,6 +222,18 @@ void regress(const Planes& P, int w, int h, const engine::LargeVector<Vec3f>& in
     constexpr int K = 5;  // 1, nx, ny, nz, relative depth
     const int r = o.regressionRadius;
     const float invTwoSigma2 = 2.f / (float(r) * float(r));  // 1 / (2σ²), σ = r / 2
+    // cos^power: by squaring for a whole power (std::pow was most of the filter's time)
+    const float np = o.regressionNormalPower;
+    const bool whole = np == std::floor(np) && np <= 64;
+    auto power = [np, whole](float c) {
+        if (!whole) return std::pow(c, np);
+        float result = 1, base = c;
+        for (int e = int(np); e > 0; e >>= 1, base *= base)
+            if (e & 1) result *= base;
+        return result;
+    };
+    engine::LargeVector<float> lum(in.size());
+    for (size_t i = 0; i < in.size(); ++i) lum[i] = luminance(in[i]);
     tbb::parallel_for(0, h, [&](int y) {
         for (int x = 0; x < w; ++x) {
             const size_t p = size_t(y) * size_t(w) + size_t(x);
@@ -229,10 +241,11 @@ void regress(const Planes& P, int w, int h, const engine::LargeVector<Vec3f>& in
                 out[p] = in[p];
                 continue;
             }
-            double A[K][K] = {}, B[K][3] = {};
+            // Sums in float (25 taps of weights ≤ 1 and features ≤ 2: ample), the solve in double.
+            float A[K][K] = {}, B[K][3] = {};
             const float depthScale = 1 / (0.02f * P.depth[p] * float(r) + 1e-6f), invDepth = 1 / std::max(P.depth[p], 1e-6f);
             const float lumScale = o.regressionLuminanceStop > 0 ? 1 / (o.regressionLuminanceStop * std::sqrt(std::max(var[p], 0.f)) + 1e-3f) : 0.f;
-            const float lumP = luminance(in[p]);
+            const float lumP = lum[p];
             for (int qy = std::max(0, y - r); qy <= std::min(h - 1, y + r); ++qy)
                 for (int qx = std::max(0, x - r); qx <= std::min(w - 1, x + r); ++qx) {
                     const size_t q = size_t(qy) * size_t(w) + size_t(qx);
@@ -244,14 +257,14 @@ void regress(const Planes& P, int w, int h, const engine::LargeVector<Vec3f>& in
                     const float dx = float(qx - x), dy = float(qy - y);
                     const float e = (dx * dx + dy * dy) * invTwoSigma2 + (dax * dax + day * day + daz * daz) * kAlbedoStop +
                                     (dsr * dsr + dsm * dsm + dso * dso) * kSurfaceStop + std::fabs(P.depth[p] - P.depth[q]) * depthScale +
-                                    std::fabs(lumP - luminance(in[q])) * lumScale;
-                    const float wt = std::pow(c, o.regressionNormalPower) * expNegative(e);
+                                    std::fabs(lumP - lum[q]) * lumScale;
+                    const float wt = power(c) * expNegative(e);
                     if (!(wt > 1e-6f)) continue;
                     const float f[K] = {1, P.nx[q] - P.nx[p], P.ny[q] - P.ny[p], P.nz[q] - P.nz[p], (P.depth[q] - P.depth[p]) * invDepth};
                     for (int i = 0; i < K; ++i) {
-                        const double wf = double(wt) * double(f[i]);
-                        for (int j = i; j < K; ++j) A[i][j] += wf * double(f[j]);
-                        B[i][0] += wf * double(in[q].x), B[i][1] += wf * double(in[q].y), B[i][2] += wf * double(in[q].z);
+                        const float wf = wt * f[i];
+                        for (int j = i; j < K; ++j) A[i][j] += wf * f[j];
+                        B[i][0] += wf * in[q].x, B[i][1] += wf * in[q].y, B[i][2] += wf * in[q].z;
                     }
                 }
             out[p] = A[0][0] > 0 ? fitIntercept(A, B, o.regressionRidge) : in[p];
