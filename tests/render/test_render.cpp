@@ -1234,7 +1234,7 @@ TEST(RenderDenoiser, TheRegressionGivesLightLinearInTheNormalBackExactly) {
         g.color[i] = want[i] = light(g.normal[i]);
     }
     render::DenoiseOptions o;
-    o.iterations = 0, o.regressionLuminanceStop = 0, o.regressionRidge = 0;
+    o.iterations = 0, o.regressionRadius = 2, o.regressionLuminanceStop = 0, o.regressionRidge = 0;
     render::GuideBuffers exact = g;
     render::denoise(exact, o);
     double worst = 0;
@@ -1273,7 +1273,7 @@ TEST(RenderDenoiser, TheRegressionLowersTheErrorOfARidgedSphere) {
     render::Renderer renderer(s);
     render::RenderOptions o;
     o.width = o.height = 64;
-    o.silhouetteSampleFactor = 1;
+    o.samplesPerPixel = 10, o.silhouetteSampleFactor = 1;
     const render::CameraView cam = renderer.frame({0.3f, 0.5f, 1}, o);
     render::RenderOptions ref = o;
     ref.samplesPerPixel = 512, ref.denoise = false;
@@ -1292,6 +1292,7 @@ TEST(RenderDenoiser, TheRegressionLowersTheErrorOfARidgedSphere) {
     };
     render::RenderOptions atrous = o;
     atrous.denoiser.regressionRadius = 0;
+    o.denoiser.regressionRadius = 2;
     const double without = error(atrous), with = error(o);
     std::printf("ridged sphere, luminance RMSE: à-trous %.4f, with the regression %.4f\n", without, with);
     EXPECT_LT(with, 0.9 * without);

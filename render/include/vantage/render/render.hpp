@@ -41,10 +41,12 @@ struct TracedRay {
 /// on the features (render/src/denoise.hpp says how each works).
 struct DenoiseOptions {
     int iterations = 5;             // à-trous passes (3 × 3 taps at steps 1, 2, 4, …)
-    // The regression's window: (2 × radius + 1)² pixels; 0: none. 2: measured with
-    // bench/compare_baseline at 256² (16 spp): lower RMSE and higher SSIM on Duck, the bunny,
-    // 2CylinderEngine and armadillo than the à-trous filter alone; 3 and 4 blurred more.
-    int regressionRadius = 2;
+    // The regression's window: (2 × radius + 1)² pixels; 0: none, the default (main's images).
+    // 2, measured with bench/compare_baseline at 256², 16 spp: lower RMSE and higher SSIM than
+    // the à-trous filter alone on Duck (0.0058, 0.9885 against 0.0064, 0.9835), the bunny,
+    // 2CylinderEngine and armadillo (0.0079, 0.9702 against 0.0097, 0.9501); it costs about
+    // three times the à-trous filter (scalar; 0.7 s of a loaded 512² frame); 1 was noisier.
+    int regressionRadius = 0;
     // A tap whose filtered luminance differs from the centre's by more than this × the filtered
     // value's standard deviation weighs under e^−1: keeps light that the features do not explain
     // (DamagedHelmet's reflections and occlusion). 0: no luminance stop.
@@ -55,21 +57,24 @@ struct DenoiseOptions {
 
 struct RenderOptions {
     int width = 256, height = 256;
-    // With the edge samples below and the denoiser, 10 beat the baseline's 16 (à-trous alone, no
-    // edge samples) on Duck, the bunny, 2CylinderEngine and armadillo in RMSE and SSIM against
-    // 1,024 spp (bench/compare_baseline, 256²), at 0.68× the bunny's and Duck's rays and 1.15×
-    // 2CylinderEngine's (most of its pixels are edges).
-    int samplesPerPixel = 10;
+    // 16: main's images. bench/compare_baseline at 256² against the baseline's 16 spp (à-trous
+    // alone): 10 spp with silhouetteSampleFactor 2.4, edgeNormalDeg 45 and
+    // denoiser.regressionRadius 2 beat it in RMSE and SSIM on Duck, the bunny, 2CylinderEngine
+    // and armadillo (not DamagedHelmet, which main's reduced textures hold below it at 16 spp
+    // too), at 0.68× the bunny's and Duck's rays and 1.15× 2CylinderEngine's; its render time
+    // came out 0.70-1.18× the baseline's (the regression's cost and the engine's edges, most of
+    // its pixels): quality, not speed, so not the default.
+    int samplesPerPixel = 16;
     // Pixels the silhouette, an albedo edge or a crease crosses (found after the samplesPerPixel)
     // get this × samplesPerPixel samples in all, continuing their own sequences: their alpha, mean
     // albedo and mean normal are fractions of their samples, which no denoiser smooths. 1: none
-    // extra. Measured with bench/compare_baseline at 256² against the baseline's 16 spp: 10 spp
-    // × 2.4 with creases over 45° beat it on four of the five models (above); × 2 without creases
-    // left 2CylinderEngine short (RMSE 0.0180 against 0.0172), × 3 at 8 spp with the silhouette
-    // alone left Duck, the bunny and armadillo just short.
-    float silhouetteSampleFactor = 2.4f;
+    // extra, the default. Measured with bench/compare_baseline at 256²: ×4 at 16 spp beat 16 spp
+    // without on Duck, DamagedHelmet, the bunny and 2CylinderEngine (RMSE and SSIM) at 1.3-1.9×
+    // the time; see samplesPerPixel for 10 spp × 2.4; × 3 at 8 spp with the regression left the
+    // bunny and armadillo just short in SSIM (0.9557 and 0.9498 against 0.9561 and 0.9501).
+    float silhouetteSampleFactor = 1;
     float edgeAlbedoStep = 0.1f;     // and pixels whose mean albedo differs from a 4-neighbour's by more (any channel); 0: off
-    float edgeNormalDeg = 45;        // or whose mean normal turns by more (a crease); 180: off
+    float edgeNormalDeg = 25;        // or whose mean normal turns by more (a crease); 180: off
     int maxPathLength = 8;           // segments from the camera; 1 = direct light only (as Embree counts)
     float margin = 0.05f;            // of the frame, between the silhouette and the border
     float verticalFovDeg = 30;       // the lens; framing sets the distance
