@@ -61,9 +61,9 @@ struct RenderOptions {
     // alone): 10 spp with silhouetteSampleFactor 2.4, edgeNormalDeg 45 and
     // denoiser.regressionRadius 2 beat it in RMSE and SSIM on Duck, the bunny, 2CylinderEngine
     // and armadillo (not DamagedHelmet, which main's reduced textures hold below it at 16 spp
-    // too), at 0.68× the bunny's and Duck's rays and 1.15× 2CylinderEngine's; its render time
-    // came out 0.70-1.18× the baseline's (the regression's cost and the engine's edges, most of
-    // its pixels): quality, not speed, so not the default.
+    // too), at 0.68× the bunny's and Duck's rays and 1.15× 2CylinderEngine's; the baseline's
+    // render time over its came out 0.70-1.18 (the regression's cost and the engine's edges,
+    // most of its pixels): quality, not speed, so not the default.
     int samplesPerPixel = 16;
     // Pixels the silhouette, an albedo edge or a crease crosses (found after the samplesPerPixel)
     // get this × samplesPerPixel samples in all, continuing their own sequences: their alpha, mean
