@@ -1297,3 +1297,25 @@ TEST(RenderDenoiser, TheRegressionLowersTheErrorOfARidgedSphere) {
     std::printf("ridged sphere, luminance RMSE: à-trous %.4f, with the regression %.4f\n", without, with);
     EXPECT_LT(with, 0.9 * without);
 }
+
+TEST(RenderDeterminism, TheEdgeSamplesAndTheRegressionGiveTheSameBytesForOneAndTwoThreads) {
+    // The 10-spp setting measured in render.hpp (off by default): the edge passes and the
+    // regression must not depend on the thread count either; and they must change the image.
+    engine::Material m;
+    m.baseColorFactor = {0.8f, 0.3f, 0.2f, 1};
+    m.metallicFactor = 0.3f, m.roughnessFactor = 0.4f;
+    engine::Scene s = sceneOf(test::displacedSphere(3, [](Vec3f p) { return 1 + 0.2f * test::bump(p, {0, 1, 0}, 1, 0.3f); }), m);
+    render::RenderOptions o;
+    o.width = o.height = 48;
+    o.samplesPerPixel = 10, o.silhouetteSampleFactor = 2.4f, o.edgeNormalDeg = 45, o.denoiser.regressionRadius = 2;
+    auto two = render::encodeImage(renderFrom(s, {1, 1, 1}, o).image, render::ImageFormat::Png);
+    std::vector<uint8_t> one;
+    {
+        tbb::global_control single(tbb::global_control::max_allowed_parallelism, 1);
+        one = render::encodeImage(renderFrom(s, {1, 1, 1}, o).image, render::ImageFormat::Png);
+    }
+    EXPECT_EQ(one, two);
+    render::RenderOptions plain = o;
+    plain.silhouetteSampleFactor = 1, plain.denoiser.regressionRadius = 0;
+    EXPECT_NE(render::encodeImage(renderFrom(s, {1, 1, 1}, plain).image, render::ImageFormat::Png), two);
+}
