@@ -7,13 +7,13 @@
 // would do better; it is not in Debian. Each pass is 3 × 3 taps (linear B-spline) at a doubling
 // step: on the bunny at 16 spp the error against a 1,024-spp reference is 0.0090 against 0.0085
 // with 5 × 5 taps (bench_render --quality), for 9 taps instead of 25 per pixel and pass.
-// Then a first-order regression (Bitterli et al. 2016, "Nonlinearly Weighted First-order
-// Regression for Denoising Monte Carlo Renderings", with bilateral weights in place of its
-// NL-means ones): at each pixel, a weighted least-squares fit of the filtered light in a small
-// window to the features relative to the centre's (normal, relative depth), taken at the
-// centre. Light from a smooth environment varies about linearly with the normal, so pixels a
-// crease or a fin apart pool their samples, which the edge stops keep apart; and it smooths the
-// à-trous filter's low-frequency blotches.
+// Then, with DenoiseOptions::regressionRadius > 0 (off by default), a first-order regression
+// (Bitterli et al. 2016, "Nonlinearly Weighted First-order Regression for Denoising Monte Carlo
+// Renderings", with bilateral weights in place of its NL-means ones): at each pixel, a weighted
+// least-squares fit of the filtered light in a small window to the features relative to the
+// centre's (normal, relative depth), taken at the centre. Light from a smooth environment varies
+// about linearly with the normal, so pixels a crease or a fin apart pool their samples, which
+// the edge stops keep apart.
 #pragma once
 
 #include "render_math.hpp"

@@ -48,8 +48,8 @@ struct DenoiseOptions {
     // three times the à-trous filter (scalar; 0.7 s of a loaded 512² frame); 1 was noisier.
     int regressionRadius = 0;
     // A tap whose filtered luminance differs from the centre's by more than this × the filtered
-    // value's standard deviation weighs under e^−1: keeps light that the features do not explain
-    // (DamagedHelmet's reflections and occlusion). 0: no luminance stop.
+    // value's standard deviation weighs under e^−1: light the features do not explain (DamagedHelmet
+    // at 16 spp: 0.0155, 0.9785 with 4; 0.0179, 0.9750 without). 0: no luminance stop.
     float regressionLuminanceStop = 4;
     float regressionNormalPower = 4;  // a tap's weight × cos^this of the normals' angle
     float regressionRidge = 1e-3f;    // × the weight sum, added to the slopes' diagonal (flat windows)
