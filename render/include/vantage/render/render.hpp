@@ -37,15 +37,41 @@ struct TracedRay {
     bool shadow = false;  // an occlusion test (rtcOccluded1); else a closest hit (rtcIntersect1)
 };
 
+/// The denoiser: an edge-avoiding à-trous filter, then a first-order regression of its output
+/// on the features (render/src/denoise.hpp says how each works).
+struct DenoiseOptions {
+    int iterations = 5;             // à-trous passes (3 × 3 taps at steps 1, 2, 4, …)
+    // The regression's window: (2 × radius + 1)² pixels; 0: none, the default (main's images).
+    // 2, measured with bench/compare_baseline at 256², 16 spp: lower RMSE and higher SSIM than
+    // the à-trous filter alone on Duck (0.0058, 0.9885 against 0.0064, 0.9835), the bunny,
+    // 2CylinderEngine and armadillo (0.0079, 0.9702 against 0.0097, 0.9501); it costs about
+    // three times the à-trous filter (scalar; 0.7 s of a loaded 512² frame); 1 was noisier.
+    int regressionRadius = 0;
+    // A tap whose filtered luminance differs from the centre's by more than this × the filtered
+    // value's standard deviation weighs under e^−1: light the features do not explain (DamagedHelmet
+    // at 16 spp: 0.0155, 0.9785 with 4; 0.0179, 0.9750 without). 0: no luminance stop.
+    float regressionLuminanceStop = 4;
+    float regressionNormalPower = 4;  // a tap's weight × cos^this of the normals' angle
+    float regressionRidge = 1e-3f;    // × the weight sum, added to the slopes' diagonal (flat windows)
+};
+
 struct RenderOptions {
     int width = 256, height = 256;
-    int samplesPerPixel = 16;        // with the denoiser: below the error of 64 raw samples (bench_render --quality)
+    // 16: main's images. bench/compare_baseline at 256² against the baseline's 16 spp (à-trous
+    // alone): 10 spp with silhouetteSampleFactor 2.4, edgeNormalDeg 45 and
+    // denoiser.regressionRadius 2 beat it in RMSE and SSIM on Duck, the bunny, 2CylinderEngine
+    // and armadillo (not DamagedHelmet, which main's reduced textures hold below it at 16 spp
+    // too), at 0.68× the bunny's and Duck's rays and 1.15× 2CylinderEngine's; the baseline's
+    // render time over its came out 0.70-1.18 (the regression's cost and the engine's edges,
+    // most of its pixels): quality, not speed, so not the default.
+    int samplesPerPixel = 16;
     // Pixels the silhouette, an albedo edge or a crease crosses (found after the samplesPerPixel)
-    // get this × samplesPerPixel samples in all: their alpha and mean albedo are fractions of
-    // their samples, which no denoiser smooths. 1: none extra, the default. Measured with
-    // bench/compare_baseline at 256²: ×4 at 16 spp beat 16 spp without on Duck, DamagedHelmet,
-    // the bunny and 2CylinderEngine (RMSE and SSIM) at 1.3-1.9× the time; ×4 at 8 spp matched it
-    // on Duck only (the bunny's and 2CylinderEngine's fell short): quality, not speed.
+    // get this × samplesPerPixel samples in all, continuing their own sequences: their alpha, mean
+    // albedo and mean normal are fractions of their samples, which no denoiser smooths. 1: none
+    // extra, the default. Measured with bench/compare_baseline at 256²: ×4 at 16 spp beat 16 spp
+    // without on Duck, DamagedHelmet, the bunny and 2CylinderEngine (RMSE and SSIM) at 1.3-1.9×
+    // the time; see samplesPerPixel for 10 spp × 2.4; × 3 at 8 spp with the regression left the
+    // bunny and armadillo just short in SSIM (0.9557 and 0.9498 against 0.9561 and 0.9501).
     float silhouetteSampleFactor = 1;
     float edgeAlbedoStep = 0.1f;     // and pixels whose mean albedo differs from a 4-neighbour's by more (any channel); 0: off
     float edgeNormalDeg = 25;        // or whose mean normal turns by more (a crease); 180: off
@@ -54,6 +80,7 @@ struct RenderOptions {
     float verticalFovDeg = 30;       // the lens; framing sets the distance
     bool denoise = true;             // applied when samplesPerPixel <= denoiseMaxSpp
     int denoiseMaxSpp = 256;
+    DenoiseOptions denoiser;
     bool transparentBackground = true;
     Vec3f backgroundColor{1, 1, 1};  // linear RGB, when not transparent
     Vec3f up{0, 1, 0};
