@@ -186,6 +186,19 @@ TEST(Weld, NonFinitePositionsWeldToNothing) {
     EXPECT_EQ(of, (std::vector<uint32_t>{0, 1, 2, 1, 3, 4}));
 }
 
+TEST(Weld, FarCoordinatesWeldWithoutOverflowingTheirCells) {
+    // Cell coordinates past what an int64 holds (a float near its maximum at a small tolerance,
+    // as fuzz_stl found): no undefined conversion (UBSan in scripts/test), and the same answer a
+    // distance test gives: equal positions weld, distinct ones stay apart.
+    const float big = 3e38f;
+    for (float tol : {0.f, 1e-6f, 1e-3f}) {
+        std::vector<Vec3f> welded;
+        const auto of = weldPositions({{big, 0, 0}, {-big, big, 1}, {big, 0, 0}, {1, 1, 1}, {-big, big, 1}, {2.6e36f, -2.6e36f, 0}}, tol, welded);
+        EXPECT_EQ(of, (std::vector<uint32_t>{0, 1, 0, 2, 1, 3})) << tol;
+        EXPECT_EQ(welded.size(), 4u);
+    }
+}
+
 TEST(Weld, AdversarialClustersMatchTheReference) {
     // Clusters whose points lie about one tolerance apart (chains, cell borders), exact
     // duplicates far apart in the order, negative coordinates, and a dense block of cells.

@@ -29,6 +29,17 @@ uint64_t cellKey(int64_t x, int64_t y, int64_t z) {
     return mix(uint64_t(x) * 0x9E3779B97F4A7C15ull ^ mix(uint64_t(y) + 0x632BE59BD9B4E019ull) ^ mix(uint64_t(z) ^ 0x85EBCA77C2B2AE63ull));
 }
 
+/// A cell coordinate (a whole double) as an integer. Beyond ±4e18 the conversion would overflow,
+/// which is undefined (a far coordinate at a small tolerance: fuzz_stl found −2.6e36): such
+/// cells are keyed by the double's bits instead. A key only hashes: should two cells share one,
+/// a chain lengthens and the distance test still decides.
+int64_t cellIndex(double c) {
+    if (std::fabs(c) < 4e18) return int64_t(c);
+    int64_t bits;
+    std::memcpy(&bits, &c, sizeof bits);
+    return bits / 4;  // room for the ±1 neighbour offsets without overflow
+}
+
 /// Open-addressing map from a cell's hash to the newest welded vertex of that cell. Written here
 /// rather than std::unordered_map: one probe sequence in a flat array of 8-byte slots is several
 /// times faster for the millions of lookups a large model needs. A slot keeps 32 bits of the
@@ -260,7 +271,7 @@ std::vector<uint32_t> weldPositions(const std::vector<Vec3f>& positions, float t
             hi[k] = tol > 0 && f >= cell - tol ? 1 : 0;
         }
         auto keyOf = [&c](int dx, int dy, int dz) {
-            return cellKey(int64_t(c[0]) + dx, int64_t(c[1]) + dy, int64_t(c[2]) + dz);
+            return cellKey(cellIndex(c[0]) + dx, cellIndex(c[1]) + dy, cellIndex(c[2]) + dz);
         };
         CellProbe probe;
         probe.keys[size_t(probe.count++)] = keyOf(0, 0, 0);
