@@ -22,9 +22,12 @@ add_library(vantage_options INTERFACE)
 target_compile_features(vantage_options INTERFACE cxx_std_20)
 target_compile_options(vantage_options INTERFACE -Wall -Wextra -Wno-unused-parameter)
 if(VANTAGE_SANITIZE)
-  target_compile_options(vantage_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
-                                                   -fno-sanitize-recover=undefined)
-  target_link_options(vantage_options INTERFACE -fsanitize=address,undefined)
+  # GCC's `undefined` leaves out float-cast-overflow (clang's fuzz builds have it): a float to
+  # integer conversion out of range is undefined too (the weld's far cells, found by fuzz_stl).
+  target_compile_options(vantage_options INTERFACE -fsanitize=address,undefined,float-cast-overflow
+                                                   -fno-omit-frame-pointer
+                                                   -fno-sanitize-recover=undefined,float-cast-overflow)
+  target_link_options(vantage_options INTERFACE -fsanitize=address,undefined,float-cast-overflow)
 endif()
 if(VANTAGE_FUZZ)
   target_compile_options(vantage_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
