@@ -14,13 +14,24 @@
 // Every other command goes to the wrapped callback unchanged. A library (a vendored or patched
 // lib3mf) would be the right fix; Debian 12 has none, and the child process per 3MF read that
 // would contain the leak costs a fork and a scene's serialisation per upload.
-// threemf_loader.cpp calls libzipSourceFixLinked() so that the linker keeps this object.
+//
+// A second leak, on lib3mf's error path (found by fuzz_3mf: 104 B per malformed 3MF): when
+// zip_open_from_source fails, libzip leaves the source with its caller (libzip's manual: "the
+// source is not freed"); lib3mf tries a second open of the same source with other flags and,
+// when that fails too, throws without zip_source_free. So while a Lib3mfZipSources guard lives
+// on a thread, the sources lib3mf creates there (its callback's code lies in lib3mf's shared
+// object) are recorded, zip_open_from_source (interposed too) strikes off the ones an archive
+// took, and the guard's destructor frees the rest once lib3mf has returned. Sources that other
+// callers create (libzip's own zip_open frees its file source after a failed open) are never
+// recorded, so nothing is freed twice.
+// threemf_loader.cpp reads through a Lib3mfZipSources guard, which keeps this object linked.
 #include "libzip_source_fix.hpp"
 
 #include <zip.h>
 
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <cstdlib>
 
 namespace {
@@ -34,6 +45,19 @@ F libzip(const char* name) {
 }
 
 using FunctionCreate = zip_source_t* (*)(zip_source_callback, void*, zip_error_t*);
+using OpenFromSource = zip_t* (*)(zip_source_t*, int, zip_error_t*);
+
+/// The load address of the shared object holding `code`, or null.
+const void* objectBase(const void* code) {
+    Dl_info info{};
+    return code && dladdr(code, &info) ? info.dli_fbase : nullptr;
+}
+
+/// Whether a source callback is lib3mf's: its code lies in the object that defines lib3mf_release.
+bool isLib3mfCallback(zip_source_callback callback) {
+    static const void* const lib3mf = objectBase(dlsym(RTLD_DEFAULT, "lib3mf_release"));
+    return lib3mf && objectBase(reinterpret_cast<const void*>(callback)) == lib3mf;
+}
 
 /// What the wrapper keeps of one function source: the callback it wraps.
 struct Wrapped {
@@ -58,10 +82,26 @@ zip_int64_t wrappedCallback(void* userData, void* data, zip_uint64_t length, zip
     return r;
 }
 
+/// The guard alive on this thread, if any.
+thread_local vantage::engine::Lib3mfZipSources* activeGuard = nullptr;
+
 }  // namespace
 
 namespace vantage::engine {
-bool libzipSourceFixLinked() { return true; }
+
+Lib3mfZipSources::Lib3mfZipSources() : outer_(activeGuard) { activeGuard = this; }
+
+Lib3mfZipSources::~Lib3mfZipSources() {
+    activeGuard = outer_;
+    for (zip_source_t* src : abandoned_) zip_source_free(src);
+}
+
+void Lib3mfZipSources::record(zip_source_t* src) { abandoned_.push_back(src); }
+
+void Lib3mfZipSources::strikeOff(zip_source_t* src) {
+    abandoned_.erase(std::remove(abandoned_.begin(), abandoned_.end(), src), abandoned_.end());
+}
+
 }  // namespace vantage::engine
 
 extern "C" {
@@ -71,7 +111,15 @@ zip_source_t* zip_source_function_create(zip_source_callback callback, void* use
     auto* w = new Wrapped{callback, userData};
     zip_source_t* src = real(wrappedCallback, w, error);
     if (!src) delete w;
+    else if (activeGuard && isLib3mfCallback(callback)) activeGuard->record(src);
     return src;
+}
+
+zip_t* zip_open_from_source(zip_source_t* src, int flags, zip_error_t* error) {
+    static const auto real = libzip<OpenFromSource>("zip_open_from_source");
+    zip_t* archive = real(src, flags, error);
+    if (archive && activeGuard) activeGuard->strikeOff(src);  // the archive owns it: zip_close frees it
+    return archive;
 }
 
 }  // extern "C"

@@ -53,8 +53,12 @@ class Expansion {
     void scan(const std::string& part, std::string_view xml) {
         ObjectKey current;
         bool inObject = false;
-        for (size_t at = xml.find('<'); at != std::string_view::npos; at = xml.find('<', at + 1)) {
-            size_t end = xml.find('>', at);
+        // The next tag is looked for after this one's '>', not after its '<': a '<' inside a tag
+        // (malformed XML, or a comment's text) is not a tag, and rescanning from every '<' would
+        // make a run of them quadratic (fuzz_3mf found one: seconds for 256 KB, and an entry may
+        // inflate to limits.max_inflated_bytes).
+        for (size_t at = xml.find('<'), end = 0; at != std::string_view::npos; at = xml.find('<', end + 1)) {
+            end = xml.find('>', at);
             if (end == std::string_view::npos) break;
             Tag tag = parse(xml.substr(at + 1, end - at - 1));
             if (tag.name == "object") {

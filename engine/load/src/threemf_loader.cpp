@@ -347,7 +347,7 @@ Scene load3mf(std::span<const uint8_t> bytes, const LoadLimits& limits) {
     checkZipInflation(bytes, entries, limits.maxInflatedBytes);
     checkComponentExpansion(modelParts(bytes, entries), limits.maxInstances, limits.maxNodeDepth);
 
-    if (!libzipSourceFixLinked()) throw Error(ErrorCode::Internal, "3MF: the libzip source fix is not linked");
+    const Lib3mfZipSources zipSources;  // declared first: frees what lib3mf drops, after the reader is released
     PLib3MFModel* rawModel = nullptr;
     if (lib3mf_createmodel(&rawModel) != LIB3MF_OK) throw Error(ErrorCode::Internal, "3MF: lib3mf_createmodel failed");
     Handle model(rawModel);
