@@ -41,11 +41,14 @@ std::string viewsJson(const engine::ViewResult& r) {
     json planes = json::array();
     for (const auto& p : r.symmetryPlanes)
         planes.push_back({{"normal", vec(p.normal)}, {"offset", p.offset}, {"score", p.score}});
+    json flatFaces = json::array();
+    for (engine::Vec3f n : r.flatFaces) flatFaces.push_back(vec(n));
     json j = {{"center", vec(r.center)},  {"radius", r.radius},
               {"up", vec(r.up)},          {"views", views},
               {"up_estimate", upEstimateJson(r.upEstimate)},
               {"front", r.hasFront ? vec(r.front) : json(nullptr)},
               {"front_lean", r.frontLean},
+              {"flat_faces", flatFaces},
               {"covered_interest", r.coveredInterest}, {"symmetry_planes", planes},
               {"timings_ms", r.timingsMs}};
     return j.dump(2, ' ', false, json::error_handler_t::replace) + "\n";

@@ -667,3 +667,68 @@ TEST(Views, AHollowHemisphereIsSeenFromOutside) {
     o.insideWeight = 1;
     EXPECT_LT(viewsOf(shell, std::vector<float>(shell.positions.size(), 1.f), o).views[0].direction.x, 0.f);
 }
+
+namespace {
+
+/// A closed box over [lo, hi], each side an n × n grid facing out.
+TriangleMesh box(Vec3f lo, Vec3f hi, int n) {
+    TriangleMesh m;
+    const Vec3f s = hi - lo;
+    addGrid(m, lo, {0, s.y, 0}, {s.x, 0, 0}, n);                          // z = lo, facing -z
+    addGrid(m, {lo.x, lo.y, hi.z}, {s.x, 0, 0}, {0, s.y, 0}, n);          // z = hi, facing +z
+    addGrid(m, lo, {s.x, 0, 0}, {0, 0, s.z}, n);                          // y = lo, facing -y
+    addGrid(m, {lo.x, hi.y, lo.z}, {0, 0, s.z}, {s.x, 0, 0}, n);          // y = hi, facing +y
+    addGrid(m, lo, {0, 0, s.z}, {0, s.y, 0}, n);                          // x = lo, facing -x
+    addGrid(m, {hi.x, lo.y, lo.z}, {0, s.y, 0}, {0, 0, s.z}, n);          // x = hi, facing +x
+    return m;
+}
+
+}  // namespace
+
+TEST(Views, BroadFlatFacesAreABoxsSidesBroadestFirstAndASphereHasNone) {
+    // A 4 × 2 × 1 box: its ±z sides hold 16/28 of the area, ±y 8/28, ±x 4/28.
+    TriangleMesh m = box({-2, -1, -0.5f}, {2, 1, 0.5f}, 6);
+    std::vector<Vec3f> faces = broadFlatFaces(m, 0.1f);
+    ASSERT_EQ(faces.size(), 3u);
+    EXPECT_GT(std::fabs(faces[0].z), 0.9999f);
+    EXPECT_GT(std::fabs(faces[1].y), 0.9999f);
+    EXPECT_GT(std::fabs(faces[2].x), 0.9999f);
+    EXPECT_EQ(broadFlatFaces(m, 0.2f).size(), 2u);  // 4/28 = 0.14 is not broad at 0.2
+    // Turned off the axes, the same three directions, turned.
+    const Vec3f axis = normalizedOr(Vec3f{0.3f, 1, -0.7f}, {});
+    for (Vec3f& p : m.positions) p = rotate(p, axis, 0.83f);
+    faces = broadFlatFaces(m, 0.1f);
+    ASSERT_EQ(faces.size(), 3u);
+    EXPECT_GT(std::fabs(dot(faces[0], rotate({0, 0, 1}, axis, 0.83f))), 0.9999f);
+    EXPECT_GT(std::fabs(dot(faces[1], rotate({0, 1, 0}, axis, 0.83f))), 0.9999f);
+    EXPECT_GT(std::fabs(dot(faces[2], rotate({1, 0, 0}, axis, 0.83f))), 0.9999f);
+    // A curved surface: no plane direction holds a tenth of it.
+    EXPECT_TRUE(broadFlatFaces(displacedSphere(4, [](Vec3f) { return 1.f; }), 0.1f).empty());
+}
+
+TEST(Views, APanelIsTurnedFromSquareOnToAThreeQuarterView) {
+    // A panel standing on its long edge (y up), its broad sides facing ±z; the interest is a
+    // patch in the middle of its +z side. The paper's best view looks at the patch square-on;
+    // the photographer turns the panel until its thickness shows.
+    TriangleMesh m = box({-1, 0, -0.15f}, {1, 1.4f, 0.15f}, 12);
+    std::vector<float> interest(m.positions.size(), 0.f);
+    for (size_t i = 0; i < m.positions.size(); ++i) {
+        const Vec3f p = m.positions[i];
+        if (p.z > 0.149f) interest[i] = std::exp(-(p.x * p.x + (p.y - 0.7f) * (p.y - 0.7f)) / 0.2f);
+    }
+    ViewOptions o;
+    o.symmetry.enabled = false;
+    const ViewResult turned = viewsOf(m, interest, o);
+    ASSERT_FALSE(turned.views.empty());
+    ASSERT_FALSE(turned.flatFaces.empty());
+    EXPECT_GT(std::fabs(turned.flatFaces[0].z), 0.9999f);
+    const Vec3f d = turned.views[0].direction;
+    EXPECT_GE(std::acos(std::fabs(d.z)) / kDeg, o.priorSquareOnDeg - 0.01f);
+    EXPECT_GT(d.z, 0.5f);  // still the patch's side
+    EXPECT_GE(turned.views[0].elevationDeg, o.priorMinElevationDeg - 0.01f);
+    EXPECT_LE(turned.views[0].elevationDeg, o.priorMaxElevationDeg + 0.01f);
+    o.priorSquareOnDeg = 0;  // the rule off: the view is square-on, up to the band's lean
+    const ViewResult square = viewsOf(m, interest, o);
+    EXPECT_LT(std::acos(std::fabs(square.views[0].direction.z)) / kDeg, o.priorMinElevationDeg + 15);
+    EXPECT_LT(std::fabs(square.views[0].azimuthDeg), 5.f) << square.views[0].azimuthDeg;
+}

@@ -13,6 +13,7 @@
 #include <tbb/parallel_invoke.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -268,6 +269,14 @@ bool isClosedAndOutward(const TriangleMesh& m) {
     return !edges.empty();
 }
 
+/// Whether d looks at one of `faces` (unit normals) within `deg` of square-on, from either side.
+bool squareOn(Vec3f d, const std::vector<Vec3f>& faces, float deg) {
+    const float c = std::cos(deg * kDegree);
+    for (Vec3f n : faces)
+        if (std::fabs(dot(d, n)) > c) return true;
+    return false;
+}
+
 void validate(const ViewOptions& o) {
     auto bad = [](const std::string& what) { throw Error(ErrorCode::InvalidInput, "views: " + what); };
     if (o.candidates < 1 || o.candidates > 100000) bad("candidates must be in 1..100000");
@@ -276,6 +285,8 @@ void validate(const ViewOptions& o) {
         bad("the elevation range must lie in [-90, 90] with min <= max");
     if (!(o.distanceFactor >= 1) || !std::isfinite(o.distanceFactor)) bad("the distance factor must be >= 1");
     if (!(o.refineStepDeg >= 0.1f && o.refineStepDeg <= 45)) bad("the refinement step must be in 0.1..45 degrees");
+    if (!(o.priorSquareOnDeg >= 0 && o.priorSquareOnDeg < 90)) bad("the square-on angle must be in [0, 90) degrees");
+    if (!(o.priorFlatFaceShare > 0 && o.priorFlatFaceShare <= 1)) bad("the flat face share must be in (0, 1]");
     if (!isFinite(o.up) || length(o.up) == 0) bad("up must be a non-zero vector");
 }
 
@@ -326,6 +337,60 @@ void applyUpPolicy(ViewOptions& o, ModelFormat format, const std::optional<Vec3f
     o.up = asked ? *asked : convention.up;
     o.estimateUp = !asked && convention.mayOverturn;
     o.upFromRequest = asked.has_value();
+}
+
+std::vector<Vec3f> broadFlatFaces(const TriangleMesh& mesh, float minShare) {
+    // Plane directions as cells of a lattice over [-1, 1]³ (a normal and its opposite in one
+    // cell: the normal is turned into the half space x > 0, or y > 0 on x = 0, ...). A cell
+    // is 0.05 wide, about 3° of normal; a face's triangles whose normals straddle a cell wall are
+    // gathered with the cell's 26 neighbours. Axis-aligned normals fall on cell centres.
+    constexpr float kCell = 0.05f;
+    struct Cell {
+        double area = 0;
+        Vec3f weighted{0, 0, 0};  // Σ area · normal
+    };
+    std::map<std::array<int, 3>, Cell> cells;
+    double total = 0;
+    for (const auto& t : mesh.triangles) {
+        const Vec3f c = cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
+        const double area = 0.5 * double(length(c));
+        if (!(area > 0) || !std::isfinite(area)) continue;
+        Vec3f n = c * float(0.5 / area);
+        if (n.x < 0 || (n.x == 0 && (n.y < 0 || (n.y == 0 && n.z < 0)))) n = n * -1.f;
+        Cell& cell = cells[{int(std::lround(n.x / kCell)), int(std::lround(n.y / kCell)), int(std::lround(n.z / kCell))}];
+        cell.area += area, cell.weighted = cell.weighted + n * float(area);
+        total += area;
+    }
+    std::vector<Vec3f> faces;
+    if (!(total > 0)) return faces;
+    // Greedily: the cell whose neighbourhood holds the most area, while that is broad enough;
+    // its neighbourhood is then taken out.
+    while (true) {
+        double bestArea = 0;
+        std::array<int, 3> bestKey{};
+        for (const auto& [key, cell] : cells) {
+            double around = 0;
+            for (int dx = -1; dx <= 1; ++dx)
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dz = -1; dz <= 1; ++dz) {
+                        auto it = cells.find({key[0] + dx, key[1] + dy, key[2] + dz});
+                        if (it != cells.end()) around += it->second.area;
+                    }
+            if (around > bestArea) bestArea = around, bestKey = key;
+        }
+        if (!(bestArea >= double(minShare) * total)) break;
+        Vec3f sum{0, 0, 0};
+        for (int dx = -1; dx <= 1; ++dx)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dz = -1; dz <= 1; ++dz) {
+                    auto it = cells.find({bestKey[0] + dx, bestKey[1] + dy, bestKey[2] + dz});
+                    if (it == cells.end()) continue;
+                    sum = sum + it->second.weighted;
+                    cells.erase(it);
+                }
+        faces.push_back(normalizedOr(sum, {0, 1, 0}));
+    }
+    return faces;
 }
 
 std::vector<Vec3f> fibonacciDirections(int count, Vec3f up) {
@@ -438,9 +503,19 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         return allowed(d) && e >= bandLo - 1e-3f && e <= bandHi + 1e-3f;
     };
     auto facing = [&](Vec3f d) { return inBand(d) && azimuthFromFront(frame, r.front, d) <= o.priorFrontConeDeg; };
+    if (o.cameraPrior) r.flatFaces = broadFlatFaces(occluderMesh, o.priorFlatFaceShare);
+    auto turned = [&](const std::function<bool(Vec3f)>& rule) -> std::function<bool(Vec3f)> {
+        return [&, rule](Vec3f d) { return rule(d) && !squareOn(d, r.flatFaces, o.priorSquareOnDeg); };
+    };
     std::vector<std::function<bool(Vec3f)>> firstRules;
-    if (band && r.hasFront) firstRules.push_back(facing);
-    if (band) firstRules.push_back(inBand);
+    if (band && r.hasFront) {
+        if (!r.flatFaces.empty()) firstRules.push_back(turned(facing));
+        firstRules.push_back(facing);
+    }
+    if (band) {
+        if (!r.flatFaces.empty()) firstRules.push_back(turned(inBand));
+        firstRules.push_back(inBand);
+    }
     firstRules.push_back(allowed);
     const float spacing = std::sqrt(4 * kPi / float(o.candidates));  // mean angular spacing
     double selectMs = 0, refineMs = 0;

@@ -53,6 +53,14 @@ struct ViewOptions {
     float priorPreferredElevationDeg = 25.f;
     float priorElevationPull = 0.2f;
     float priorEscape = 0.5f;
+    // The three-quarter turn: a broad flat face seen square-on reads as a flat outline (a box's
+    // side as a rectangle, a panel standing on edge as a sheet), so a photographer turns the
+    // object until its form shows. The first view keeps at least priorSquareOnDeg between its
+    // direction and the normal (either side) of every broad flat face: a plane direction that
+    // holds priorFlatFaceShare of the surface area (broadFlatFaces). It gives way like the cone
+    // and the band (priorEscape). Curved and organic surfaces have no broad flat face.
+    float priorSquareOnDeg = 30.f;
+    float priorFlatFaceShare = 0.1f;
     // The front of a model with a vertical symmetry plane: the end of the plane's horizontal
     // axis the interest leans to, when its interest-weighted mean lies this far (× radius)
     // beyond the vertices' mean.
@@ -83,6 +91,7 @@ struct ViewResult {
     bool hasFront = false;     // a front was found (symmetry plane + interest)
     Vec3f front;               // unit, horizontal: towards a viewer facing the model's front
     float frontLean = 0;       // how far (× radius) the interest leans along the vertical symmetry plane
+    std::vector<Vec3f> flatFaces;  // the broad flat faces' unit normals (broadFlatFaces), broadest first
     std::vector<View> views;  // in rank order
     float coveredInterest = 0;  // Σ of the views' interest gains
     std::vector<SymmetryPlane> symmetryPlanes;
@@ -117,6 +126,12 @@ class Occluder {
 /// side along which a ray from the sample leaves the convex hull of `points` at most half as far
 /// as along the other (a shell's outside, a mask's face side, a bowl's underside).
 std::vector<int8_t> outsideSides(const std::vector<Vec3f>& points, const std::vector<Vec3f>& normals);
+
+/// The normals of the mesh's broad flat faces: directions (within about 3°, either side merged
+/// as one plane direction) whose triangles hold at least `minShare` of the surface area, the
+/// broadest first, each the area-weighted mean of its triangles' normals. Parallel faces (a
+/// plate's two sides, a box's opposite sides) are one direction.
+std::vector<Vec3f> broadFlatFaces(const TriangleMesh&, float minShare);
 
 /// `count` directions uniform on the unit sphere (Fibonacci), y along `up`.
 std::vector<Vec3f> fibonacciDirections(int count, Vec3f up);
