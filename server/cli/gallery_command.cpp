@@ -1,6 +1,7 @@
 #include "gallery_command.hpp"
 
 #include "directory_file_set.hpp"
+#include "model_files.hpp"
 
 #include "vantage/engine/core/error.hpp"
 #include "vantage/engine/load/load.hpp"
@@ -125,9 +126,10 @@ Row runModel(const fs::path& path, const fs::path& root, const fs::path& out, co
     std::replace(stem.begin(), stem.end(), '/', '_');
     try {
         engine::LoadLimits limits;
-        DirectoryFileSet files(path.parent_path(), limits.maxUploadBytes);
+        const ModelLocation at = locateModel(path.string());  // a link in the folder is followed
+        DirectoryFileSet files(at.folder, limits.maxUploadBytes);
         auto t = Clock::now();
-        engine::Scene scene = engine::loadScene(files, path.filename().string(), limits);
+        engine::Scene scene = engine::loadScene(files, at.name, limits);
         row.timings.emplace_back("load", msSince(t));
         t = Clock::now();
         engine::Surface surface = engine::prepare(scene);

@@ -11,17 +11,21 @@
 
 namespace vantage::cli {
 
-DirectoryFileSet modelFileSet(const std::string& model, size_t maxBytes) {
-    std::filesystem::path path(model);
+ModelLocation locateModel(const std::string& model) {
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec))
+    const std::filesystem::path path = std::filesystem::canonical(model, ec);  // through links
+    if (ec || !std::filesystem::is_regular_file(path, ec))
         throw engine::Error(engine::ErrorCode::InvalidInput, "'" + model + "' is not a readable file");
-    return DirectoryFileSet(path.parent_path().empty() ? "." : path.parent_path(), maxBytes);
+    return {path.parent_path(), path.filename().string()};
+}
+
+DirectoryFileSet modelFileSet(const std::string& model, size_t maxBytes) {
+    return DirectoryFileSet(locateModel(model).folder, maxBytes);
 }
 
 engine::Scene loadModelFile(const std::string& model, const engine::LoadLimits& limits) {
     DirectoryFileSet files = modelFileSet(model, limits.maxUploadBytes);
-    return engine::loadScene(files, std::filesystem::path(model).filename().string(), limits);
+    return engine::loadScene(files, locateModel(model).name, limits);
 }
 
 engine::Vec3f parseDirection(const std::string& text, const std::string& option) {

@@ -8,9 +8,20 @@
 #include "vantage/engine/load/limits.hpp"
 #include "vantage/render/render.hpp"
 
+#include <filesystem>
 #include <string>
 
 namespace vantage::cli {
+
+/// Where a model file really is: a symbolic link named on the command line is followed (the
+/// user named it), and the files beside it are the ones beside the file it points to.
+struct ModelLocation {
+    std::filesystem::path folder;
+    std::string name;  // the file's own name within `folder`
+};
+
+/// MODEL located; throws InvalidInput when it is not a readable file.
+ModelLocation locateModel(const std::string& model);
 
 /// The files beside MODEL as its file set; throws InvalidInput when MODEL is not a readable file.
 DirectoryFileSet modelFileSet(const std::string& model, size_t maxBytes);

@@ -39,7 +39,7 @@ struct ThumbnailCommand {
         api::ThumbnailOptions options = api::parseOptions(params());
         engine::LoadLimits limits;
         DirectoryFileSet files = modelFileSet(model, limits.maxUploadBytes);
-        const std::string name = std::filesystem::path(model).filename().string();
+        const std::string name = locateModel(model).name;
         std::string sha;
         if (auto bytes = files.find(name))
             sha = api::sha256Hex(std::string_view(reinterpret_cast<const char*>(bytes->data()), bytes->size()));

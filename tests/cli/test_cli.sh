@@ -31,6 +31,17 @@ printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n' > "$work/tri.obj"
 check "valid OBJ succeeds" test $rc -eq 0
 check "inspect JSON written" grep -q '"triangles": 1' "$work/tri.json"
 
+# A symbolic link named on the command line is followed: the model is the file it points to,
+# with the files beside that file (an OBJ's material library).
+mkdir -p "$work/real" "$work/links"
+printf 'mtllib tri.mtl\nusemtl red\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n' > "$work/real/tri.obj"
+printf 'newmtl red\nKd 1 0 0\n' > "$work/real/tri.mtl"
+ln -s "$work/real/tri.obj" "$work/links/linked.obj"
+"$vantage" inspect "$work/links/linked.obj" --json "$work/linked.json" 2> "$work/err"; rc=$?
+check "a linked model loads" test $rc -eq 0
+check "a linked model finds the files beside its target" grep -q '"triangles": 1' "$work/linked.json"
+check "a linked model's material library is found" bash -c "! grep -q 'was not supplied' '$work/err' '$work/linked.json'"
+
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\n' > "$work/points.obj"
 "$vantage" roi "$work/points.obj" --json "$work/roi.json" > /dev/null 2> "$work/err"; rc=$?
 check "a point cloud has no regions of interest" one_error_line unprocessable "$work/err"
