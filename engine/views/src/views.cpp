@@ -343,51 +343,55 @@ std::vector<Vec3f> broadFlatFaces(const TriangleMesh& mesh, float minShare) {
     // Plane directions as cells of a lattice over [-1, 1]³ (a normal and its opposite in one
     // cell: the normal is turned into the half space x > 0, or y > 0 on x = 0, ...). A cell
     // is 0.05 wide, about 3° of normal; a face's triangles whose normals straddle a cell wall are
-    // gathered with the cell's 26 neighbours. Axis-aligned normals fall on cell centres.
+    // gathered with the cell's 26 neighbours. Axis-aligned normals fall on cell centres. The
+    // lattice is dense (41³ cells, about 1.4 MB): one pass over the triangles, no lookups.
     constexpr float kCell = 0.05f;
+    constexpr int kHalf = 20, kSide = 2 * kHalf + 1;
     struct Cell {
         double area = 0;
         Vec3f weighted{0, 0, 0};  // Σ area · normal
     };
-    std::map<std::array<int, 3>, Cell> cells;
+    std::vector<Cell> cells(size_t(kSide) * kSide * kSide);
+    auto index = [&](int x, int y, int z) { return (size_t(x + kHalf) * kSide + size_t(y + kHalf)) * kSide + size_t(z + kHalf); };
+    auto coordinate = [&](float c) { return std::clamp(int(std::lround(c / kCell)), -kHalf, kHalf); };
     double total = 0;
+    std::vector<size_t> occupied;
     for (const auto& t : mesh.triangles) {
         const Vec3f c = cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
         const double area = 0.5 * double(length(c));
         if (!(area > 0) || !std::isfinite(area)) continue;
         Vec3f n = c * float(0.5 / area);
         if (n.x < 0 || (n.x == 0 && (n.y < 0 || (n.y == 0 && n.z < 0)))) n = n * -1.f;
-        Cell& cell = cells[{int(std::lround(n.x / kCell)), int(std::lround(n.y / kCell)), int(std::lround(n.z / kCell))}];
+        Cell& cell = cells[index(coordinate(n.x), coordinate(n.y), coordinate(n.z))];
+        if (cell.area == 0) occupied.push_back(size_t(&cell - cells.data()));
         cell.area += area, cell.weighted = cell.weighted + n * float(area);
         total += area;
     }
     std::vector<Vec3f> faces;
     if (!(total > 0)) return faces;
+    std::sort(occupied.begin(), occupied.end());  // the scan's order, hence ties, fixed
+    // Visits the cells of a cell's 3 × 3 × 3 neighbourhood that lie in the lattice.
+    auto around = [&](size_t at, auto&& visit) {
+        const int x = int(at / (kSide * kSide)) - kHalf, y = int(at / kSide % kSide) - kHalf, z = int(at % kSide) - kHalf;
+        for (int dx = -1; dx <= 1; ++dx)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dz = -1; dz <= 1; ++dz)
+                    if (std::abs(x + dx) <= kHalf && std::abs(y + dy) <= kHalf && std::abs(z + dz) <= kHalf)
+                        visit(cells[index(x + dx, y + dy, z + dz)]);
+    };
     // Greedily: the cell whose neighbourhood holds the most area, while that is broad enough;
     // its neighbourhood is then taken out.
     while (true) {
         double bestArea = 0;
-        std::array<int, 3> bestKey{};
-        for (const auto& [key, cell] : cells) {
-            double around = 0;
-            for (int dx = -1; dx <= 1; ++dx)
-                for (int dy = -1; dy <= 1; ++dy)
-                    for (int dz = -1; dz <= 1; ++dz) {
-                        auto it = cells.find({key[0] + dx, key[1] + dy, key[2] + dz});
-                        if (it != cells.end()) around += it->second.area;
-                    }
-            if (around > bestArea) bestArea = around, bestKey = key;
+        size_t best = 0;
+        for (size_t at : occupied) {
+            double sum = 0;
+            around(at, [&](const Cell& c) { sum += c.area; });
+            if (sum > bestArea) bestArea = sum, best = at;
         }
         if (!(bestArea >= double(minShare) * total)) break;
         Vec3f sum{0, 0, 0};
-        for (int dx = -1; dx <= 1; ++dx)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dz = -1; dz <= 1; ++dz) {
-                    auto it = cells.find({bestKey[0] + dx, bestKey[1] + dy, bestKey[2] + dz});
-                    if (it == cells.end()) continue;
-                    sum = sum + it->second.weighted;
-                    cells.erase(it);
-                }
+        around(best, [&](Cell& c) { sum = sum + c.weighted, c = Cell{}; });
         faces.push_back(normalizedOr(sum, {0, 1, 0}));
     }
     return faces;
@@ -503,7 +507,11 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         return allowed(d) && e >= bandLo - 1e-3f && e <= bandHi + 1e-3f;
     };
     auto facing = [&](Vec3f d) { return inBand(d) && azimuthFromFront(frame, r.front, d) <= o.priorFrontConeDeg; };
-    if (o.cameraPrior) r.flatFaces = broadFlatFaces(occluderMesh, o.priorFlatFaceShare);
+    if (o.cameraPrior) {
+        start = std::chrono::steady_clock::now();
+        r.flatFaces = broadFlatFaces(occluderMesh, o.priorFlatFaceShare);
+        r.timingsMs["flat_faces"] = msSince(start);
+    }
     auto turned = [&](const std::function<bool(Vec3f)>& rule) -> std::function<bool(Vec3f)> {
         return [&, rule](Vec3f d) { return rule(d) && !squareOn(d, r.flatFaces, o.priorSquareOnDeg); };
     };
