@@ -113,10 +113,14 @@ api::ThumbnailResult runPipeline(const engine::FileSet& files, const std::string
     report("load", 0.f);
     auto t = Clock::now();
     engine::LoadLimits load = settings.load;
-    // Textures at the resolution the output can show: a view of S pixels spans the model with at
-    // most S, and twice that keeps an atlas's magnified islands sharp (DamagedHelmet's 2048²
-    // JPEGs are decoded at 1024² for 512², at 512² for 256²).
-    if (load.textureTargetSize == 0) load.textureTargetSize = 2 * std::max(o.width, o.height);
+    // Textures at the resolution the output can show. An atlas of W² texels wrapping a model once
+    // shows about half its texels in a view where the model spans S pixels, over about π S²/4
+    // pixels: 2 W²/(π S²) texels per pixel. Two texels per pixel along each axis (a filtered
+    // texture that a pixel's samples do not blur further) needs W ≥ 2.5 S, and atlases leave a
+    // third of their area unused: W ≥ 4 S. DamagedHelmet's 2048² JPEGs are decoded at 1024² for
+    // 256² and whole for 512². At 2 S, 256² measured RMSE 0.0156 and SSIM 0.9764 against the
+    // reference, at 4 S 0.0148 and 0.9794, whole 0.0144 and 0.9796 (bench/compare_baseline).
+    if (load.textureTargetSize == 0) load.textureTargetSize = 4 * std::max(o.width, o.height);
     engine::Scene scene = engine::loadScene(files, entry, load);
     engine::normalizeScale(scene);  // a model at 1e-38 or 1e30 units is framed like any other
     result.format = engine::modelFormatName(scene.format);

@@ -330,7 +330,7 @@ TEST(ImageReduction, TheLoaderDecodesTexturesAtTheTargetSize) {
     std::vector<uint8_t> bytes = readBytes(helmet);
     files.add("helmet.glb", std::string(bytes.begin(), bytes.end()));
     engine::LoadLimits limits;
-    limits.textureTargetSize = 512;  // a 256² thumbnail's
+    limits.textureTargetSize = 512;  // a 128² thumbnail's (four times the view)
     engine::Scene scene = engine::loadScene(files, "helmet.glb", limits);
     ASSERT_EQ(scene.images.size(), 5u);
     for (const auto& image : scene.images) {

@@ -546,7 +546,9 @@ TEST(Views, AFigureStandsOnItsFeet) {
         if (c.up.z > 0.999f) EXPECT_EQ(c.feet, 4);
         else EXPECT_LE(c.feet, 2) << c.up.x << " " << c.up.y << " " << c.up.z;
         onFeet += c.onFeet;
-        if (c.onFeet) EXPECT_GT(c.up.z, 0.999f);
+        if (c.onFeet) {
+            EXPECT_GT(c.up.z, 0.999f);
+        }
     }
     EXPECT_EQ(onFeet, 1);
 }
@@ -662,7 +664,9 @@ TEST(Views, AHollowHemisphereIsSeenFromOutside) {
     // Outside is decided by the surface: the dome's side, however the file winds it.
     const auto sides = outsideSides(shell.positions, areaWeightedNormals(shell));
     for (size_t i = 0; i < shell.positions.size(); ++i)
-        if (shell.positions[i].x > 0.3f) EXPECT_EQ(sides[i], -1) << i;  // wound inwards now
+        if (shell.positions[i].x > 0.3f) {
+            EXPECT_EQ(sides[i], -1) << i;  // wound inwards now
+        }
     // The paper's weights (both sides alike) look into the hollow.
     o.insideWeight = 1;
     EXPECT_LT(viewsOf(shell, std::vector<float>(shell.positions.size(), 1.f), o).views[0].direction.x, 0.f);
