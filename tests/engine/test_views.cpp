@@ -736,3 +736,79 @@ TEST(Views, APanelIsTurnedFromSquareOnToAThreeQuarterView) {
     EXPECT_LT(std::acos(std::fabs(square.views[0].direction.z)) / kDeg, o.priorMinElevationDeg + 15);
     EXPECT_LT(std::fabs(square.views[0].azimuthDeg), 5.f) << square.views[0].azimuthDeg;
 }
+
+namespace {
+
+/// The 8-corner box over [lo, hi], 12 triangles wound outwards, its corners shared.
+TriangleMesh cornerBox(Vec3f lo, Vec3f hi) {
+    TriangleMesh m;
+    for (int i = 0; i < 8; ++i) m.positions.push_back({i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z});
+    const uint32_t quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+    for (const auto& q : quads) m.triangles.push_back({q[0], q[1], q[2]}), m.triangles.push_back({q[0], q[2], q[3]});
+    return m;
+}
+
+/// Every directed edge has its reverse once: closed and consistently wound.
+bool closedAndConsistent(const TriangleMesh& m) {
+    std::vector<std::pair<uint32_t, uint32_t>> edges;
+    for (const auto& t : m.triangles)
+        for (int k = 0; k < 3; ++k) edges.push_back({t[size_t(k)], t[size_t((k + 1) % 3)]});
+    std::sort(edges.begin(), edges.end());
+    if (std::adjacent_find(edges.begin(), edges.end()) != edges.end()) return false;
+    for (const auto& [a, b] : edges)
+        if (!std::binary_search(edges.begin(), edges.end(), std::make_pair(b, a))) return false;
+    return true;
+}
+
+}  // namespace
+
+TEST(Views, ACoarseMeshIsSplitAtItsEdgesMidpointsAndStaysClosed) {
+    TriangleMesh m = cornerBox({0, 0, 0}, {1, 1, 1});
+    ASSERT_TRUE(closedAndConsistent(m));
+    std::vector<float> interest{0, 1, 0, 1, 0, 1, 0, 1};  // 1 on the x = 1 side
+    TriangleMesh once = m;
+    std::vector<float> onceInterest = interest;
+    EXPECT_EQ(densifySamples(once, onceInterest, 0.5f, 26), 1);  // 8 corners + 18 edges: exactly the budget
+    EXPECT_EQ(once.positions.size(), 26u);
+    EXPECT_EQ(once.triangles.size(), 48u);
+    EXPECT_TRUE(closedAndConsistent(once));
+    for (size_t i = 8; i < once.positions.size(); ++i) {
+        const float x = once.positions[i].x;  // a midpoint: its interest is its edge's mean
+        EXPECT_FLOAT_EQ(onceInterest[i], x == 1 ? 1.f : x == 0 ? 0.f : 0.5f) << i;
+    }
+    // Stops at the spacing, and within the budget.
+    TriangleMesh fine = m;
+    std::vector<float> fineInterest = interest;
+    EXPECT_EQ(densifySamples(fine, fineInterest, 0.1f, 2000), 4);  // 1538 vertices; a fifth level would pass 2000
+    EXPECT_EQ(fine.positions.size(), 1538u);
+    EXPECT_TRUE(closedAndConsistent(fine));
+    TriangleMesh same = m;
+    std::vector<float> sameInterest = interest;
+    EXPECT_EQ(densifySamples(same, sameInterest, 2.f, 2000), 0);  // every edge (≤ √2) is short enough
+    EXPECT_EQ(same.positions.size(), 8u);
+}
+
+TEST(Views, ACoarseBoxIsSeenAsTheSameBoxFinelyMeshed) {
+    // A 2 × 1.2 × 1.4 box, all of it equally interesting: the views should follow its faces,
+    // not its 8 corners. Densified, the 12-triangle box gets the first view the finely meshed
+    // one gets (its corner side, three faces in view).
+    const Vec3f lo{-1, 0, -0.7f}, hi{1, 1.2f, 0.7f};
+    ViewOptions o;
+    o.symmetry.enabled = false;
+    TriangleMesh fine = box(lo, hi, 24);
+    const ViewResult reference = viewsOf(fine, std::vector<float>(fine.positions.size(), 1.f), o);
+    TriangleMesh coarse = cornerBox(lo, hi);
+    std::vector<float> interest(coarse.positions.size(), 1.f);
+    const float radius = boundOf(coarse).radius;
+    densifySamples(coarse, interest, o.sampleSpacing * radius, o.maxDenseSamples);
+    const ViewResult densified = selectViews(cornerBox(lo, hi), boundOf(coarse), coarse, interest, o);
+    ASSERT_FALSE(reference.views.empty());
+    ASSERT_FALSE(densified.views.empty());
+    EXPECT_LE(angleTo(reference.views[0].direction, densified.views[0].direction), 10 * kDeg)
+        << reference.views[0].azimuthDeg << "/" << reference.views[0].elevationDeg << " against "
+        << densified.views[0].azimuthDeg << "/" << densified.views[0].elevationDeg;
+    // A corner view: every horizontal face normal at least 30° off.
+    const Vec3f d = densified.views[0].direction;
+    EXPECT_GT(std::fabs(d.x), 0.3f);
+    EXPECT_GT(std::fabs(d.z), 0.3f);
+}
