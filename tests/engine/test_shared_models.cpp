@@ -312,15 +312,19 @@ std::vector<vantage::test::Rotation> sixAxesAndRandom(int random) {
     return turns;
 }
 
-/// How many of `turns` the up estimate gets within 10° of +Y (the model's natural up).
-int uprightUnder(const char* model, const std::vector<vantage::test::Rotation>& turns) {
+/// How many of `turns` the up estimate gets within 10° of +Y (the model's natural up), with
+/// interest on a working mesh of `workingVertices` (smaller than the pipeline's, for speed).
+int uprightUnder(const char* model, const std::vector<vantage::test::Rotation>& turns, size_t workingVertices = 1500) {
     RoiOptions o;
-    o.maxWorkingVertices = 1500;
+    o.maxWorkingVertices = workingVertices;
     Surface s = prepare(loadShared(model));
     RoiResult roi = computeRoi(s, o);
     int right = 0;
-    for (const auto& turn : turns)
-        right += dot(vantage::test::viewsTurned(s, roi, turn).up, Vec3f{0, 1, 0}) >= std::cos(10 * 3.14159265f / 180);
+    for (const auto& turn : turns) {
+        const Vec3f up = vantage::test::viewsTurned(s, roi, turn).up;
+        const bool ok = dot(up, Vec3f{0, 1, 0}) >= std::cos(10 * 3.14159265f / 180);
+        right += ok;
+    }
     return right;
 }
 
@@ -372,4 +376,14 @@ TEST_F(SharedModels, UprightUnderTheAxisAlignedRotationsDoesNotRegress) {
             right += dot(vantage::test::viewsTurned(s, roi, turn).up, Vec3f{0, 1, 0}) >= std::cos(10 * 3.14159265f / 180);
         EXPECT_GE(right, 23) << "of 24";
     }
+}
+
+TEST_F(SharedModels, ATeapotStoredUpsideDownIsTurnedOverOntoItsBottom) {
+    // Upside down the teapot stands on its lid's knob, but its spout, handle and lid face the
+    // floor: the photographer's band sees under half of what the best view does. With its up on
+    // each of the six file axes it is stood on its bottom. When the floor rule landed,
+    // bench_upright measured 24/24 axis-aligned (was 20/24). At the pipeline's working
+    // resolution (the band stored upside down sees 0.39 of the best there, 0.52 at 1,500
+    // vertices: the rule is near its threshold on this model).
+    EXPECT_EQ(uprightUnder("common-3d-test-models/teapot.obj", sixAxesAndRandom(0), RoiOptions{}.maxWorkingVertices), 6);
 }

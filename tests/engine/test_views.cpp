@@ -812,3 +812,31 @@ TEST(Views, ACoarseBoxIsSeenAsTheSameBoxFinelyMeshed) {
     EXPECT_GT(std::fabs(d.x), 0.3f);
     EXPECT_GT(std::fabs(d.z), 0.3f);
 }
+
+TEST(Views, AStandingFileWhoseInterestFacesTheFloorIsTurnedOver) {
+    // A pot with a lid and a knob (a teapot's build), its interest on the lid and the knob,
+    // stored upside down: on its knob it stands (the centre within the knob's ring), but the
+    // photographer's band sees little of what is interesting, which faces the floor. Turned over,
+    // it stands on its wide bottom with the lid in sight.
+    const std::vector<std::pair<float, float>> pot{{0, 0},      {0.8f, 0},   {0.95f, 0.5f}, {0.6f, 0.95f},
+                                                   {0.15f, 1.f}, {0.15f, 1.2f}, {0, 1.2f}};
+    TriangleMesh stored = lathe(pot);
+    std::vector<float> interest(stored.positions.size(), 0.1f);
+    for (size_t i = 0; i < stored.positions.size(); ++i)
+        if (stored.positions[i].y > 0.9f) interest[i] = 1;
+    for (Vec3f& p : stored.positions) p = {p.x, -p.y, -p.z};  // upside down, on its knob
+    ViewOptions o;
+    o.up = {0, 1, 0};
+    o.estimateUp = true;
+    const UpEstimate e = viewsOf(stored, interest, o).upEstimate;
+    ASSERT_FALSE(e.candidates.empty());
+    const auto asStored = std::find_if(e.candidates.begin(), e.candidates.end(), [](const UpCandidate& c) { return c.up.y > 0.999f; });
+    ASSERT_NE(asStored, e.candidates.end());
+    EXPECT_GT(asStored->margin, UprightOptions{}.supportTolerance);  // it stands as stored
+    EXPECT_LT(asStored->band, UprightOptions{}.floorBand);
+    EXPECT_EQ(e.source, UpSource::Estimated);
+    EXPECT_LT(e.up.y, -0.999f) << e.up.x << " " << e.up.y << " " << e.up.z;
+    // Stored upright, it keeps its up.
+    for (Vec3f& p : stored.positions) p = {p.x, -p.y, -p.z};
+    EXPECT_GT(viewsOf(stored, interest, o).upEstimate.up.y, 0.999f);
+}

@@ -387,6 +387,19 @@ std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, 
         for (const auto& [u, share] : restingFaces(hull, o)) add(u);
     }
     auto isCut = [&](Vec3f u) { return cutUp && dot(u, *cutUp) >= std::cos(o.facetMergeDeg * kDegree); };
+    // The hull's vertices on the open boundary: a pose whose support is mostly such points
+    // stands on a rim (a vessel's mouth).
+    std::vector<bool> onBoundary(in.mesh.positions.size(), false);
+    for (const BoundaryLoop& loop : boundaryLoops(in.mesh))
+        for (uint32_t v : loop.vertices) onBoundary[v] = true;
+    auto standsOnRim = [&](Vec3f u) {
+        float lowest = INFINITY;
+        for (Vec3f p : hullPoints) lowest = std::min(lowest, dot(p, u));
+        size_t support = 0, rim = 0;
+        for (uint32_t v : hull.vertices)
+            if (dot(in.mesh.positions[v], u) <= lowest + o.supportTolerance * in.radius) ++support, rim += onBoundary[v];
+        return support > 0 && 2 * rim >= support;
+    };
 
     std::vector<UpCandidate> out;
     std::vector<float> rockedMargins;  // on the face each rocks onto (when it does)
@@ -409,6 +422,7 @@ std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, 
         c.topples = k == 0 && c.margin < -o.toppleMargin && !c.rocks;
         c.symmetric = inSymmetryPlane(u, in.planes, o.symmetryAngleDeg);
         c.cut = isCut(u);
+        c.onRim = standsOnRim(u);
         out.push_back(c);
         rockedMargins.push_back(rocked);
     }
@@ -460,7 +474,12 @@ bool overturnsConvention(const std::vector<UpCandidate>& candidates, Vec3f conve
     const bool convIsBase = conv && (conv->cut || conv->onFeet);
     const bool farOff = conv && !stands && dot(conv->up, best.up) < std::cos(o.footPoseDeg * kDegree);
     const bool onBase = !convIsBase && (best.cut || (best.onFeet && farOff));
-    return (!stands || onBase) && (confidence >= o.minConfidence || topples || onBase);
+    // Standing, but with its interest towards the floor: from the photographer's band the file's
+    // up shows less than floorBand of what the best view anywhere shows, where the best candidate's
+    // band shows at least that (a teapot stored upside down, on its lid). Not onto a rim: a plain
+    // bowl's outside shows best from below, but a vessel is not set down on its mouth.
+    const bool facesFloor = stands && !convIsBase && !best.onRim && conv->band < o.floorBand && best.band >= o.floorBand;
+    return (!stands || onBase || facesFloor) && (confidence >= o.minConfidence || topples || onBase);
 }
 
 UpEstimate estimateUp(const UprightInput& in, Vec3f convention, bool mayOverturn, const UprightOptions& o) {

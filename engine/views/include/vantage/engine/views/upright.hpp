@@ -76,6 +76,11 @@ struct UprightOptions {
     float footTolerance = 0.05f;
     int minFeet = 3;
     float footPoseDeg = 45.f;
+    // A file's up that stands is still overturned (at minConfidence) when the photographer's band
+    // sees under this share of what the best view sees from anywhere, and the best candidate's
+    // band sees at least this share and it does not stand on a rim: its interest faces the floor.
+    // Half, as the camera prior's priorEscape.
+    float floorBand = 0.5f;
     float minConfidence = 0.25f;     // below it the convention stands (bench_upright: no unrotated file flipped at ≥ 0.2; the most right at 0.25)
 };
 
@@ -100,6 +105,7 @@ struct UpCandidate {
     float tiltDeg = 0;       // when margin ≤ 0: to the hull face below the centre
     bool symmetric = false;  // lies in one of the symmetry planes (true when there are none)
     bool cut = false;        // stands on a cut base (UprightOptions::cutPlanarity)
+    bool onRim = false;      // its lowest points are mostly on the open boundary (a vessel's mouth)
     int feet = 0;            // limb tips on the ground (UprightOptions::footTolerance)
     bool onFeet = false;     // puts the most limb tips on the ground, at least minFeet
     float band = 0;          // best Eq. 8 score from the photographer's band / the best from anywhere
