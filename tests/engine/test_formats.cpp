@@ -301,6 +301,19 @@ TEST(Formats, HostileThreeMfIsAClearError) {
     dag.replace(dag.find("<item objectid=\"1\"/>"), 0, "<item objectid=\"49\"/>");
     EXPECT_EQ(errorOf("m.3mf", writeZip(threeMfPackage(dag)), &message), ErrorCode::TooLarge);
     EXPECT_NE(message.find("placed objects"), std::string::npos) << message;  // before lib3mf, which would walk all 2^40
+    // The same, disguised from a scan that ignores quotes and comments (lib3mf's XML parser takes
+    // '<', '>' and "/>" inside quoted values): an object that looks self-closing, an id inside
+    // another attribute's value, tags inside a comment and a CDATA section. Still counted.
+    for (const std::string& disguise : {std::string(" name=\"a/>\""), std::string(" name=' id=\"7\"'"),
+                                       std::string(" name=\"&lt;x>\"")}) {
+        std::string hidden = dag;
+        for (size_t at = hidden.find("\" type=\"model\"><components>"); at != std::string::npos;
+             at = hidden.find("\" type=\"model\"><components>", at + 1 + disguise.size()))
+            hidden.insert(at + 1, disguise);
+        hidden.replace(hidden.find("</resources>"), 0, "<!-- <object id=\"99\"/> > --><![CDATA[ <item objectid=\"1\"/> ]]>");
+        SCOPED_TRACE(disguise);
+        EXPECT_EQ(errorOf("m.3mf", writeZip(threeMfPackage(hidden)), &message), ErrorCode::TooLarge) << message;
+    }
     // A cycle of components.
     std::string cycle = threeMfCubeModel();
     cycle.replace(cycle.find("</resources>"), 0,

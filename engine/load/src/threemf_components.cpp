@@ -1,11 +1,13 @@
 // A tag scan of 3MF model XML (objects, components, build items) and a memoised count of the
-// placements they expand to. Not an XML parser: lib3mf parses; this only needs the ids.
+// placements they expand to. Not a full XML parser (lib3mf parses): it reads tags, their
+// quoted attributes, comments and CDATA as lib3mf does, which is all the ids need.
 #include "threemf_components.hpp"
 
 #include "vantage/engine/core/error.hpp"
 
 #include <map>
 #include <string_view>
+#include <vector>
 
 namespace vantage::engine {
 namespace {
@@ -15,29 +17,96 @@ using ObjectKey = std::pair<std::string, std::string>;
 
 struct Tag {
     std::string_view name;  // without its namespace prefix
-    std::string_view text;  // between the name and '>'
-    bool closing = false;
+    bool closing = false;   // </name>
+    bool empty = false;     // <name/>
+    std::vector<std::pair<std::string_view, std::string_view>> attributes;  // names without prefix
 };
 
-/// The value of attribute `name` (any namespace prefix) in a tag's text, or "".
-std::string_view attribute(std::string_view text, std::string_view name) {
-    size_t at = 0;
-    while ((at = text.find(name, at)) != std::string_view::npos) {
-        const bool starts = at == 0 || text[at - 1] == ' ' || text[at - 1] == ':' || text[at - 1] == '\t' ||
-                            text[at - 1] == '\n' || text[at - 1] == '\r';
-        size_t eq = at + name.size();
-        while (eq < text.size() && (text[eq] == ' ' || text[eq] == '\t')) ++eq;
-        if (starts && eq + 1 < text.size() && text[eq] == '=') {
-            size_t q = eq + 1;
-            while (q < text.size() && (text[q] == ' ' || text[q] == '\t')) ++q;
-            if (q < text.size() && (text[q] == '"' || text[q] == '\'')) {
-                size_t end = text.find(text[q], q + 1);
-                if (end != std::string_view::npos) return text.substr(q + 1, end - q - 1);
-            }
-        }
-        at += name.size();
-    }
+/// The value of attribute `name` (any namespace prefix), or "".
+std::string_view attribute(const Tag& tag, std::string_view name) {
+    for (const auto& [key, value] : tag.attributes)
+        if (key == name) return value;
     return {};
+}
+
+std::string_view localName(std::string_view name) {
+    if (size_t colon = name.rfind(':'); colon != std::string_view::npos) name.remove_prefix(colon + 1);
+    return name;
+}
+
+bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
+
+/// Calls visit(tag) for every element tag of `xml` in order, as an XML parser reads them: a tag
+/// ends at the first '>' outside its attributes' quotes (lib3mf's parser takes '<', '>' and "/>"
+/// inside a quoted value), and comments, CDATA sections, processing instructions and
+/// declarations are skipped whole. One pass: each byte is read a bounded number of times. Stops
+/// at the first construct that does not end (the rest is no XML that lib3mf would read).
+template <class Visit>
+void forEachTag(std::string_view xml, Visit&& visit) {
+    size_t at = 0;
+    auto skipTo = [&](std::string_view end) {
+        const size_t found = xml.find(end, at);
+        at = found == std::string_view::npos ? xml.size() + 1 : found + end.size();
+    };
+    while ((at = xml.find('<', at)) != std::string_view::npos) {
+        ++at;
+        const std::string_view rest = xml.substr(at);
+        if (rest.rfind("!--", 0) == 0) skipTo("-->");
+        else if (rest.rfind("![CDATA[", 0) == 0) skipTo("]]>");
+        else if (rest.rfind("?", 0) == 0) skipTo("?>");
+        else if (rest.rfind("!", 0) == 0) skipTo(">");
+        else {
+            Tag tag;
+            if (at < xml.size() && xml[at] == '/') tag.closing = true, ++at;
+            size_t nameEnd = at;
+            while (nameEnd < xml.size() && !isSpace(xml[nameEnd]) && xml[nameEnd] != '/' && xml[nameEnd] != '>') ++nameEnd;
+            tag.name = localName(xml.substr(at, nameEnd - at));
+            at = nameEnd;
+            bool ended = false;
+            while (at < xml.size()) {
+                while (at < xml.size() && isSpace(xml[at])) ++at;
+                if (at >= xml.size()) break;
+                if (xml[at] == '>') {
+                    ++at, ended = true;
+                    break;
+                }
+                if (xml[at] == '/') {
+                    ++at;
+                    if (at < xml.size() && xml[at] == '>') tag.empty = true, ended = true, ++at;
+                    if (ended) break;
+                    continue;
+                }
+                size_t keyEnd = at;
+                while (keyEnd < xml.size() && !isSpace(xml[keyEnd]) && xml[keyEnd] != '=' && xml[keyEnd] != '>' &&
+                       xml[keyEnd] != '/')
+                    ++keyEnd;
+                const std::string_view key = localName(xml.substr(at, keyEnd - at));
+                at = keyEnd;
+                while (at < xml.size() && isSpace(xml[at])) ++at;
+                if (at >= xml.size() || xml[at] != '=') {
+                    if (keyEnd == at && at < xml.size() && xml[at] != '>' && xml[at] != '/') ++at;  // a stray byte
+                    continue;
+                }
+                ++at;
+                while (at < xml.size() && isSpace(xml[at])) ++at;
+                if (at >= xml.size()) break;
+                if (xml[at] == '"' || xml[at] == '\'') {
+                    const size_t close = xml.find(xml[at], at + 1);
+                    if (close == std::string_view::npos) return;  // an unterminated value: no more XML
+                    tag.attributes.push_back({key, xml.substr(at + 1, close - at - 1)});
+                    at = close + 1;
+                } else {
+                    size_t valueEnd = at;
+                    while (valueEnd < xml.size() && !isSpace(xml[valueEnd]) && xml[valueEnd] != '>') ++valueEnd;
+                    tag.attributes.push_back({key, xml.substr(at, valueEnd - at)});
+                    at = valueEnd;
+                }
+            }
+            if (!ended) return;
+            visit(tag);
+        }
+        if (at > xml.size()) return;  // an unterminated comment or section
+    }
 }
 
 std::string partOf(std::string_view path, const std::string& current) {
@@ -53,28 +122,21 @@ class Expansion {
     void scan(const std::string& part, std::string_view xml) {
         ObjectKey current;
         bool inObject = false;
-        // The next tag is looked for after this one's '>', not after its '<': a '<' inside a tag
-        // (malformed XML, or a comment's text) is not a tag, and rescanning from every '<' would
-        // make a run of them quadratic (fuzz_3mf found one: seconds for 256 KB, and an entry may
-        // inflate to limits.max_inflated_bytes).
-        for (size_t at = xml.find('<'), end = 0; at != std::string_view::npos; at = xml.find('<', end + 1)) {
-            end = xml.find('>', at);
-            if (end == std::string_view::npos) break;
-            Tag tag = parse(xml.substr(at + 1, end - at - 1));
+        forEachTag(xml, [&](const Tag& tag) {
             if (tag.name == "object") {
                 if (tag.closing) {
                     inObject = false;
                 } else {
-                    current = {part, std::string(attribute(tag.text, "id"))};
+                    current = {part, std::string(attribute(tag, "id"))};
                     children_[current];
-                    inObject = !tag.text.empty() && tag.text.back() != '/';
+                    inObject = !tag.empty;
                 }
             } else if (tag.name == "component" && !tag.closing && inObject) {
-                children_[current].push_back({partOf(attribute(tag.text, "path"), part), std::string(attribute(tag.text, "objectid"))});
+                children_[current].push_back({partOf(attribute(tag, "path"), part), std::string(attribute(tag, "objectid"))});
             } else if (tag.name == "item" && !tag.closing) {
-                items_.push_back({partOf(attribute(tag.text, "path"), part), std::string(attribute(tag.text, "objectid"))});
+                items_.push_back({partOf(attribute(tag, "path"), part), std::string(attribute(tag, "objectid"))});
             }
-        }
+        });
     }
 
     void check() {
@@ -86,20 +148,6 @@ class Expansion {
     }
 
   private:
-    static Tag parse(std::string_view inside) {
-        Tag t;
-        if (!inside.empty() && inside[0] == '/') t.closing = true, inside.remove_prefix(1);
-        size_t nameEnd = 0;
-        while (nameEnd < inside.size() && inside[nameEnd] != ' ' && inside[nameEnd] != '\t' && inside[nameEnd] != '\n' &&
-               inside[nameEnd] != '\r' && inside[nameEnd] != '/')
-            ++nameEnd;
-        std::string_view name = inside.substr(0, nameEnd);
-        if (size_t colon = name.rfind(':'); colon != std::string_view::npos) name.remove_prefix(colon + 1);
-        t.name = name;
-        t.text = inside.substr(nameEnd);
-        return t;
-    }
-
     [[noreturn]] void tooMany() const {
         throw Error(ErrorCode::TooLarge, "3MF: the build expands through its components to more than " +
                                              std::to_string(limit_) + " placed objects");
