@@ -11,6 +11,7 @@ DirectoryFileSet::DirectoryFileSet(std::filesystem::path root, size_t maxBytes)
     : root_(std::filesystem::weakly_canonical(root)), maxBytes_(maxBytes) {}
 
 std::optional<std::span<const uint8_t>> DirectoryFileSet::find(const std::string& name) const {
+    if (auto a = aliases_.find(name); a != aliases_.end() && a->second != name) return find(a->second);
     if (auto it = cache_.find(name); it != cache_.end())
         return it->second ? std::optional<std::span<const uint8_t>>(*it->second) : std::nullopt;
     auto& slot = cache_[name];

@@ -14,8 +14,11 @@ class DirectoryFileSet : public engine::FileSet {
     /// `maxBytes` bounds all files read together.
     DirectoryFileSet(std::filesystem::path root, size_t maxBytes);
     std::optional<std::span<const uint8_t>> find(const std::string& name) const override;
+    /// `name` reads as `actual` (a model named through a link keeps the link's name).
+    void alias(const std::string& name, const std::string& actual) { aliases_[name] = actual; }
 
   private:
+    std::map<std::string, std::string> aliases_;
     std::filesystem::path root_;
     size_t maxBytes_;
     mutable size_t readBytes_ = 0;

@@ -120,16 +120,16 @@ std::string fmt(const char* f, double v) {
 
 Row runModel(const fs::path& path, const fs::path& root, const fs::path& out, const GalleryOptions& o) {
     Row row;
-    row.name = fs::relative(path, root).string();
+    row.name = path.lexically_relative(root).string();  // a link keeps its own name
     const auto start = Clock::now();
     std::string stem = row.name;
     std::replace(stem.begin(), stem.end(), '/', '_');
     try {
         engine::LoadLimits limits;
         const ModelLocation at = locateModel(path.string());  // a link in the folder is followed
-        DirectoryFileSet files(at.folder, limits.maxUploadBytes);
+        DirectoryFileSet files = modelFileSet(at, limits.maxUploadBytes);
         auto t = Clock::now();
-        engine::Scene scene = engine::loadScene(files, at.name, limits);
+        engine::Scene scene = engine::loadScene(files, at.asked, limits);
         row.timings.emplace_back("load", msSince(t));
         t = Clock::now();
         engine::Surface surface = engine::prepare(scene);

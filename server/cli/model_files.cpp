@@ -16,16 +16,19 @@ ModelLocation locateModel(const std::string& model) {
     const std::filesystem::path path = std::filesystem::canonical(model, ec);  // through links
     if (ec || !std::filesystem::is_regular_file(path, ec))
         throw engine::Error(engine::ErrorCode::InvalidInput, "'" + model + "' is not a readable file");
-    return {path.parent_path(), path.filename().string()};
+    return {path.parent_path(), path.filename().string(), std::filesystem::path(model).filename().string()};
 }
 
-DirectoryFileSet modelFileSet(const std::string& model, size_t maxBytes) {
-    return DirectoryFileSet(locateModel(model).folder, maxBytes);
+DirectoryFileSet modelFileSet(const ModelLocation& at, size_t maxBytes) {
+    DirectoryFileSet files(at.folder, maxBytes);
+    files.alias(at.asked, at.name);
+    return files;
 }
 
 engine::Scene loadModelFile(const std::string& model, const engine::LoadLimits& limits) {
-    DirectoryFileSet files = modelFileSet(model, limits.maxUploadBytes);
-    return engine::loadScene(files, locateModel(model).name, limits);
+    const ModelLocation at = locateModel(model);
+    DirectoryFileSet files = modelFileSet(at, limits.maxUploadBytes);
+    return engine::loadScene(files, at.asked, limits);
 }
 
 engine::Vec3f parseDirection(const std::string& text, const std::string& option) {

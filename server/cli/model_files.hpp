@@ -17,14 +17,15 @@ namespace vantage::cli {
 /// user named it), and the files beside it are the ones beside the file it points to.
 struct ModelLocation {
     std::filesystem::path folder;
-    std::string name;  // the file's own name within `folder`
+    std::string name;   // the file's own name within `folder`
+    std::string asked;  // the name it was given (a link's), which format detection reads
 };
 
 /// MODEL located; throws InvalidInput when it is not a readable file.
 ModelLocation locateModel(const std::string& model);
 
-/// The files beside MODEL as its file set; throws InvalidInput when MODEL is not a readable file.
-DirectoryFileSet modelFileSet(const std::string& model, size_t maxBytes);
+/// The files beside the located model as its file set, the model also under the name it was asked by.
+DirectoryFileSet modelFileSet(const ModelLocation&, size_t maxBytes);
 
 /// Loads MODEL with the files beside it as its file set.
 engine::Scene loadModelFile(const std::string& model, const engine::LoadLimits& limits);

@@ -38,8 +38,9 @@ struct ThumbnailCommand {
     int run() const {
         api::ThumbnailOptions options = api::parseOptions(params());
         engine::LoadLimits limits;
-        DirectoryFileSet files = modelFileSet(model, limits.maxUploadBytes);
-        const std::string name = locateModel(model).name;
+        const ModelLocation at = locateModel(model);
+        DirectoryFileSet files = modelFileSet(at, limits.maxUploadBytes);
+        const std::string name = at.asked;
         std::string sha;
         if (auto bytes = files.find(name))
             sha = api::sha256Hex(std::string_view(reinterpret_cast<const char*>(bytes->data()), bytes->size()));

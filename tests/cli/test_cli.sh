@@ -39,8 +39,13 @@ printf 'newmtl red\nKd 1 0 0\n' > "$work/real/tri.mtl"
 ln -s "$work/real/tri.obj" "$work/links/linked.obj"
 "$vantage" inspect "$work/links/linked.obj" --json "$work/linked.json" 2> "$work/err"; rc=$?
 check "a linked model loads" test $rc -eq 0
-check "a linked model finds the files beside its target" grep -q '"triangles": 1' "$work/linked.json"
+check "a linked model finds the files beside its target" grep -q '"materials": 1' "$work/linked.json"
 check "a linked model's material library is found" bash -c "! grep -q 'was not supplied' '$work/err' '$work/linked.json'"
+# The link's name says the format when the target's does not (a content-addressed store).
+cp "$work/real/tri.obj" "$work/real/blob"
+ln -s "$work/real/blob" "$work/links/named.obj"
+"$vantage" inspect "$work/links/named.obj" --json "$work/named.json" 2> "$work/err"; rc=$?
+check "a link's extension names the format of a target without one" grep -q '"format": "obj"' "$work/named.json"
 
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\n' > "$work/points.obj"
 "$vantage" roi "$work/points.obj" --json "$work/roi.json" > /dev/null 2> "$work/err"; rc=$?

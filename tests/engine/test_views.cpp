@@ -706,6 +706,20 @@ TEST(Views, BroadFlatFacesAreABoxsSidesBroadestFirstAndASphereHasNone) {
     EXPECT_GT(std::fabs(dot(faces[0], rotate({0, 0, 1}, axis, 0.83f))), 0.9999f);
     EXPECT_GT(std::fabs(dot(faces[1], rotate({0, 1, 0}, axis, 0.83f))), 0.9999f);
     EXPECT_GT(std::fabs(dot(faces[2], rotate({1, 0, 0}, axis, 0.83f))), 0.9999f);
+    // Turned about x, with the vertices jittered so that the normals of the faces in the x = 0
+    // plane lean either way in x: each of those faces is still one direction, broad enough.
+    TriangleMesh jittered = box({-2, -1, -0.5f}, {2, 1, 0.5f}, 6);
+    uint32_t state = 12345;
+    auto jitter = [&] {
+        state = state * 1664525u + 1013904223u;
+        return 1e-4f * (float(state >> 8) / float(1u << 24) - 0.5f);
+    };
+    for (Vec3f& p : jittered.positions) p = rotate(p, {1, 0, 0}, 0.37f) + Vec3f{jitter(), jitter(), jitter()};
+    faces = broadFlatFaces(jittered, 0.1f);
+    ASSERT_EQ(faces.size(), 3u);
+    EXPECT_GT(std::fabs(dot(faces[0], rotate({0, 0, 1}, {1, 0, 0}, 0.37f))), 0.9999f);
+    EXPECT_GT(std::fabs(dot(faces[1], rotate({0, 1, 0}, {1, 0, 0}, 0.37f))), 0.9999f);
+    EXPECT_GT(std::fabs(faces[2].x), 0.9999f);
     // A curved surface: no plane direction holds a tenth of it.
     EXPECT_TRUE(broadFlatFaces(displacedSphere(4, [](Vec3f) { return 1.f; }), 0.1f).empty());
 }

@@ -23,7 +23,8 @@
 // object) are recorded, zip_open_from_source (interposed too) strikes off the ones an archive
 // took, and the guard's destructor frees the rest once lib3mf has returned. Sources that other
 // callers create (libzip's own zip_open frees its file source after a failed open) are never
-// recorded, so nothing is freed twice.
+// recorded, so nothing is freed twice. The guard is active only with lib3mf 1.8 (whose source was
+// read for this) and when libzip is not built into lib3mf's own object.
 // threemf_loader.cpp reads through a Lib3mfZipSources guard, which keeps this object linked.
 #include "libzip_source_fix.hpp"
 
@@ -32,6 +33,7 @@
 #include <dlfcn.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdlib>
 
 namespace {
@@ -54,8 +56,14 @@ const void* objectBase(const void* code) {
 }
 
 /// Whether a source callback is lib3mf's: its code lies in the object that defines lib3mf_release.
+/// Never when libzip itself lives in that object (a lib3mf built with its own libzip): then
+/// libzip's own sources would look like lib3mf's, and the guard would free what libzip frees.
 bool isLib3mfCallback(zip_source_callback callback) {
-    static const void* const lib3mf = objectBase(dlsym(RTLD_DEFAULT, "lib3mf_release"));
+    static const void* const lib3mf = [] {
+        const void* base = objectBase(dlsym(RTLD_DEFAULT, "lib3mf_release"));
+        const void* zip = objectBase(dlsym(RTLD_NEXT, "zip_source_function_create"));
+        return base && base != zip ? base : nullptr;
+    }();
     return lib3mf && objectBase(reinterpret_cast<const void*>(callback)) == lib3mf;
 }
 
@@ -82,6 +90,19 @@ zip_int64_t wrappedCallback(void* userData, void* data, zip_uint64_t length, zip
     return r;
 }
 
+/// Whether this lib3mf is the one whose error path was read (1.8, Debian 12's 1.8.1): a later one
+/// that frees its source itself would have it freed twice, so the guard stays inactive there (a
+/// leak is the lesser harm).
+bool lib3mfDropsFailedSources() {
+    static const bool dropped = [] {
+        using Version = int32_t (*)(uint32_t*, uint32_t*, uint32_t*);
+        void* f = dlsym(RTLD_DEFAULT, "lib3mf_getinterfaceversion");
+        uint32_t major = 0, minor = 0, micro = 0;
+        return f && reinterpret_cast<Version>(f)(&major, &minor, &micro) == 0 && major == 1 && minor == 8;
+    }();
+    return dropped;
+}
+
 /// The guard alive on this thread, if any.
 thread_local vantage::engine::Lib3mfZipSources* activeGuard = nullptr;
 
@@ -89,9 +110,12 @@ thread_local vantage::engine::Lib3mfZipSources* activeGuard = nullptr;
 
 namespace vantage::engine {
 
-Lib3mfZipSources::Lib3mfZipSources() : outer_(activeGuard) { activeGuard = this; }
+Lib3mfZipSources::Lib3mfZipSources() : outer_(activeGuard), active_(lib3mfDropsFailedSources()) {
+    if (active_) activeGuard = this;
+}
 
 Lib3mfZipSources::~Lib3mfZipSources() {
+    if (!active_) return;
     activeGuard = outer_;
     for (zip_source_t* src : abandoned_) zip_source_free(src);
 }
@@ -100,6 +124,7 @@ void Lib3mfZipSources::record(zip_source_t* src) { abandoned_.push_back(src); }
 
 void Lib3mfZipSources::strikeOff(zip_source_t* src) {
     abandoned_.erase(std::remove(abandoned_.begin(), abandoned_.end(), src), abandoned_.end());
+    if (outer_) outer_->strikeOff(src);  // recorded by an enclosing guard
 }
 
 }  // namespace vantage::engine

@@ -27,6 +27,7 @@ public:
 private:
     std::vector<zip_source_t*> abandoned_;  // created by lib3mf, not (yet) owned by an archive
     Lib3mfZipSources* outer_;  // the guard this one nests in, restored on destruction
+    bool active_;              // lib3mf 1.8, whose failed opens leave their source behind
 };
 
 }  // namespace vantage::engine

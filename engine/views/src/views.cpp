@@ -341,11 +341,12 @@ void applyUpPolicy(ViewOptions& o, ModelFormat format, const std::optional<Vec3f
 }
 
 std::vector<Vec3f> broadFlatFaces(const TriangleMesh& mesh, float minShare) {
-    // Plane directions as cells of a lattice over [-1, 1]³ (a normal and its opposite in one
-    // cell: the normal is turned into the half space x > 0, or y > 0 on x = 0, ...). A cell
-    // is 0.05 wide, about 3° of normal; a face's triangles whose normals straddle a cell wall are
-    // gathered with the cell's 26 neighbours. Axis-aligned normals fall on cell centres. The
-    // lattice is dense (41³ cells, about 1.4 MB): one pass over the triangles, no lookups.
+    // Normals as cells of a lattice over [-1, 1]³, 0.05 wide (about 3° of normal); a face's
+    // triangles whose normals straddle a cell wall are gathered with the cell's 26 neighbours,
+    // and a plane direction is a cell's neighbourhood together with its opposite cell's (a face
+    // and its parallel opposite, or one face whose triangles are wound either way, are one
+    // direction). Axis-aligned normals fall on cell centres. The lattice is dense (41³ cells,
+    // about 1.4 MB): one pass over the triangles, no lookups.
     constexpr float kCell = 0.05f;
     constexpr int kHalf = 20, kSide = 2 * kHalf + 1;
     struct Cell {
@@ -361,8 +362,7 @@ std::vector<Vec3f> broadFlatFaces(const TriangleMesh& mesh, float minShare) {
         const Vec3f c = cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
         const double area = 0.5 * double(length(c));
         if (!(area > 0) || !std::isfinite(area)) continue;
-        Vec3f n = c * float(0.5 / area);
-        if (n.x < 0 || (n.x == 0 && (n.y < 0 || (n.y == 0 && n.z < 0)))) n = n * -1.f;
+        const Vec3f n = c * float(0.5 / area);
         Cell& cell = cells[index(coordinate(n.x), coordinate(n.y), coordinate(n.z))];
         if (cell.area == 0) occupied.push_back(size_t(&cell - cells.data()));
         cell.area += area, cell.weighted = cell.weighted + n * float(area);
@@ -371,28 +371,34 @@ std::vector<Vec3f> broadFlatFaces(const TriangleMesh& mesh, float minShare) {
     std::vector<Vec3f> faces;
     if (!(total > 0)) return faces;
     std::sort(occupied.begin(), occupied.end());  // the scan's order, hence ties, fixed
-    // Visits the cells of a cell's 3 × 3 × 3 neighbourhood that lie in the lattice.
+    // Visits the cells of the 3 × 3 × 3 neighbourhoods of a cell and of its opposite, with the
+    // sign that turns the opposite's normals round.
     auto around = [&](size_t at, auto&& visit) {
         const int x = int(at / (kSide * kSide)) - kHalf, y = int(at / kSide % kSide) - kHalf, z = int(at % kSide) - kHalf;
         for (int dx = -1; dx <= 1; ++dx)
             for (int dy = -1; dy <= 1; ++dy)
-                for (int dz = -1; dz <= 1; ++dz)
-                    if (std::abs(x + dx) <= kHalf && std::abs(y + dy) <= kHalf && std::abs(z + dz) <= kHalf)
-                        visit(cells[index(x + dx, y + dy, z + dz)]);
+                for (int dz = -1; dz <= 1; ++dz) {
+                    const int cx = x + dx, cy = y + dy, cz = z + dz;
+                    if (std::abs(cx) > kHalf || std::abs(cy) > kHalf || std::abs(cz) > kHalf) continue;
+                    // A unit normal's cell lies at least 11 cells from the centre, so the two
+                    // neighbourhoods never meet.
+                    visit(cells[index(cx, cy, cz)], 1.f);
+                    visit(cells[index(-cx, -cy, -cz)], -1.f);
+                }
     };
-    // Greedily: the cell whose neighbourhood holds the most area, while that is broad enough;
-    // its neighbourhood is then taken out.
+    // Greedily: the plane direction holding the most area, while that is broad enough; its
+    // cells are then taken out.
     while (true) {
         double bestArea = 0;
         size_t best = 0;
         for (size_t at : occupied) {
             double sum = 0;
-            around(at, [&](const Cell& c) { sum += c.area; });
+            around(at, [&](const Cell& c, float) { sum += c.area; });
             if (sum > bestArea) bestArea = sum, best = at;
         }
         if (!(bestArea >= double(minShare) * total)) break;
         Vec3f sum{0, 0, 0};
-        around(best, [&](Cell& c) { sum = sum + c.weighted, c = Cell{}; });
+        around(best, [&](Cell& c, float sign) { sum = sum + c.weighted * sign, c = Cell{}; });
         faces.push_back(normalizedOr(sum, {0, 1, 0}));
     }
     return faces;
@@ -403,7 +409,7 @@ int densifySamples(TriangleMesh& mesh, std::vector<float>& interest, float maxEd
         throw Error(ErrorCode::Internal, "views: one interest value per sample vertex expected");
     auto edgeKey = [](uint32_t a, uint32_t b) { return a < b ? uint64_t(a) << 32 | b : uint64_t(b) << 32 | a; };
     int levels = 0;
-    while (true) {
+    while (mesh.positions.size() < maxVertices) {
         float longest = 0;
         std::vector<uint64_t> edges;
         edges.reserve(3 * mesh.triangles.size());
@@ -438,6 +444,7 @@ int densifySamples(TriangleMesh& mesh, std::vector<float>& interest, float maxEd
         mesh.triangles = std::move(split);
         ++levels;
     }
+    return levels;
 }
 
 std::vector<Vec3f> fibonacciDirections(int count, Vec3f up) {
