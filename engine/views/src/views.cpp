@@ -287,7 +287,6 @@ void validate(const ViewOptions& o) {
     if (!(o.refineStepDeg >= 0.1f && o.refineStepDeg <= 45)) bad("the refinement step must be in 0.1..45 degrees");
     if (!(o.priorSquareOnDeg >= 0 && o.priorSquareOnDeg < 90)) bad("the square-on angle must be in [0, 90) degrees");
     if (!(o.priorFlatFaceShare > 0 && o.priorFlatFaceShare <= 1)) bad("the flat face share must be in (0, 1]");
-    if (!(o.sampleSpacing > 0)) bad("the sample spacing must be > 0");
     if (!isFinite(o.up) || length(o.up) == 0) bad("up must be a non-zero vector");
 }
 
@@ -402,49 +401,6 @@ std::vector<Vec3f> broadFlatFaces(const TriangleMesh& mesh, float minShare) {
         faces.push_back(normalizedOr(sum, {0, 1, 0}));
     }
     return faces;
-}
-
-int densifySamples(TriangleMesh& mesh, std::vector<float>& interest, float maxEdge, size_t maxVertices) {
-    if (interest.size() != mesh.positions.size())
-        throw Error(ErrorCode::Internal, "views: one interest value per sample vertex expected");
-    auto edgeKey = [](uint32_t a, uint32_t b) { return a < b ? uint64_t(a) << 32 | b : uint64_t(b) << 32 | a; };
-    int levels = 0;
-    while (mesh.positions.size() < maxVertices) {
-        float longest = 0;
-        std::vector<uint64_t> edges;
-        edges.reserve(3 * mesh.triangles.size());
-        for (const auto& t : mesh.triangles)
-            for (int k = 0; k < 3; ++k) {
-                const uint32_t a = t[size_t(k)], b = t[size_t((k + 1) % 3)];
-                longest = std::max(longest, length(mesh.positions[a] - mesh.positions[b]));
-                edges.push_back(edgeKey(a, b));
-            }
-        std::sort(edges.begin(), edges.end());
-        edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-        if (!(longest > maxEdge) || mesh.positions.size() + edges.size() > maxVertices) return levels;
-        // Midpoint k of edges[k] (sorted: found by binary search, the same on every run).
-        const auto base = uint32_t(mesh.positions.size());
-        for (uint64_t e : edges) {
-            const auto a = uint32_t(e >> 32), b = uint32_t(e & 0xffffffffu);
-            mesh.positions.push_back((mesh.positions[a] + mesh.positions[b]) * 0.5f);
-            interest.push_back(0.5f * (interest[a] + interest[b]));
-        }
-        auto midpoint = [&](uint32_t a, uint32_t b) {
-            return base + uint32_t(std::lower_bound(edges.begin(), edges.end(), edgeKey(a, b)) - edges.begin());
-        };
-        std::vector<std::array<uint32_t, 3>> split;
-        split.reserve(4 * mesh.triangles.size());
-        for (const auto& t : mesh.triangles) {
-            const uint32_t ab = midpoint(t[0], t[1]), bc = midpoint(t[1], t[2]), ca = midpoint(t[2], t[0]);
-            split.push_back({t[0], ab, ca});
-            split.push_back({ab, t[1], bc});
-            split.push_back({ca, bc, t[2]});
-            split.push_back({ab, bc, ca});
-        }
-        mesh.triangles = std::move(split);
-        ++levels;
-    }
-    return levels;
 }
 
 std::vector<Vec3f> fibonacciDirections(int count, Vec3f up) {
@@ -691,12 +647,11 @@ std::vector<Vec3f> limbTips(const Surface& surface, const RoiResult& roi) {
 ViewResult selectViews(const Surface& surface, const RoiResult& roi, const ViewOptions& o) {
     validate(o);
     const std::vector<Vec3f> tips = limbTips(surface, roi);
-    const bool working = !roi.working.mesh.positions.empty();
-    TriangleMesh samples = working ? roi.working.mesh : surface.mesh;
-    std::vector<float> interest = working ? roi.working.interest : roi.interest;
-    const float radius = surface.boundingSphere.radius > 0 ? surface.boundingSphere.radius : 1;
-    densifySamples(samples, interest, o.sampleSpacing * radius, o.maxDenseSamples);
-    return selectViews(surface.mesh, surface.boundingSphere, samples, interest, o, tips);
+    // The working mesh is the samples: on a coarse mesh its long edges were split
+    // (RoiOptions::longEdgeFactor), so Eq. 8 sums a box's faces, not its 8 corners.
+    if (!roi.working.mesh.positions.empty())
+        return selectViews(surface.mesh, surface.boundingSphere, roi.working.mesh, roi.working.interest, o, tips);
+    return selectViews(surface.mesh, surface.boundingSphere, surface.mesh, roi.interest, o, tips);
 }
 
 }  // namespace vantage::engine

@@ -71,13 +71,6 @@ struct ViewOptions {
     // surface itself, not the file's normals); within a factor 2, both sides are.
     float insideWeight = 0.1f;
     SymmetryOptions symmetry;
-    // Eq. 8 sums over the samples (the working mesh's vertices), so it stands for the surface
-    // only where they are dense: on a box of 8 corners it sums corners, and a face-on view
-    // (four corners at 55°) outscores the three faces of a corner view. A coarse mesh is split
-    // (densifySamples) until no edge is longer than sampleSpacing × radius, within
-    // maxDenseSamples vertices.
-    float sampleSpacing = 0.05f;
-    size_t maxDenseSamples = 2000;
 };
 
 struct View {
@@ -139,12 +132,6 @@ std::vector<int8_t> outsideSides(const std::vector<Vec3f>& points, const std::ve
 /// broadest first, each the area-weighted mean of its triangles' normals. Parallel faces (a
 /// plate's two sides, a box's opposite sides) are one direction.
 std::vector<Vec3f> broadFlatFaces(const TriangleMesh&, float minShare);
-
-/// Splits every triangle of `mesh` in four at its edges' midpoints (shared between the two
-/// triangles of an edge, so a closed mesh stays closed), level after level, while some edge is
-/// longer than `maxEdge` and the next level stays within `maxVertices`; a midpoint's interest is
-/// the mean of its edge's ends. Returns the number of levels.
-int densifySamples(TriangleMesh& mesh, std::vector<float>& interest, float maxEdge, size_t maxVertices);
 
 /// `count` directions uniform on the unit sphere (Fibonacci), y along `up`.
 std::vector<Vec3f> fibonacciDirections(int count, Vec3f up);
