@@ -452,10 +452,23 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
     for (size_t i = 0; i < interestIn.size(); ++i) sel.mask[i] = interestIn[i] > 0;
     const std::vector<Vec3f> sphere = fibonacciDirections(o.candidates, makeFrame(o.up, o.front).up);
     std::vector<std::vector<float>> sphereW(sphere.size());
+    // What is never looked from needs no rays: with the up fixed (glTF, a request), the
+    // candidates outside the elevation range; the up estimate reads them all.
+    const Frame fixedFrame = makeFrame(o.up, o.front);
+    auto needed = [&](size_t c) {
+        if (o.estimateUp) return true;
+        const float e = elevationDeg(fixedFrame, sphere[c]);
+        return e >= o.minElevationDeg - 1e-3f && e <= o.maxElevationDeg + 1e-3f;
+    };
+    auto sphereWeights = [&] {
+        tbb::parallel_for(size_t(0), sphere.size(), [&](size_t c) {
+            sphereW[c] = needed(c) ? sel.weights(sphere[c]) : std::vector<float>(samples.positions.size(), 0.f);
+        });
+    };
     double visibilityMs = 0;
     auto visibility = [&] {
         const auto begin = std::chrono::steady_clock::now();
-        tbb::parallel_for(size_t(0), sphere.size(), [&](size_t c) { sphereW[c] = sel.weights(sphere[c]); });
+        sphereWeights();
         visibilityMs = msSince(begin);
     };
     const double setupMs = msSince(start);
@@ -484,7 +497,7 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         interest.assign(interest.size(), 1.f);
         total = double(interest.size());
         sel.mask.assign(interest.size(), true);
-        tbb::parallel_for(size_t(0), sphere.size(), [&](size_t c) { sphereW[c] = sel.weights(sphere[c]); });
+        sphereWeights();
     }
     sel.interest = &interest;  // the selection's own interest from here on
     r.hasFront = interestFront(samples.positions, interest, r.center, r.symmetryPlanes, frame.up, r.radius,
