@@ -778,3 +778,25 @@ TEST(Views, AStandingFileWhoseInterestFacesTheFloorIsTurnedOver) {
     for (Vec3f& p : stored.positions) p = {p.x, -p.y, -p.z};
     EXPECT_GT(viewsOf(stored, interest, o).upEstimate.up.y, 0.999f);
 }
+
+TEST(Views, NoViewGrazesAPlate) {
+    // A plate lying flat (y up), its interest on its rim: Eq. 9 would add views along the rim,
+    // edge-on, where the plate shrinks to a line. Its faces are most of its surface, so no view
+    // comes within plateGrazingDeg of them.
+    TriangleMesh plate = box({-1, 0, -0.7f}, {1, 0.05f, 0.7f}, 16);
+    std::vector<float> interest(plate.positions.size(), 0.2f);
+    for (size_t i = 0; i < plate.positions.size(); ++i) {
+        const Vec3f p = plate.positions[i];
+        if (std::fabs(p.x) > 0.99f || std::fabs(p.z) > 0.69f) interest[i] = 1;
+    }
+    ViewOptions o;
+    o.symmetry.enabled = false;
+    const ViewResult r = viewsOf(plate, interest, o);
+    ASSERT_FALSE(r.flatFaces.empty());
+    EXPECT_GT(std::fabs(r.flatFaces[0].y), 0.9999f);
+    for (const View& v : r.views) EXPECT_GE(v.elevationDeg, o.plateGrazingDeg - 0.01f) << v.azimuthDeg;
+    o.plateGrazingDeg = 0;  // the rule off: the rim is seen edge-on
+    const ViewResult edgeOn = viewsOf(plate, interest, o);
+    EXPECT_TRUE(std::any_of(edgeOn.views.begin(), edgeOn.views.end(), [](const View& v) { return v.elevationDeg < 15; }))
+        << edgeOn.views.size() << " views";
+}

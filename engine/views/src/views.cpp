@@ -287,6 +287,7 @@ void validate(const ViewOptions& o) {
     if (!(o.refineStepDeg >= 0.1f && o.refineStepDeg <= 45)) bad("the refinement step must be in 0.1..45 degrees");
     if (!(o.priorSquareOnDeg >= 0 && o.priorSquareOnDeg < 90)) bad("the square-on angle must be in [0, 90) degrees");
     if (!(o.priorFlatFaceShare > 0 && o.priorFlatFaceShare <= 1)) bad("the flat face share must be in (0, 1]");
+    if (!(o.plateGrazingDeg >= 0 && o.plateGrazingDeg < 90)) bad("the plate grazing angle must be in [0, 90) degrees");
     if (!isFinite(o.up) || length(o.up) == 0) bad("up must be a non-zero vector");
 }
 
@@ -339,7 +340,7 @@ void applyUpPolicy(ViewOptions& o, ModelFormat format, const std::optional<Vec3f
     o.upFromRequest = asked.has_value();
 }
 
-std::vector<Vec3f> broadFlatFaces(const TriangleMesh& mesh, float minShare) {
+std::vector<Vec3f> broadFlatFaces(const TriangleMesh& mesh, float minShare, std::vector<float>* shares) {
     // Normals as cells of a lattice over [-1, 1]³, 0.05 wide (about 3° of normal); a face's
     // triangles whose normals straddle a cell wall are gathered with the cell's 26 neighbours,
     // and a plane direction is a cell's neighbourhood together with its opposite cell's (a face
@@ -399,6 +400,7 @@ std::vector<Vec3f> broadFlatFaces(const TriangleMesh& mesh, float minShare) {
         Vec3f sum{0, 0, 0};
         around(best, [&](Cell& c, float sign) { sum = sum + c.weighted * sign, c = Cell{}; });
         faces.push_back(normalizedOr(sum, {0, 1, 0}));
+        if (shares) shares->push_back(float(bestArea / total));
     }
     return faces;
 }
@@ -503,9 +505,22 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
     r.hasFront = interestFront(samples.positions, interest, r.center, r.symmetryPlanes, frame.up, r.radius,
                                o.frontLean, r.front, r.frontLean);
 
+    std::vector<float> faceShares;
+    if (o.cameraPrior) {
+        start = std::chrono::steady_clock::now();
+        r.flatFaces = broadFlatFaces(occluderMesh, o.priorFlatFaceShare, &faceShares);
+        r.timingsMs["flat_faces"] = msSince(start);
+    }
+    // A plate (most of its surface one flat face) seen edge-on shows its rim, not its form.
+    auto grazesAPlate = [&](Vec3f d) {
+        for (size_t k = 0; k < r.flatFaces.size(); ++k)
+            if (faceShares[k] >= o.plateShare && std::fabs(dot(d, r.flatFaces[k])) < std::sin(o.plateGrazingDeg * kDegree))
+                return true;
+        return false;
+    };
     auto allowed = [&](Vec3f d) {
         float e = elevationDeg(frame, d);
-        return e >= o.minElevationDeg - 1e-3f && e <= o.maxElevationDeg + 1e-3f;
+        return e >= o.minElevationDeg - 1e-3f && e <= o.maxElevationDeg + 1e-3f && !grazesAPlate(d);
     };
     std::vector<Vec3f> dirs;
     std::vector<std::vector<float>> w;
@@ -526,11 +541,6 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         return allowed(d) && e >= bandLo - 1e-3f && e <= bandHi + 1e-3f;
     };
     auto facing = [&](Vec3f d) { return inBand(d) && azimuthFromFront(frame, r.front, d) <= o.priorFrontConeDeg; };
-    if (o.cameraPrior) {
-        start = std::chrono::steady_clock::now();
-        r.flatFaces = broadFlatFaces(occluderMesh, o.priorFlatFaceShare);
-        r.timingsMs["flat_faces"] = msSince(start);
-    }
     auto turned = [&](const std::function<bool(Vec3f)>& rule) -> std::function<bool(Vec3f)> {
         return [&, rule](Vec3f d) { return rule(d) && !squareOn(d, r.flatFaces, o.priorSquareOnDeg); };
     };

@@ -61,6 +61,11 @@ struct ViewOptions {
     // and the band (priorEscape). Curved and organic surfaces have no broad flat face.
     float priorSquareOnDeg = 30.f;
     float priorFlatFaceShare = 0.1f;
+    // No view, first or later, grazes a plate: a flat face direction holding at least
+    // plateShare of the surface (most of it: a plate, a sheet, a panel) is never seen within
+    // plateGrazingDeg of edge-on, where it shrinks to its rim. With the camera prior only.
+    float plateShare = 0.5f;
+    float plateGrazingDeg = 15.f;
     // The front of a model with a vertical symmetry plane: the end of the plane's horizontal
     // axis the interest leans to, when its interest-weighted mean lies this far (× radius)
     // beyond the vertices' mean.
@@ -130,8 +135,9 @@ std::vector<int8_t> outsideSides(const std::vector<Vec3f>& points, const std::ve
 /// The normals of the mesh's broad flat faces: directions (within about 3°, either side merged
 /// as one plane direction) whose triangles hold at least `minShare` of the surface area, the
 /// broadest first, each the area-weighted mean of its triangles' normals. Parallel faces (a
-/// plate's two sides, a box's opposite sides) are one direction.
-std::vector<Vec3f> broadFlatFaces(const TriangleMesh&, float minShare);
+/// plate's two sides, a box's opposite sides) are one direction. `shares` (when given) gets each
+/// one's share of the surface area.
+std::vector<Vec3f> broadFlatFaces(const TriangleMesh&, float minShare, std::vector<float>* shares = nullptr);
 
 /// `count` directions uniform on the unit sphere (Fibonacci), y along `up`.
 std::vector<Vec3f> fibonacciDirections(int count, Vec3f up);
