@@ -576,6 +576,20 @@ TEST(RoiSpinImage, AreaVotesDoNotDependOnHowDenselyAPlaneIsSampled) {
     EXPECT_LT(byArea, byVertex / 10) << byVertex;
 }
 
+namespace {
+
+/// How many spin images differ between two option sets on the same mesh.
+size_t differingSpinImages(const TriangleMesh& m, const SpinImageOptions& a, const SpinImageOptions& b) {
+    const auto normals = areaWeightedNormals(m);
+    const auto x = spinImages(m, normals, a), y = spinImages(m, normals, b);
+    EXPECT_EQ(x.size(), y.size());
+    size_t differing = 0;
+    for (size_t k = 0; k < std::min(x.size(), y.size()); ++k) differing += x[k] != y[k];
+    return differing;
+}
+
+}  // namespace
+
 TEST(RoiSpinImage, VectorisedVotesEqualScalarVotes) {
 #if defined(__x86_64__)
     if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2 here: both paths would be the scalar one";
@@ -583,16 +597,11 @@ TEST(RoiSpinImage, VectorisedVotesEqualScalarVotes) {
     GTEST_SKIP() << "not x86-64: both paths would be the scalar one";
 #endif
     TriangleMesh m = displacedSphere(4, [](Vec3f p) { return 1 + bump(p, {0, 0, 1}, 0.3f, 0.25f); });
-    const auto normals = areaWeightedNormals(m);
     for (float samples : {0.f, 2.f}) {
         SpinImageOptions simd, scalar;
         simd.samplesPerVertex = scalar.samplesPerVertex = samples;
         scalar.vectorised = false;
-        auto a = spinImages(m, normals, simd), b = spinImages(m, normals, scalar);
-        ASSERT_EQ(a.size(), b.size());
-        size_t differing = 0;
-        for (size_t k = 0; k < a.size(); ++k) differing += a[k] != b[k];
-        EXPECT_EQ(differing, 0u) << samples;
+        EXPECT_EQ(differingSpinImages(m, simd, scalar), 0u) << samples;
     }
 }
 
@@ -603,16 +612,12 @@ TEST(RoiSpinImage, CulledCellsCostNoVote) {
         for (Vec3f offset : {Vec3f{0, 0, 0}, Vec3f{2.5e3f, -1e3f, 4e2f}}) {
             TriangleMesh m = displacedSphere(4, [](Vec3f p) { return 1 + bump(p, {0, 0, 1}, 0.3f, 0.25f); });
             for (Vec3f& p : m.positions) p = p * scale + offset * scale;
-            const auto normals = areaWeightedNormals(m);
             for (float samples : {0.f, 2.f}) {
                 SpinImageOptions culled, all;
                 culled.samplesPerVertex = all.samplesPerVertex = samples;
                 all.cullCells = false;
-                auto a = spinImages(m, normals, culled), b = spinImages(m, normals, all);
-                ASSERT_EQ(a.size(), b.size());
-                size_t differing = 0;
-                for (size_t k = 0; k < a.size(); ++k) differing += a[k] != b[k];
-                EXPECT_EQ(differing, 0u) << "scale " << scale << " offset " << offset.x << " samples " << samples;
+                EXPECT_EQ(differingSpinImages(m, culled, all), 0u)
+                    << "scale " << scale << " offset " << offset.x << " samples " << samples;
             }
         }
 }
@@ -805,9 +810,12 @@ TEST(RoiAppearance, APaintedPatchIsInTheTopInterest) {
     const float top = sorted[size_t(0.9 * double(sorted.size()))];
     for (size_t v = 0; v < s.mesh.positions.size(); ++v) {
         const float angle = angleTo({1, 0, 0}, s.mesh.positions[v]);
-        if (angle < 0.2f) EXPECT_GE(r.interest[v], top) << v;      // the middle of the label
-        if (angle > 0.8f && angleTo({0, 1, 0}, s.mesh.positions[v]) > 0.8f)
-            EXPECT_LT(r.appearance[v], 0.2f) << v;                 // plain grey, far from both
+        if (angle < 0.2f) {
+            EXPECT_GE(r.interest[v], top) << v;  // the middle of the label
+        }
+        if (angle > 0.8f && angleTo({0, 1, 0}, s.mesh.positions[v]) > 0.8f) {
+            EXPECT_LT(r.appearance[v], 0.2f) << v;  // plain grey, far from both
+        }
     }
 }
 

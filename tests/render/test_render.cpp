@@ -23,6 +23,7 @@
 #include <filesystem>
 #include <functional>
 #include <fstream>
+#include <optional>
 
 using namespace vantage;
 using engine::Vec3f;
@@ -443,21 +444,32 @@ TEST(RenderToneMapping, KnownValues) {
     EXPECT_NEAR(aces.x, 0.6733f, 1e-3f);
 }
 
-TEST(RenderDeterminism, TheSameBytesForOneAndTwoThreads) {
+namespace {
+
+/// The determinism tests' scene: a bumped sphere of a rough, partly metallic red.
+engine::Scene determinismScene() {
     engine::Material m;
     m.baseColorFactor = {0.8f, 0.3f, 0.2f, 1};
     m.metallicFactor = 0.3f, m.roughnessFactor = 0.4f;
-    engine::Scene s = sceneOf(test::displacedSphere(3, [](Vec3f p) { return 1 + 0.2f * test::bump(p, {0, 1, 0}, 1, 0.3f); }), m);
+    return sceneOf(test::displacedSphere(3, [](Vec3f p) { return 1 + 0.2f * test::bump(p, {0, 1, 0}, 1, 0.3f); }), m);
+}
+
+/// The PNG bytes of `s` seen from (1, 1, 1), on all threads or on one.
+std::vector<uint8_t> pngFrom(const engine::Scene& s, const render::RenderOptions& o, bool oneThread = false) {
+    std::optional<tbb::global_control> single;
+    if (oneThread) single.emplace(tbb::global_control::max_allowed_parallelism, 1);
+    return render::encodeImage(renderFrom(s, {1, 1, 1}, o).image, render::ImageFormat::Png);
+}
+
+}  // namespace
+
+TEST(RenderDeterminism, TheSameBytesForOneAndTwoThreads) {
+    const engine::Scene s = determinismScene();
     render::RenderOptions o;
     o.width = o.height = 48;
     o.samplesPerPixel = 8;
-    auto two = render::encodeImage(renderFrom(s, {1, 1, 1}, o).image, render::ImageFormat::Png);
-    std::vector<uint8_t> one;
-    {
-        tbb::global_control single(tbb::global_control::max_allowed_parallelism, 1);
-        one = render::encodeImage(renderFrom(s, {1, 1, 1}, o).image, render::ImageFormat::Png);
-    }
-    EXPECT_EQ(one, two);
+    const auto two = pngFrom(s, o);
+    EXPECT_EQ(pngFrom(s, o, true), two);
 }
 
 // bench_render --rays replays a recorded frame through Embree alone: the record must hold every
@@ -1301,21 +1313,13 @@ TEST(RenderDenoiser, TheRegressionLowersTheErrorOfARidgedSphere) {
 TEST(RenderDeterminism, TheEdgeSamplesAndTheRegressionGiveTheSameBytesForOneAndTwoThreads) {
     // The 10-spp setting measured in render.hpp (off by default): the edge passes and the
     // regression must not depend on the thread count either; and they must change the image.
-    engine::Material m;
-    m.baseColorFactor = {0.8f, 0.3f, 0.2f, 1};
-    m.metallicFactor = 0.3f, m.roughnessFactor = 0.4f;
-    engine::Scene s = sceneOf(test::displacedSphere(3, [](Vec3f p) { return 1 + 0.2f * test::bump(p, {0, 1, 0}, 1, 0.3f); }), m);
+    const engine::Scene s = determinismScene();
     render::RenderOptions o;
     o.width = o.height = 48;
     o.samplesPerPixel = 10, o.silhouetteSampleFactor = 2.4f, o.edgeNormalDeg = 45, o.denoiser.regressionRadius = 2;
-    auto two = render::encodeImage(renderFrom(s, {1, 1, 1}, o).image, render::ImageFormat::Png);
-    std::vector<uint8_t> one;
-    {
-        tbb::global_control single(tbb::global_control::max_allowed_parallelism, 1);
-        one = render::encodeImage(renderFrom(s, {1, 1, 1}, o).image, render::ImageFormat::Png);
-    }
-    EXPECT_EQ(one, two);
+    const auto two = pngFrom(s, o);
+    EXPECT_EQ(pngFrom(s, o, true), two);
     render::RenderOptions plain = o;
     plain.silhouetteSampleFactor = 1, plain.denoiser.regressionRadius = 0;
-    EXPECT_NE(render::encodeImage(renderFrom(s, {1, 1, 1}, plain).image, render::ImageFormat::Png), two);
+    EXPECT_NE(pngFrom(s, plain), two);
 }

@@ -290,11 +290,15 @@ bool standsOnCut(const TriangleMesh& mesh, Vec3f centreOfMass, float radius, Loo
 
 }  // namespace
 
-std::optional<Vec3f> cutBaseUp(const TriangleMesh& mesh, Vec3f centreOfMass, float radius, const UprightOptions& o) {
+namespace {
+
+/// cutBaseUp over the mesh's boundary loops, found once by the caller.
+std::optional<Vec3f> cutBaseUpOf(const TriangleMesh& mesh, const std::vector<BoundaryLoop>& loops, Vec3f centreOfMass,
+                                 float radius, const UprightOptions& o) {
     if (!(o.cutPlanarity > 0) || !(radius > 0)) return std::nullopt;
     std::optional<Vec3f> up;
     double longest = 0;
-    for (const BoundaryLoop& loop : boundaryLoops(mesh)) {
+    for (const BoundaryLoop& loop : loops) {
         if (loop.length <= longest || loop.length < 2 * 3.14159265 * o.cutMinRadius * radius) continue;
         LoopPlane plane = fitLoopPlane(mesh, loop);
         if (plane.radius < o.cutMinRadius * radius || plane.planarity > o.cutPlanarity) continue;
@@ -302,6 +306,12 @@ std::optional<Vec3f> cutBaseUp(const TriangleMesh& mesh, Vec3f centreOfMass, flo
         up = plane.normal, longest = loop.length;
     }
     return up;
+}
+
+}  // namespace
+
+std::optional<Vec3f> cutBaseUp(const TriangleMesh& mesh, Vec3f centreOfMass, float radius, const UprightOptions& o) {
+    return cutBaseUpOf(mesh, boundaryLoops(mesh), centreOfMass, radius, o);
 }
 
 namespace {
@@ -378,7 +388,8 @@ std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, 
     if (aligned) *aligned = onAxes;
     // A cut base is a candidate of its own (before the resting faces near it), or marks the
     // file axis it is within facetMergeDeg of.
-    const std::optional<Vec3f> cutUp = cutBaseUp(in.mesh, centre, in.radius, o);
+    const std::vector<BoundaryLoop> loops = boundaryLoops(in.mesh);
+    const std::optional<Vec3f> cutUp = cutBaseUpOf(in.mesh, loops, centre, in.radius, o);
     if (onAxes) {
         for (Vec3f a : kFileAxes) add(a);
         if (cutUp) add(*cutUp);
@@ -390,7 +401,7 @@ std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, 
     // The hull's vertices on the open boundary: a pose whose support is mostly such points
     // stands on a rim (a vessel's mouth).
     std::vector<bool> onBoundary(in.mesh.positions.size(), false);
-    for (const BoundaryLoop& loop : boundaryLoops(in.mesh))
+    for (const BoundaryLoop& loop : loops)
         for (uint32_t v : loop.vertices) onBoundary[v] = true;
     auto standsOnRim = [&](Vec3f u) {
         float lowest = INFINITY;
