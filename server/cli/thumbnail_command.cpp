@@ -21,7 +21,7 @@ namespace {
 
 struct ThumbnailCommand {
     std::string model, dir;
-    std::string size, views, spp, format, background, minElevation;
+    std::string size, views, spp, format, background, minElevation, up;
     std::vector<std::string> directions;
     bool heatmap = false;
 
@@ -29,7 +29,7 @@ struct ThumbnailCommand {
     api::QueryParams params() const {
         api::QueryParams p;
         for (const auto& [name, value] : {std::pair{"size", size}, {"views", views}, {"spp", spp}, {"format", format},
-                                          {"background", background}, {"min_elevation", minElevation}})
+                                          {"background", background}, {"min_elevation", minElevation}, {"up", up}})
             if (!value.empty()) p.emplace_back(name, value);
         if (heatmap) p.emplace_back("heatmap", "true");
         return p;
@@ -82,6 +82,7 @@ Command addThumbnailCommand(CLI::App& app) {
     cmd->add_option("--format", s->format, "png, jpeg, webp or exr");
     cmd->add_option("--background", s->background, "transparent or a colour RRGGBB");
     cmd->add_option("--min-elevation", s->minElevation, "lowest camera elevation, degrees");
+    cmd->add_option("--up", s->up, "auto (the format's convention, overturned by the geometry when confident), x, -x, y, -y, z or -z");
     cmd->add_option("--directions", s->directions,
                     "X,Y,Z ...: render these directions (centre to camera) instead of the chosen views, which are still "
                     "selected (a bench's same cameras across builds)")

@@ -72,6 +72,12 @@ check "no output folder's result on failure" test ! -e "$work/dirs-many/result.j
 check "given directions succeed" test $rc -eq 0
 check "... and are the result's views, normalised" grep -q '"direction":\[0.0,0.0,1.0\].*"direction":\[1.0,0.0,0.0\]' "$work/dirs/result.json"
 check "... each written" test -s "$work/dirs/view-1.png"
+# thumbnail --up: the request's up, as the service's `up` parameter.
+"$vantage" thumbnail "$work/tri.obj" -o "$work/up" --size 16 --spp 1 --up -z 2> "$work/err"; rc=$?
+check "thumbnail --up succeeds" test $rc -eq 0
+check "... and its up is the request's" grep -q '"up":\[0.0,0.0,-1.0\],"up_estimate":{[^}]*"source":"request"' "$work/up/result.json"
+"$vantage" thumbnail "$work/tri.obj" -o "$work/up-bad" --size 16 --spp 1 --up w 2> "$work/err"; rc=$?
+check "thumbnail --up w: one error line" one_error_line bad_option "$work/err"
 
 "$vantage" roi "$work/tri.obj" --working-vertices 10 > /dev/null 2> "$work/err"; rc=$?
 check "bad option exits non-zero" test $rc -ne 0

@@ -114,6 +114,49 @@ std::string plyCube(PlyEncoding encoding, bool doublePositions) {
     return out;
 }
 
+std::string plyStripCube(PlyEncoding encoding) {
+    CubeQuads c = unitCube();
+    // A quad (a, b, c, d), counter-clockwise, is the strip a b d c.
+    auto strip = [&](size_t q) {
+        const auto& f = c.quads[q];
+        return std::vector<int32_t>{int32_t(f[0]), int32_t(f[1]), int32_t(f[3]), int32_t(f[2])};
+    };
+    std::vector<int32_t> restarts, joined;
+    for (size_t q = 0; q < 3; ++q) {
+        const std::vector<int32_t> s = strip(q);
+        restarts.insert(restarts.end(), s.begin(), s.end());
+        restarts.push_back(-1);
+    }
+    for (size_t q = 3; q < 6; ++q) {
+        const std::vector<int32_t> s = strip(q);
+        if (!joined.empty()) joined.insert(joined.end(), {joined.back(), s.front()});  // even length: the winding holds
+        joined.insert(joined.end(), s.begin(), s.end());
+    }
+    const char* format = encoding == PlyEncoding::Ascii ? "ascii" : encoding == PlyEncoding::BinaryLittle ? "binary_little_endian" : "binary_big_endian";
+    std::ostringstream h;
+    h << "ply\nformat " << format << " 1.0\nelement vertex 8\nproperty float x\nproperty float y\nproperty float z\n"
+      << "element tristrips 2\nproperty list int int vertex_indices\nend_header\n";
+    std::string out = h.str();
+    const bool big = encoding == PlyEncoding::BinaryBig;
+    if (encoding == PlyEncoding::Ascii) {
+        std::ostringstream b;
+        for (auto p : c.corners) b << p[0] << " " << p[1] << " " << p[2] << "\n";
+        for (const auto* s : {&restarts, &joined}) {
+            b << s->size();
+            for (int32_t i : *s) b << " " << i;
+            b << "\n";
+        }
+        return out + b.str();
+    }
+    for (auto p : c.corners)
+        for (float v : p) put<float>(out, v, big);
+    for (const auto* s : {&restarts, &joined}) {
+        put<int32_t>(out, int32_t(s->size()), big);
+        for (int32_t i : *s) put<int32_t>(out, i, big);
+    }
+    return out;
+}
+
 std::string offCube() {
     CubeQuads c = unitCube();
     std::ostringstream out;

@@ -27,6 +27,10 @@ enum class PlyEncoding { Ascii, BinaryLittle, BinaryBig };
 /// `vertex_indices` lists (uchar counts, int indices), an unknown element between them.
 std::string plyCube(PlyEncoding, bool doublePositions = false);
 
+/// PLY of the cube as triangle strips (a `tristrips` element, as the Stanford scans have): two
+/// strips, the first ending in -1 restarts, the second joining its quads by repeated corners.
+std::string plyStripCube(PlyEncoding);
+
 /// OFF of the cube with comments and quads.
 std::string offCube();
 

@@ -67,6 +67,10 @@ TEST(Formats, TheCubeIsTheSameWeldedMeshInEveryFormat) {
     expectUnitCube(loadNamed("e.ply", plyCube(PlyEncoding::BinaryBig)), ModelFormat::Ply);
     expectUnitCube(loadNamed("f.ply", plyCube(PlyEncoding::BinaryBig, true)), ModelFormat::Ply);
     expectUnitCube(loadNamed("g.off", offCube()), ModelFormat::Off);
+    // Triangle strips: restarts, joins by repeated corners, the winding alternating along each.
+    expectUnitCube(loadNamed("h.ply", plyStripCube(PlyEncoding::Ascii)), ModelFormat::Ply);
+    expectUnitCube(loadNamed("i.ply", plyStripCube(PlyEncoding::BinaryLittle)), ModelFormat::Ply);
+    expectUnitCube(loadNamed("j.ply", plyStripCube(PlyEncoding::BinaryBig)), ModelFormat::Ply);
 }
 
 TEST(Formats, PlyAndOffKeepTheirSharedVerticesAndQuads) {
@@ -251,6 +255,15 @@ TEST(Formats, HostilePlyIsAClearError) {
     EXPECT_EQ(errorOf("m.ply", "ply\nformat ascii 1.0\nelement vertex 1\n"), ErrorCode::InvalidInput);
     EXPECT_EQ(errorOf("m.ply", "ply\nformat utf9 1.0\nend_header\n"), ErrorCode::InvalidInput);
     EXPECT_EQ(errorOf("m.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float q\nend_header\n1\n"), ErrorCode::InvalidInput);
+    // Strips: an index below -1, one past the vertices, and a strip longer than the bytes left.
+    const std::string strips = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                               "element tristrips 1\nproperty list int int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n";
+    EXPECT_EQ(errorOf("m.ply", strips + "4 0 1 2 -2\n", &message), ErrorCode::InvalidInput);
+    EXPECT_NE(message.find("strip 0: vertex index -2"), std::string::npos) << message;
+    EXPECT_EQ(errorOf("m.ply", strips + "4 0 1 2 3\n", &message), ErrorCode::InvalidInput);
+    EXPECT_NE(message.find("names vertex 3 of 3"), std::string::npos) << message;
+    EXPECT_EQ(errorOf("m.ply", strips + "2000000000 0 1 2\n", &message), ErrorCode::InvalidInput);
+    EXPECT_NE(message.find("run past the end"), std::string::npos) << message;
 }
 
 TEST(Formats, HostileOffIsAClearError) {

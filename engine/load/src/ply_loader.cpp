@@ -2,8 +2,9 @@
 // packages no PLY reading library for C++ (VTK and PCL read it inside far larger stacks).
 //
 // The header is parsed into plain structs first; then every element is read in order, the
-// `vertex` and `face` elements into a PolygonSoup, any other element (and any other property)
-// skipped by its size. Each element's count is checked against the bytes that remain before
+// `vertex`, `face` and `tristrips` elements into a PolygonSoup, any other element (and any other
+// property) skipped by its size. Triangle strips are what older scanners wrote (the Stanford and
+// Cyberware scans, igea): one list per strip, -1 restarting it, the winding alternating along it. Each element's count is checked against the bytes that remain before
 // anything is allocated for it: a binary row takes at least its fixed-size bytes, an ASCII row
 // at least two bytes per value. An ASCII row ends with its line: values beyond the header's
 // properties are skipped with a warning (some writers emit them).
@@ -258,7 +259,7 @@ class PlyReader {
         : header_(header), in_(in), limits_(limits) {}
 
     PolygonSoup read() {
-        bool sawVertex = false;
+        bool sawVertex = false, sawStrips = false;
         for (const auto& e : header_.elements) {
             checkCount(e);
             if (e.name == "vertex" && !sawVertex) {
@@ -266,6 +267,9 @@ class PlyReader {
                 readVertices(e);
             } else if (e.name == "face" && soup_.faceEnd.empty()) {
                 readFaces(e);
+            } else if (e.name == "tristrips" && !sawStrips) {
+                sawStrips = true;
+                readStrips(e);
             } else {
                 skip(e);
             }
@@ -333,11 +337,24 @@ class PlyReader {
         }
     }
 
-    void readFaces(const PlyElement& e) {
+    /// The element's vertex_indices (or vertex_index) list; -1 when it has none.
+    static int indexList(const PlyElement& e) {
         int indices = -1;
         for (size_t i = 0; i < e.properties.size(); ++i)
             if (e.properties[i].list && (e.properties[i].name == "vertex_indices" || e.properties[i].name == "vertex_index"))
                 indices = int(i);
+        return indices;
+    }
+
+    /// A vertex index as read (a double), checked: a whole number in [0, 2^32 - 1).
+    uint32_t vertexIndex(double index, const std::string& where) {
+        if (!(index >= 0) || index >= 4294967295.0 || index != std::floor(index))
+            fail(where + ": vertex index " + std::to_string(index) + " is not valid");
+        return uint32_t(index);
+    }
+
+    void readFaces(const PlyElement& e) {
+        const int indices = indexList(e);
         if (indices < 0) {
             skip(e);
             warnings.push_back("PLY: the face element has no vertex_indices list; faces ignored");
@@ -366,17 +383,58 @@ class PlyReader {
                 }
                 if (soup_.corners.size() + n > cornerBudget)
                     throw Error(ErrorCode::TooLarge, "PLY: more face corners than the triangle limit allows");
-                for (size_t k = 0; k < n; ++k) {
-                    double index = in_.scalar(p.type);
-                    if (!(index >= 0) || index >= 4294967295.0 || index != std::floor(index))
-                        fail("face " + std::to_string(f) + ": vertex index " + std::to_string(index) + " is not valid");
-                    soup_.corners.push_back(uint32_t(index));
-                }
+                for (size_t k = 0; k < n; ++k) soup_.corners.push_back(vertexIndex(in_.scalar(p.type), "face " + std::to_string(f)));
             }
             in_.endRow();
             soup_.faceEnd.push_back(uint32_t(soup_.corners.size()));
             if (faceColors)
                 soup_.faceColors.push_back(decodeColor_(row, l));
+        }
+    }
+
+    /// Each strip's triangles as faces: the k-th triangle of a run is (s[k], s[k+1], s[k+2]),
+    /// its first two corners swapped when k is odd, so every triangle keeps the strip's winding.
+    /// -1 ends a run; triangles with a repeated corner (the strip's joins) are dropped.
+    void readStrips(const PlyElement& e) {
+        const int indices = indexList(e);
+        if (indices < 0) {
+            skip(e);
+            warnings.push_back("PLY: the tristrips element has no vertex_indices list; strips ignored");
+            return;
+        }
+        const size_t cornerBudget = 3 * limits_.maxTriangles;
+        if (!soup_.faceColors.empty()) {  // strips carry no colours, and faces and colours must pair up
+            soup_.faceColors.clear();
+            warnings.push_back("PLY: the face colours were dropped: the tristrips element has none");
+        }
+        for (size_t r = 0; r < e.count; ++r) {
+            for (size_t i = 0; i < e.properties.size(); ++i) {
+                const PlyProperty& p = e.properties[i];
+                const size_t n = p.list ? listLength(p, e.name, r) : 1;
+                if (int(i) != indices) {
+                    for (size_t k = 0; k < n; ++k) in_.scalar(p.type);
+                    continue;
+                }
+                uint32_t window[2] = {0, 0};
+                size_t run = 0;  // corners since the last restart
+                for (size_t k = 0; k < n; ++k) {
+                    const double value = in_.scalar(p.type);
+                    if (value == -1) {
+                        run = 0;
+                        continue;
+                    }
+                    const uint32_t v = vertexIndex(value, "strip " + std::to_string(r));
+                    if (run >= 2 && window[0] != window[1] && window[1] != v && window[0] != v) {
+                        if (soup_.corners.size() + 3 > cornerBudget)
+                            throw Error(ErrorCode::TooLarge, "PLY: more strip triangles than the triangle limit allows");
+                        const bool odd = (run - 2) % 2 == 1;
+                        soup_.corners.insert(soup_.corners.end(), {odd ? window[1] : window[0], odd ? window[0] : window[1], v});
+                        soup_.faceEnd.push_back(uint32_t(soup_.corners.size()));
+                    }
+                    window[0] = window[1], window[1] = v, ++run;
+                }
+            }
+            in_.endRow();
         }
     }
 
