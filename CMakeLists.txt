@@ -30,7 +30,10 @@ if(VANTAGE_SANITIZE)
   target_link_options(vantage_options INTERFACE -fsanitize=address,undefined,float-cast-overflow)
 endif()
 if(VANTAGE_FUZZ)
-  target_compile_options(vantage_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  # Undefined behaviour stops the run, so the fuzzer keeps the input as a crash (recovering, it
+  # printed a float-to-integer overflow in the PLY reader and went on without saving it).
+  target_compile_options(vantage_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                                                   -fno-sanitize-recover=undefined)
   target_link_options(vantage_options INTERFACE -fsanitize=address,undefined)
 endif()
 

@@ -264,6 +264,11 @@ TEST(Formats, HostilePlyIsAClearError) {
     EXPECT_NE(message.find("names vertex 3 of 3"), std::string::npos) << message;
     EXPECT_EQ(errorOf("m.ply", strips + "2000000000 0 1 2\n", &message), ErrorCode::InvalidInput);
     EXPECT_NE(message.find("run past the end"), std::string::npos) << message;
+    // An ASCII list length beyond 2^64 (found by fuzz_ply: its message converted it to an integer).
+    const std::string floatCount = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                                   "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n1e24 0 1 2\n";
+    EXPECT_EQ(errorOf("m.ply", floatCount, &message), ErrorCode::InvalidInput);
+    EXPECT_NE(message.find("999999999999999983222784 entries run past the end"), std::string::npos) << message;
 }
 
 TEST(Formats, HostileOffIsAClearError) {

@@ -16,6 +16,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 
@@ -295,7 +296,11 @@ class PlyReader {
         double n = in_.scalar(p.countType);
         auto where = [&] { return element + " " + std::to_string(row) + ", list '" + p.name + "': "; };
         if (!(n >= 0) || n != std::floor(n)) fail(where() + "length " + std::to_string(n) + " is not a count");
-        if (n > double(in_.remaining()) || in_.minBytes(p.type, uint64_t(n)) > in_.remaining()) fail(where() + std::to_string(uint64_t(n)) + " entries run past the end of the file");
+        if (n > double(in_.remaining()) || in_.minBytes(p.type, uint64_t(n)) > in_.remaining()) {
+            char count[32];  // %.0f: a length beyond 2^64 has no integer type to convert to
+            std::snprintf(count, sizeof count, "%.0f", n);
+            fail(where() + count + " entries run past the end of the file");
+        }
         return size_t(n);
     }
 
