@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 
 namespace fs = std::filesystem;
@@ -42,6 +43,10 @@ int main(int argc, char** argv) {
         return 0;
     }
     const nlohmann::json truth = nlohmann::json::parse(in)["models"];
+    // VANTAGE_UPRIGHT_DUMP=FILE: one JSON line per estimate with every candidate's evidence.
+    const char* dumpPath = std::getenv("VANTAGE_UPRIGHT_DUMP");
+    std::ofstream dump;
+    if (dumpPath) dump.open(dumpPath);
     std::printf("machine: %s\n", bench::machine().c_str());
     const auto axisTurns = test::axisAlignedRotations();
     int axisRight = 0, axisTotal = 0, randomRight = 0, randomTotal = 0, flippedAsIs = 0;
@@ -66,6 +71,22 @@ int main(int argc, char** argv) {
             engine::ViewResult v = test::viewsTurned(s, roi, r);
             ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
             const float error = degreesBetween(v.up, up);
+            if (dump) {  // every candidate's evidence in the model's frame, for studying rules offline
+                nlohmann::json cs = nlohmann::json::array();
+                for (const auto& c : v.upEstimate.candidates) {
+                    const Vec3f u = r.applyTransposed(c.up);
+                    cs.push_back({{"up", {u.x, u.y, u.z}}, {"margin", c.margin}, {"standing_margin", c.standingMargin},
+                                  {"rocks", c.rocks}, {"tilt_deg", c.tiltDeg}, {"topples", c.topples}, {"symmetric", c.symmetric},
+                                  {"cut", c.cut}, {"on_rim", c.onRim}, {"feet", c.feet}, {"on_feet", c.onFeet}, {"band", c.band},
+                                  {"height", c.height}, {"score", c.score}, {"valid", c.valid()}});
+                }
+                const Vec3f conv = r.applyTransposed({0, 1, 0});
+                dump << nlohmann::json{{"model", rel}, {"trial", k}, {"truth", {up.x, up.y, up.z}},
+                                       {"convention", {conv.x, conv.y, conv.z}}, {"axis_aligned", v.upEstimate.axisAligned},
+                                       {"confidence", v.upEstimate.confidence}, {"chosen", {v.up.x, v.up.y, v.up.z}},
+                                       {"candidates", cs}}.dump()
+                     << "\n";
+            }
             if (!v.upEstimate.candidates.empty()) {
                 const engine::UpCandidate& best = v.upEstimate.candidates[0];
                 const Vec3f convention = r.applyTransposed({0, 1, 0});

@@ -360,6 +360,14 @@ TEST_F(SharedModels, AStockyFigureStandsOnItsFeetUnderRandomRotations) {
     EXPECT_GE(uprightUnder("common-3d-test-models/spot/spot_triangulated.obj", sixAxesAndRandom(4)), 9) << "of 10";
 }
 
+TEST_F(SharedModels, AFigureOnTwoFeetIsStoodUpNotLaidDownUnderRandomRotations) {
+    // The armadillo stands on its two feet with its centre 0.09 R inside them, and lies steadier
+    // on its side or back: ranked by the margin alone it was laid down under every random
+    // rotation (bench_upright 0/20). Its height and its feet on the ground stand it up: 13/20
+    // when the rule landed. Here, at 1,500 working vertices, 8 of these 16 (6 without the height).
+    EXPECT_GE(uprightUnder("odedstein-meshes/armadillo.obj", sixAxesAndRandom(10)), 8) << "of 16";
+}
+
 TEST_F(SharedModels, UprightUnderTheAxisAlignedRotationsDoesNotRegress) {
     // The up estimate on two judged models (natural up +Y) turned by the 24 rotations that keep
     // the file's axes: each is read as an OBJ (+Y convention, the geometry may overturn it).

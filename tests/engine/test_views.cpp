@@ -564,10 +564,17 @@ TEST(Views, FeetAndCutsOverturnTheConventionOnlyWhereTheRulesSay) {
     const UprightOptions o;
     // Not standing, 90° from the stance (on its side): the feet overturn it at low confidence.
     EXPECT_TRUE(overturnsConvention({candidate(z, 0.2f, true, false), candidate(y, -0.8f, false, false)}, y, 0.1f, o));
-    // Not standing, 30° from the stance (rearing): the confidence rule decides.
+    // Not standing, 30° from the stance (rearing): the stance posed, at any confidence; one that
+    // would topple is overturned.
     const Vec3f reared{0, std::cos(30 * kDeg), std::sin(30 * kDeg)};
     EXPECT_FALSE(overturnsConvention({candidate(reared, 0.2f, true, false), candidate(y, -0.27f, false, false)}, y, 0.1f, o));
-    EXPECT_TRUE(overturnsConvention({candidate(reared, 0.2f, true, false), candidate(y, -0.27f, false, false)}, y, 0.3f, o));
+    EXPECT_FALSE(overturnsConvention({candidate(reared, 0.2f, true, false), candidate(y, -0.27f, false, false)}, y, 0.9f, o));
+    UpCandidate falls = candidate(y, -0.5f, false, false);
+    falls.topples = true;
+    EXPECT_TRUE(overturnsConvention({candidate(reared, 0.2f, true, false), falls}, y, 0.1f, o));
+    // Without feet the confidence rule decides.
+    EXPECT_FALSE(overturnsConvention({candidate(reared, 0.2f, false, false), candidate(y, -0.27f, false, false)}, y, 0.1f, o));
+    EXPECT_TRUE(overturnsConvention({candidate(reared, 0.2f, false, false), candidate(y, -0.27f, false, false)}, y, 0.3f, o));
     // Standing steadily: feet do not overturn it, a cut does, at any confidence.
     EXPECT_FALSE(overturnsConvention({candidate(z, 0.2f, true, false), candidate(y, 0.3f, false, false)}, y, 0.1f, o));
     // Nor does a steadier pose, however confident (a bowl on its foot is steadier on its rim).
@@ -583,6 +590,42 @@ TEST(Views, FeetAndCutsOverturnTheConventionOnlyWhereTheRulesSay) {
     onItsBack.rocks = true, onItsBack.standingMargin = 0.08f;
     ASSERT_TRUE(onItsBack.valid());
     EXPECT_TRUE(overturnsConvention({candidate(z, 0.2f, true, false), onItsBack}, y, 0.1f, o));
+}
+
+TEST(Views, AFigureIsStoodUpTallNotLaidOnItsBackUnlessItIsAPart) {
+    // A 1 × 3 × 0.6 figure on a 1.4 × 0.2 × 1 plinth, stored lying on its back (+Z). Lying, it
+    // is steadier (its centre further inside the support) but 1 / R tall; standing on the plinth
+    // (+Y) it is 3.2 / R tall, and stood up it ranks first. Told it is a part with broad flat
+    // faces, its height does not count and it lies on its broadest face, the steadiest.
+    TriangleMesh m;
+    appendScaled(m, cube(2), {1, 3, 0.6f}, {0, 1.7f, 0});
+    appendScaled(m, cube(2), {1.4f, 0.2f, 1}, {0, 0.1f, 0});
+    const std::vector<SymmetryPlane> planes;
+    const std::vector<Vec3f> dirs = fibonacciDirections(100, {0, 1, 0});
+    const std::vector<double> scores(dirs.size(), 1.0);
+    const float radius = boundOf(m).radius;
+    for (bool part : {false, true}) {
+        const UprightInput in{m, radius, planes, dirs, scores, nullptr, part};
+        const std::vector<UpCandidate> cs = upCandidates(in, {0, 0, 1});
+        ASSERT_FALSE(cs.empty());
+        for (const UpCandidate& c : cs) {  // the extent along each file axis
+            const float extent = std::fabs(c.up.y) > 0.999f ? 3.2f : std::fabs(c.up.x) > 0.999f ? 1.4f : 1.f;
+            EXPECT_NEAR(c.height, extent / radius, 1e-4f) << c.up.x << " " << c.up.y << " " << c.up.z;
+        }
+        if (!part) EXPECT_GT(cs[0].up.y, 0.999f) << cs[0].up.x << " " << cs[0].up.y << " " << cs[0].up.z;
+        else EXPECT_GT(std::fabs(cs[0].up.z), 0.999f) << cs[0].up.x << " " << cs[0].up.y << " " << cs[0].up.z;
+    }
+    // Each limb tip on the ground, up to four, adds a quarter: the same box with four tips under
+    // its +Z face and one elsewhere ranks +Z first among the poses it otherwise ties with.
+    TriangleMesh box;
+    appendScaled(box, cube(2), {2, 2, 2}, {});
+    const std::vector<Vec3f> tips{{-1, -1, -1}, {1, -1, -1}, {-1, 1, -1}, {1, 1, -1}, {0, 0, 1}};
+    const UprightInput in{box, boundOf(box).radius, planes, dirs, scores, &tips, false};
+    const std::vector<UpCandidate> cs = upCandidates(in, {0, 1, 0});
+    ASSERT_FALSE(cs.empty());
+    EXPECT_GT(cs[0].up.z, 0.999f);
+    EXPECT_EQ(cs[0].feet, 4);
+    for (size_t k = 1; k < cs.size(); ++k) EXPECT_NEAR(cs[k].score * 2, cs[0].score * (1 + cs[k].feet / 4.f), 1e-3f * cs[0].score);
 }
 
 TEST(Views, EveryCandidateRocksOntoTheHullFaceBelowItsCentre) {

@@ -316,6 +316,13 @@ std::optional<Vec3f> cutBaseUp(const TriangleMesh& mesh, Vec3f centreOfMass, flo
 
 namespace {
 
+/// The extent of `points` along `up`.
+float heightAlong(const std::vector<Vec3f>& points, Vec3f up) {
+    float lo = INFINITY, hi = -INFINITY;
+    for (Vec3f p : points) lo = std::min(lo, dot(p, up)), hi = std::max(hi, dot(p, up));
+    return points.empty() ? 0.f : hi - lo;
+}
+
 /// Counts each candidate's limb tips on the ground and marks the one that stands on its feet:
 /// valid, at least minFeet, and more than any other candidate.
 void markFeet(std::vector<UpCandidate>& candidates, const std::vector<Vec3f>& hullPoints, const UprightInput& in,
@@ -420,6 +427,7 @@ std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, 
         c.up = u;
         c.margin = stabilityMargin(hullPoints, centre, u, in.radius, o.supportTolerance);
         c.standingMargin = c.margin;
+        c.height = heightAlong(hullPoints, u) / in.radius;
         float rocked = 0;
         // Off its lowest points, a model still rocks onto the hull face below its centre and
         // stays there if that face holds it, within maxTiltDeg of the up.
@@ -447,15 +455,19 @@ std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, 
         UpCandidate& c = out[k];
         if (c.rocks && rockedMargins[k] > steadiest) c.standingMargin = rockedMargins[k];
         c.band = bandShare(c.up, in, o);
-        // A photographer sets the model down where it stands steadiest, then shoots from the
-        // band: each marginScale of margin adds what the band sees once more.
-        c.score = c.band * (1 + std::max(c.standingMargin, 0.f) / o.marginScale);
     }
     markFeet(out, hullPoints, in, o);
+    // A photographer sets the model down where it stands steadiest, tallest and on the most
+    // feet, then shoots from the band: each marginScale of margin adds what the band sees once
+    // more, the score grows with the height (a figure stood up, not laid on its back or side;
+    // not a part with broad flat faces, which is set down on one),
+    // and each limb tip on the ground, up to feetCounted, adds 1 / feetCounted.
+    for (UpCandidate& c : out)
+        c.score = c.band * (1 + std::max(c.standingMargin, 0.f) / o.marginScale) * (in.flatFaced ? 1.f : c.height) *
+                  (1 + float(std::min(c.feet, o.feetCounted)) / float(std::max(o.feetCounted, 1)));
     std::stable_sort(out.begin(), out.end(), [](const UpCandidate& a, const UpCandidate& b) {
         if (a.valid() != b.valid()) return a.valid();
         if (a.cut != b.cut) return a.cut;
-        if (a.onFeet != b.onFeet) return a.onFeet;
         return a.score > b.score;
     });
     return out;
@@ -490,6 +502,10 @@ bool overturnsConvention(const std::vector<UpCandidate>& candidates, Vec3f conve
     // band shows at least that (a teapot stored upside down, on its lid). Not onto a rim: a plain
     // bowl's outside shows best from below, but a vessel is not set down on its mouth.
     const bool facesFloor = stands && !convIsBase && !best.onRim && conv->band < o.floorBand && best.band >= o.floorBand;
+    // Within footPoseDeg of a stance on its feet, a file's up that does not topple is that stance
+    // posed (rearing, a foot raised): the confidence does not overturn it.
+    const bool posed = conv && !topples && !best.cut && best.onFeet && dot(conv->up, best.up) >= std::cos(o.footPoseDeg * kDegree);
+    if (posed) return false;
     return (!stands || onBase || facesFloor) && (confidence >= o.minConfidence || topples || onBase);
 }
 
@@ -504,6 +520,13 @@ UpEstimate estimateUp(const UprightInput& in, Vec3f convention, bool mayOverturn
     const UpCandidate* second = e.candidates.size() > 1 ? &e.candidates[1] : nullptr;
     const float runnerScore = second && second->valid() ? second->score : 0.f;
     e.confidence = best.valid() && best.score > 0 ? std::max(0.f, (best.score - runnerScore) / best.score) : 0.f;
+    // Turning a file upside down takes a lead over the file's own up as it would stand, not only
+    // over the runner-up: a figure whose centre falls just beyond its feet is not stood on its head.
+    const auto conv = std::find_if(e.candidates.begin(), e.candidates.end(),
+                                   [&](const UpCandidate& c) { return dot(c.up, e.up) > 0.9999f; });
+    if (conv != e.candidates.end() && !conv->topples && conv->symmetric && best.score > 0 &&
+        dot(best.up, e.up) < -std::cos(o.upsideDownDeg * kDegree))
+        e.confidence = std::min(e.confidence, std::max(0.f, (best.score - conv->score) / best.score));
     e.runnerUp = second ? second->up : best.up;
     if (overturnsConvention(e.candidates, e.up, e.confidence, o)) {
         e.up = best.up;

@@ -478,10 +478,19 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
     r.timingsMs["symmetry"] = symmetryMs;
     r.timingsMs["visibility"] = setupMs + visibilityMs;  // with the occluder's BVH
 
+    // The broad flat faces: the camera prior turns from them, and a part that has them is set
+    // down on one rather than stood up tall (UprightInput::flatFaced).
+    std::vector<float> faceShares;
+    std::vector<Vec3f> flatFaces;
+    if (o.cameraPrior || o.estimateUp) {
+        start = std::chrono::steady_clock::now();
+        flatFaces = broadFlatFaces(occluderMesh, o.priorFlatFaceShare, &faceShares);
+        r.timingsMs["flat_faces"] = msSince(start);
+    }
     start = std::chrono::steady_clock::now();
     const std::vector<double> sphereScores = firstScores(interestIn, sphereW);
-    r.upEstimate = estimateUp({occluderMesh, r.radius, r.symmetryPlanes, sphere, sphereScores, &limbTips}, o.up, o.estimateUp,
-                              o.upright);
+    r.upEstimate = estimateUp({occluderMesh, r.radius, r.symmetryPlanes, sphere, sphereScores, &limbTips, !flatFaces.empty()},
+                              o.up, o.estimateUp, o.upright);
     if (o.upFromRequest) r.upEstimate.source = UpSource::Request;
     r.timingsMs["upright"] = msSince(start);
     const Frame frame = makeFrame(r.upEstimate.up, o.front);
@@ -505,12 +514,7 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
     r.hasFront = interestFront(samples.positions, interest, r.center, r.symmetryPlanes, frame.up, r.radius,
                                o.frontLean, r.front, r.frontLean);
 
-    std::vector<float> faceShares;
-    if (o.cameraPrior) {
-        start = std::chrono::steady_clock::now();
-        r.flatFaces = broadFlatFaces(occluderMesh, o.priorFlatFaceShare, &faceShares);
-        r.timingsMs["flat_faces"] = msSince(start);
-    }
+    if (o.cameraPrior) r.flatFaces = flatFaces;
     // A plate (most of its surface one flat face) seen edge-on shows its rim, not its form.
     auto grazesAPlate = [&](Vec3f d) {
         for (size_t k = 0; k < r.flatFaces.size(); ++k)

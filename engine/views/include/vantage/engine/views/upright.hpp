@@ -10,6 +10,10 @@
 //   - files are mostly axis-aligned: when the file is, up is one of its six axes;
 //   - an open mesh cut flat by a plane (a bust, a cut neck) stands on its cut;
 //   - a figure with limbs stands on its feet: the up that puts the most limb tips on the ground;
+//   - a model is shown standing up, not knocked over: of two steady poses, the taller (on the
+//     shared models and 31 others, bench_upright: figures, busts and animals stood up that the
+//     stability margin alone laid on their backs); a part with broad flat faces is set down on
+//     one instead (a plate is not stood on edge);
 //   - a photographer's band of views (10–50° above the horizon) sees the model's interest.
 #pragma once
 
@@ -65,15 +69,18 @@ struct UprightOptions {
     float cutSide = 0.05f;
     float cutRise = 1.f;
     float cutOverhang = 0.6f;
-    // A figure stands on its feet: of the model's tips (the regions of interest's extreme
-    // vertices, limb-like or not), the valid candidate that puts at least minFeet limb tips within footTolerance × R of the
-    // ground, more than any other candidate does, is how it stands (a horse on its four hooves,
-    // not on its side; three is the fewest that stand), whatever the confidence.
-    // Feet overturn only a convention that does not stand (its centre of mass beyond its lowest
-    // points: a horse lying unsteadily on its side) and lies more than footPoseDeg from the
-    // stance. Nearer, it is the stance posed: rearing, a foot raised (the shared elephant rears
-    // 31° back from where its three feet and its trunk would touch the ground).
+    // A figure stands on its feet: the model's tips (the regions of interest's extreme vertices,
+    // limb-like or not) within footTolerance × R of the ground are its feet on the ground, and
+    // each, up to feetCounted, adds 1 / feetCounted to a candidate's score (a horse on its four
+    // hooves, a figure on its two feet, not on its back). The valid candidate that puts at least
+    // minFeet on the ground, more than any other candidate does, stands on its feet (three is the
+    // fewest that stand): it overturns a convention that does not stand (its centre of mass
+    // beyond its lowest points: a horse lying unsteadily on its side) and lies more than
+    // footPoseDeg from the stance, whatever the confidence. Nearer, a convention that does not
+    // topple is the stance posed, at any confidence: rearing, a foot raised (the shared elephant
+    // rears 31° back from where its three feet and its trunk would touch the ground).
     float footTolerance = 0.05f;
+    int feetCounted = 4;
     int minFeet = 3;
     float footPoseDeg = 45.f;
     // A file's up that stands is still overturned (at minConfidence) when the photographer's band
@@ -81,6 +88,9 @@ struct UprightOptions {
     // band sees at least this share and it does not stand on a rim: its interest faces the floor.
     // Half, as the camera prior's priorEscape.
     float floorBand = 0.5f;
+    // Within this of the file's down, the best candidate's confidence is also measured against
+    // the file's own up (its score as it would stand): a file is seldom stored upside down.
+    float upsideDownDeg = 25.f;
     float minConfidence = 0.25f;     // below it the convention stands (bench_upright: no unrotated file flipped at ≥ 0.2; the most right at 0.25)
 };
 
@@ -109,6 +119,7 @@ struct UpCandidate {
     int feet = 0;            // limb tips on the ground (UprightOptions::footTolerance)
     bool onFeet = false;     // puts the most limb tips on the ground, at least minFeet
     float band = 0;          // best Eq. 8 score from the photographer's band / the best from anywhere
+    float height = 0;        // the model's extent along `up` / radius (the score grows with it)
     float score = 0;         // what ranks the valid candidates
     bool valid() const { return (standingMargin > 0 || cut) && symmetric; }
 };
@@ -133,6 +144,9 @@ struct UprightInput {
     // The tips of a limb-like model's limbs (the regions of interest's extreme vertices), world
     // space; empty when it has none.
     const std::vector<Vec3f>* limbTips = nullptr;
+    // The model has a broad flat face (views.hpp's broadFlatFaces): a part, which is set down on
+    // a face as a machinist would, so its height does not count (a plate is not stood on edge).
+    bool flatFaced = false;
 };
 
 /// The candidate ups with their evidence, best first: the six file axes when the file is
