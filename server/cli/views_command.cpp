@@ -18,7 +18,7 @@ nlohmann::json vec(engine::Vec3f v) { return {v.x, v.y, v.z}; }
 nlohmann::json upEstimateJson(const engine::UpEstimate& e) {
     nlohmann::json candidates = nlohmann::json::array();
     for (const auto& c : e.candidates)
-        candidates.push_back({{"up", vec(c.up)}, {"margin", c.margin}, {"rocks", c.rocks}, {"tilt_deg", c.tiltDeg}, {"standing_margin", c.standingMargin}, {"topples", c.topples}, {"cut", c.cut}, {"on_rim", c.onRim}, {"feet", c.feet}, {"on_feet", c.onFeet}, {"symmetric", c.symmetric}, {"band", c.band}, {"height", c.height},
+        candidates.push_back({{"up", vec(c.up)}, {"margin", c.margin}, {"rocks", c.rocks}, {"tilt_deg", c.tiltDeg}, {"rests_on", vec(c.restsOn)}, {"standing_margin", c.standingMargin}, {"topples", c.topples}, {"cut", c.cut}, {"on_rim", c.onRim}, {"feet", c.feet}, {"on_feet", c.onFeet}, {"symmetric", c.symmetric}, {"band", c.band}, {"height", c.height},
                               {"score", c.score}});
     return {{"source", engine::upSourceName(e.source)}, {"confidence", e.confidence}, {"runner_up", vec(e.runnerUp)},
             {"candidates", candidates}};

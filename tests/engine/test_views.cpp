@@ -628,6 +628,64 @@ TEST(Views, AFigureIsStoodUpTallNotLaidOnItsBackUnlessItIsAPart) {
     for (size_t k = 1; k < cs.size(); ++k) EXPECT_NEAR(cs[k].score * 2, cs[0].score * (1 + cs[k].feet / 4.f), 1e-3f * cs[0].score);
 }
 
+TEST(Views, ACandidateThatRocksOntoAnothersFaceDoesNotStandTwice) {
+    // A prism along X whose profile (z, y) is a slab 1 tall with a 12° bevel under its left end:
+    // set down on the bevel, its centre is beyond the bevel and it rocks 12° onto the bottom,
+    // which is a candidate of its own. Once rocked it is that candidate: the bevel is not
+    // credited with the bottom's margin (a tilted copy would otherwise rank with its own height
+    // and band, as a boot's and an airliner's did: bench_upright 0/20 random on each before,
+    // 20/20 after).
+    const std::vector<std::array<float, 2>> profile{{-1.06f, 0}, {1, 0}, {1, 1}, {-2, 1}, {-2, 0.2f}};
+    TriangleMesh m;
+    const uint32_t n = uint32_t(profile.size());
+    for (float x : {-2.f, 2.f})
+        for (const auto& p : profile) m.positions.push_back({x, p[1], p[0]});
+    for (uint32_t k = 0; k < n; ++k) {  // the sides, then the two ends as fans
+        const uint32_t a = k, b = (k + 1) % n;
+        m.triangles.push_back({a, b, b + n});
+        m.triangles.push_back({a, b + n, a + n});
+    }
+    for (uint32_t k = 1; k + 1 < n; ++k) {
+        m.triangles.push_back({0, k + 1, k});
+        m.triangles.push_back({n, n + k, n + k + 1});
+    }
+    // Turned off the file's axes (0.4 rad about X, then 0.5 about Y), so the candidates are the
+    // hull's resting faces.
+    auto turn = [](Vec3f p) {
+        const float c = std::cos(0.4f), s = std::sin(0.4f), c2 = std::cos(0.5f), s2 = std::sin(0.5f);
+        p = {p.x, c * p.y - s * p.z, s * p.y + c * p.z};
+        return Vec3f{c2 * p.x + s2 * p.z, p.y, -s2 * p.x + c2 * p.z};
+    };
+    for (Vec3f& p : m.positions) p = turn(p);
+    const Vec3f bottomUp = turn({0, 1, 0});
+    const Vec3f bevelUp = turn(normalizedOr(Vec3f{0, 0.94f, 0.2f}, {}));
+    // A plane that the bevel's up lies in and the bottom's does not (12° off it): the steadiest
+    // pose on its lowest points that is symmetric is then not the bottom, so only this rule keeps
+    // the bevel from taking the bottom's margin (and a symmetry the bottom's pose does not have).
+    const std::vector<SymmetryPlane> planes{{turn(normalizedOr(Vec3f{0, -0.2f, 0.94f}, {})), 0, 0}};
+    const std::vector<Vec3f> dirs = fibonacciDirections(100, {0, 1, 0});
+    const std::vector<double> scores(dirs.size(), 1.0);
+    const UprightInput in{m, boundOf(m).radius, planes, dirs, scores, nullptr, false};
+    bool sawBevel = false, sawBottom = false;
+    for (const UpCandidate& c : upCandidates(in, turn({1, 0, 0}))) {
+        if (dot(c.up, bevelUp) > 0.999f) {
+            sawBevel = true;
+            EXPECT_TRUE(c.rocks);
+            EXPECT_NEAR(c.tiltDeg, std::atan(0.2f / 0.94f) / kDeg, 0.5f);
+            EXPECT_GT(dot(c.restsOn, bottomUp), 0.999f);
+            EXPECT_EQ(c.standingMargin, c.margin);
+            EXPECT_FALSE(c.valid());
+        }
+        if (dot(c.up, bottomUp) > 0.999f) {
+            sawBottom = true;
+            EXPECT_GT(c.margin, 0.f);
+            EXPECT_FALSE(c.symmetric);
+        }
+    }
+    EXPECT_TRUE(sawBevel);
+    EXPECT_TRUE(sawBottom);
+}
+
 TEST(Views, EveryCandidateRocksOntoTheHullFaceBelowItsCentre) {
     // The slab with one small foot near an edge and a mast on top, stored with its up along +Z
     // (the OBJ convention +Y lays it on its side): +Z's lowest point is the foot, which does not

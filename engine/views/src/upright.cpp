@@ -373,6 +373,7 @@ Resting restingFace(const Hull& hull, const std::vector<Vec3f>& hullPoints, Vec3
     if (below == hull.planes.size()) return r;
     const auto& pl = hull.planes[below];
     const Vec3f inward = normalizedOr(Vec3f{-float(pl[0]), -float(pl[1]), -float(pl[2])}, up);
+    r.normal = inward;
     r.tiltDeg = std::acos(std::clamp(dot(inward, normalizedOr(up, inward)), -1.f, 1.f)) / kDegree;
     r.margin = stabilityMargin(hullPoints, centreOfMass, inward, radius, supportTolerance);
     return r;
@@ -427,6 +428,7 @@ std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, 
         c.up = u;
         c.margin = stabilityMargin(hullPoints, centre, u, in.radius, o.supportTolerance);
         c.standingMargin = c.margin;
+        c.restsOn = u;
         c.height = heightAlong(hullPoints, u) / in.radius;
         float rocked = 0;
         // Off its lowest points, a model still rocks onto the hull face below its centre and
@@ -435,6 +437,7 @@ std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, 
             const Resting rest = restingFace(hull, hullPoints, centre, u, in.radius, o.supportTolerance);
             c.tiltDeg = rest.tiltDeg;
             c.rocks = rest.tiltDeg <= o.maxTiltDeg && rest.margin > 0;
+            if (c.rocks) c.restsOn = rest.normal;
             rocked = rest.margin;
         }
         // Would the file's own up fall over at once?
@@ -453,7 +456,12 @@ std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, 
         if (c.margin > 0 && c.symmetric) steadiest = std::max(steadiest, c.margin);
     for (size_t k = 0; k < out.size(); ++k) {
         UpCandidate& c = out[k];
-        if (c.rocks && rockedMargins[k] > steadiest) c.standingMargin = rockedMargins[k];
+        // A candidate other than the file's up that rocks onto another candidate's face is that
+        // candidate once it has rocked: it does not stand twice.
+        const bool ontoAnother = k > 0 && std::any_of(ups.begin(), ups.end(), [&](Vec3f w) {
+            return w != ups[k] && dot(w, c.restsOn) >= std::cos(o.facetMergeDeg * kDegree);
+        });
+        if (c.rocks && rockedMargins[k] > steadiest && !ontoAnother) c.standingMargin = rockedMargins[k];
         c.band = bandShare(c.up, in, o);
     }
     markFeet(out, hullPoints, in, o);

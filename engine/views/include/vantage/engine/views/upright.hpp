@@ -113,6 +113,7 @@ struct UpCandidate {
     float standingMargin = 0;  // on that face when it rocks and stands there steadier than any candidate on its lowest points; else `margin`
     bool topples = false;    // the convention's: margin < −toppleMargin and it does not rock
     float tiltDeg = 0;       // when margin ≤ 0: to the hull face below the centre
+    Vec3f restsOn;           // that face's inward normal when it rocks (the up it ends with); else `up`
     bool symmetric = false;  // lies in one of the symmetry planes (true when there are none)
     bool cut = false;        // stands on a cut base (UprightOptions::cutPlanarity)
     bool onRim = false;      // its lowest points are mostly on the open boundary (a vessel's mouth)
@@ -179,6 +180,7 @@ float stabilityMargin(const std::vector<Vec3f>& hullPoints, Vec3f centreOfMass, 
 struct Resting {
     float margin = -INFINITY;
     float tiltDeg = 180;
+    Vec3f normal;  // the face's inward normal: the up the model ends with
 };
 Resting restingFace(const Hull& hull, const std::vector<Vec3f>& hullPoints, Vec3f centreOfMass, Vec3f up,
                     float radius, float supportTolerance);
