@@ -429,7 +429,7 @@ std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, 
         c.margin = stabilityMargin(hullPoints, centre, u, in.radius, o.supportTolerance);
         c.standingMargin = c.margin;
         c.restsOn = u;
-        c.height = heightAlong(hullPoints, u) / in.radius;
+        c.height = in.radius > 0 ? heightAlong(hullPoints, u) / in.radius : 0.f;
         float rocked = 0;
         // Off its lowest points, a model still rocks onto the hull face below its centre and
         // stays there if that face holds it, within maxTiltDeg of the up.
