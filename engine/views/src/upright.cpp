@@ -467,9 +467,9 @@ std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, 
     markFeet(out, hullPoints, in, o);
     // A photographer sets the model down where it stands steadiest, tallest and on the most
     // feet, then shoots from the band: each marginScale of margin adds what the band sees once
-    // more, the score grows with the height (a figure stood up, not laid on its back or side;
-    // not a part with broad flat faces, which is set down on one),
-    // and each limb tip on the ground, up to feetCounted, adds 1 / feetCounted.
+    // more, the score grows with the height (a figure is stood up, not laid on its back or side;
+    // a part with broad flat faces is set down on one, so its height does not count), and each
+    // limb tip on the ground, up to feetCounted, adds 1 / feetCounted.
     for (UpCandidate& c : out)
         c.score = c.band * (1 + std::max(c.standingMargin, 0.f) / o.marginScale) * (in.flatFaced ? 1.f : c.height) *
                   (1 + float(std::min(c.feet, o.feetCounted)) / float(std::max(o.feetCounted, 1)));
