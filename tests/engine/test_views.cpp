@@ -628,6 +628,34 @@ TEST(Views, AFigureIsStoodUpTallNotLaidOnItsBackUnlessItIsAPart) {
     for (size_t k = 1; k < cs.size(); ++k) EXPECT_NEAR(cs[k].score * 2, cs[0].score * (1 + cs[k].feet / 4.f), 1e-3f * cs[0].score);
 }
 
+TEST(Views, ASmallFaceTheModelStandsOnIsACandidate) {
+    // A 2 × 2 × 2 block on a 0.3 × 0.3 foot under its middle, turned off the file's axes: the
+    // foot's underside is 0.4 % of the hull's area, below the share that makes a resting face a
+    // candidate, but the block stands on it (a bust on a narrow base), so it is one.
+    TriangleMesh m;
+    appendScaled(m, cube(2), {2, 2, 2}, {});
+    appendScaled(m, cube(1), {0.3f, 0.3f, 0.3f}, {0, -1.15f, 0});
+    auto turn = [](Vec3f p) {
+        const float c = std::cos(0.4f), s = std::sin(0.4f), c2 = std::cos(0.5f), s2 = std::sin(0.5f);
+        p = {p.x, c * p.y - s * p.z, s * p.y + c * p.z};
+        return Vec3f{c2 * p.x + s2 * p.z, p.y, -s2 * p.x + c2 * p.z};
+    };
+    for (Vec3f& p : m.positions) p = turn(p);
+    const Vec3f footUp = turn({0, 1, 0});
+    const std::vector<SymmetryPlane> planes;
+    const std::vector<Vec3f> dirs = fibonacciDirections(100, {0, 1, 0});
+    const std::vector<double> scores(dirs.size(), 1.0);
+    const float radius = boundOf(m).radius;
+    const UprightInput in{m, radius, planes, dirs, scores, nullptr, false};
+    bool aligned = true;
+    const std::vector<UpCandidate> cs = upCandidates(in, turn({1, 0, 0}), {}, &aligned);
+    EXPECT_FALSE(aligned);
+    const auto foot = std::find_if(cs.begin(), cs.end(), [&](const UpCandidate& c) { return dot(c.up, footUp) > 0.9998f; });
+    ASSERT_NE(foot, cs.end());
+    EXPECT_NEAR(foot->margin, 0.15f / radius, 0.01f);
+    EXPECT_TRUE(foot->valid());
+}
+
 TEST(Views, ACandidateThatRocksOntoAnothersFaceDoesNotStandTwice) {
     // A prism along X whose profile (z, y) is a slab 1 tall with a 12° bevel under its left end:
     // set down on the bevel, its centre is beyond the bevel and it rocks 12° onto the bottom,

@@ -83,9 +83,9 @@ void tangentBasis(Vec3f n, Vec3f& t1, Vec3f& t2) {
 
 const Vec3f kFileAxes[6] = {{0, 1, 0}, {0, 0, 1}, {1, 0, 0}, {0, -1, 0}, {0, 0, -1}, {-1, 0, 0}};
 
-/// The hull's resting faces: facets merged by normal (area-weighted), largest first, as the up
-/// each gives (the opposite of the facet's outward normal) with its share of the hull's area.
-std::vector<std::pair<Vec3f, double>> restingFaces(const Hull& hull, const UprightOptions& o) {
+/// The hull's faces: facets merged by normal (area-weighted), largest first, as the up each
+/// gives (the opposite of the facet's outward normal) with its share of the hull's area.
+std::vector<std::pair<Vec3f, double>> hullFaces(const Hull& hull, const UprightOptions& o) {
     std::vector<size_t> order(hull.planes.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = i;
     std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return hull.areas[a] > hull.areas[b]; });
@@ -115,11 +115,8 @@ std::vector<std::pair<Vec3f, double>> restingFaces(const Hull& hull, const Uprig
     }
     std::stable_sort(clusters.begin(), clusters.end(), [](const Cluster& a, const Cluster& b) { return a.area > b.area; });
     std::vector<std::pair<Vec3f, double>> out;
-    for (const auto& c : clusters) {
-        if (!(total > 0) || c.area / total < o.minFacetShare) break;
-        out.emplace_back(c.normal * -1.f, c.area / total);
-        if (int(out.size()) >= o.maxFacetCandidates) break;
-    }
+    if (!(total > 0)) return out;
+    for (const auto& c : clusters) out.emplace_back(c.normal * -1.f, c.area / total);
     return out;
 }
 
@@ -403,7 +400,13 @@ std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, 
         if (cutUp) add(*cutUp);
     } else {
         if (cutUp) add(*cutUp);
-        for (const auto& [u, share] : restingFaces(hull, o)) add(u);
+        // The largest resting faces, and every other face the model stands on however small (a
+        // bust's narrow base): a face that holds the centre of mass is a way to stand.
+        int largest = 0;
+        for (const auto& [u, share] : hullFaces(hull, o)) {
+            if (share >= o.minFacetShare && largest < o.maxFacetCandidates) ++largest, add(u);
+            else if (stabilityMargin(hullPoints, centre, u, in.radius, o.supportTolerance) > 0) add(u);
+        }
     }
     auto isCut = [&](Vec3f u) { return cutUp && dot(u, *cutUp) >= std::cos(o.facetMergeDeg * kDegree); };
     // The hull's vertices on the open boundary: a pose whose support is mostly such points

@@ -39,7 +39,7 @@ struct UprightOptions {
     float supportTolerance = 0.02f;  // × radius: hull points this close to the lowest plane carry the model
     float facetMergeDeg = 8.f;       // hull facets whose normals are this close are one resting face
     float minFacetShare = 0.01f;     // a resting face holds at least this share of the hull's area
-    int maxFacetCandidates = 24;     // the largest resting faces, besides the file axes
+    int maxFacetCandidates = 24;     // the largest resting faces, besides the file axes (and any smaller face the model stands on)
     float axisFacetShare = 0.02f;    // hull area on facets within 1° of a file axis that makes the file axis-aligned
     float symmetryAngleDeg = 10.f;   // up lies in a symmetry plane to within this
     float bandMinDeg = 10.f, bandMaxDeg = 50.f;  // the photographer's band
