@@ -628,6 +628,18 @@ TEST(Views, AFigureIsStoodUpTallNotLaidOnItsBackUnlessItIsAPart) {
     for (size_t k = 1; k < cs.size(); ++k) EXPECT_NEAR(cs[k].score * 2, cs[0].score * (1 + cs[k].feet / 4.f), 1e-3f * cs[0].score);
 }
 
+namespace {
+
+/// Turned 0.4 rad about X, then 0.5 about Y: off the file's axes, so a box's faces are no
+/// longer axis-aligned and the up candidates are the hull's resting faces.
+Vec3f turnedOffTheAxes(Vec3f p) {
+    const float c = std::cos(0.4f), s = std::sin(0.4f), c2 = std::cos(0.5f), s2 = std::sin(0.5f);
+    p = {p.x, c * p.y - s * p.z, s * p.y + c * p.z};
+    return {c2 * p.x + s2 * p.z, p.y, -s2 * p.x + c2 * p.z};
+}
+
+}  // namespace
+
 TEST(Views, ASmallFaceTheModelStandsOnIsACandidate) {
     // A 2 × 2 × 2 block on a 0.3 × 0.3 foot under its middle, turned off the file's axes: the
     // foot's underside is 0.4 % of the hull's area, below the share that makes a resting face a
@@ -635,11 +647,7 @@ TEST(Views, ASmallFaceTheModelStandsOnIsACandidate) {
     TriangleMesh m;
     appendScaled(m, cube(2), {2, 2, 2}, {});
     appendScaled(m, cube(1), {0.3f, 0.3f, 0.3f}, {0, -1.15f, 0});
-    auto turn = [](Vec3f p) {
-        const float c = std::cos(0.4f), s = std::sin(0.4f), c2 = std::cos(0.5f), s2 = std::sin(0.5f);
-        p = {p.x, c * p.y - s * p.z, s * p.y + c * p.z};
-        return Vec3f{c2 * p.x + s2 * p.z, p.y, -s2 * p.x + c2 * p.z};
-    };
+    const auto turn = turnedOffTheAxes;
     for (Vec3f& p : m.positions) p = turn(p);
     const Vec3f footUp = turn({0, 1, 0});
     const std::vector<SymmetryPlane> planes;
@@ -677,13 +685,8 @@ TEST(Views, ACandidateThatRocksOntoAnothersFaceDoesNotStandTwice) {
         m.triangles.push_back({0, k + 1, k});
         m.triangles.push_back({n, n + k, n + k + 1});
     }
-    // Turned off the file's axes (0.4 rad about X, then 0.5 about Y), so the candidates are the
-    // hull's resting faces.
-    auto turn = [](Vec3f p) {
-        const float c = std::cos(0.4f), s = std::sin(0.4f), c2 = std::cos(0.5f), s2 = std::sin(0.5f);
-        p = {p.x, c * p.y - s * p.z, s * p.y + c * p.z};
-        return Vec3f{c2 * p.x + s2 * p.z, p.y, -s2 * p.x + c2 * p.z};
-    };
+    // Turned off the file's axes, so the candidates are the hull's resting faces.
+    const auto turn = turnedOffTheAxes;
     for (Vec3f& p : m.positions) p = turn(p);
     const Vec3f bottomUp = turn({0, 1, 0});
     const Vec3f bevelUp = turn(normalizedOr(Vec3f{0, 0.94f, 0.2f}, {}));
