@@ -579,6 +579,16 @@ TEST(Views, FeetAndCutsOverturnTheConventionOnlyWhereTheRulesSay) {
     EXPECT_FALSE(overturnsConvention({candidate(z, 0.2f, true, false), candidate(y, 0.3f, false, false)}, y, 0.1f, o));
     // Nor does a steadier pose, however confident (a bowl on its foot is steadier on its rim).
     EXPECT_FALSE(overturnsConvention({candidate(z, 0.5f, false, false), candidate(y, 0.08f, false, false)}, y, 0.9f, o));
+    // Standing, but outstood: the best scores twice the file's up or more (a penguin on its head),
+    // at the usual confidence; under twice, or with a part's rule (standingLead 1), it stays.
+    UpCandidate far = candidate(z, 0.5f, false, false), near = candidate(z, 0.5f, false, false);
+    far.score = 2.1f, near.score = 1.8f;
+    EXPECT_TRUE(overturnsConvention({far, candidate(y, 0.08f, false, false)}, y, 0.3f, o));
+    EXPECT_FALSE(overturnsConvention({far, candidate(y, 0.08f, false, false)}, y, 0.2f, o));
+    EXPECT_FALSE(overturnsConvention({near, candidate(y, 0.08f, false, false)}, y, 0.9f, o));
+    UprightOptions part = o;
+    part.standingLead = 1;
+    EXPECT_FALSE(overturnsConvention({far, candidate(y, 0.08f, false, false)}, y, 0.9f, part));
     // Balanced on an edge (within supportTolerance of its support's border) is not standing.
     EXPECT_TRUE(overturnsConvention({candidate(z, 0.5f, false, false), candidate(y, 0.01f, false, false)}, y, 0.3f, o));
     EXPECT_TRUE(overturnsConvention({candidate(z, -0.05f, false, true), candidate(y, 0.3f, false, false)}, y, 0.f, o));

@@ -517,7 +517,12 @@ bool overturnsConvention(const std::vector<UpCandidate>& candidates, Vec3f conve
     // posed (rearing, a foot raised): the confidence does not overturn it.
     const bool posed = conv && !topples && !best.cut && best.onFeet && dot(conv->up, best.up) >= std::cos(o.footPoseDeg * kDegree);
     if (posed) return false;
-    return (!stands || onBase || facesFloor) && (confidence >= o.minConfidence || topples || onBase);
+    // Standing, but barely beside a pose that stands far better: the best candidate scores at
+    // least 1 / (1 − standingLead) times what the file's up does (a penguin stored on its head).
+    // Not onto a rim, as with the floor rule.
+    const bool outstood = stands && !convIsBase && !best.onRim && best.score > 0 &&
+                          best.score - conv->score >= o.standingLead * best.score;
+    return (!stands || onBase || facesFloor || outstood) && (confidence >= o.minConfidence || topples || onBase);
 }
 
 UpEstimate estimateUp(const UprightInput& in, Vec3f convention, bool mayOverturn, const UprightOptions& o) {
@@ -539,7 +544,11 @@ UpEstimate estimateUp(const UprightInput& in, Vec3f convention, bool mayOverturn
         dot(best.up, e.up) < -std::cos(o.upsideDownDeg * kDegree))
         e.confidence = std::min(e.confidence, std::max(0.f, (best.score - conv->score) / best.score));
     e.runnerUp = second ? second->up : best.up;
-    if (overturnsConvention(e.candidates, e.up, e.confidence, o)) {
+    // A part with broad flat faces stands many ways about as well: only an organic model is
+    // outstood (UprightOptions::standingLead).
+    UprightOptions rule = o;
+    if (in.flatFaced) rule.standingLead = 1;
+    if (overturnsConvention(e.candidates, e.up, e.confidence, rule)) {
         e.up = best.up;
         e.source = UpSource::Estimated;
     } else {

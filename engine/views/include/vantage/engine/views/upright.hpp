@@ -88,6 +88,11 @@ struct UprightOptions {
     // band sees at least this share and it does not stand on a rim: its interest faces the floor.
     // Half, as the camera prior's priorEscape.
     float floorBand = 0.5f;
+    // A file's up that stands is also overturned (at minConfidence) when the best candidate's
+    // score leads the file's up by this share of the best's, twice the file's up at 0.5: it
+    // stands, but another way stands far better (a penguin stored on its head). 1: never; a part
+    // with broad flat faces (UprightInput::flatFaced) never is, since it stands many ways.
+    float standingLead = 0.5f;
     // Within this of the file's down, the best candidate's confidence is also measured against
     // the file's own up (its score as it would stand): a file is seldom stored upside down.
     float upsideDownDeg = 25.f;
