@@ -4,9 +4,10 @@
 // The header is parsed into plain structs first; then every element is read in order, the
 // `vertex`, `face` and `tristrips` elements into a PolygonSoup, any other element (and any other
 // property) skipped by its size. Triangle strips are what older scanners wrote (the Stanford and
-// Cyberware scans, igea): one list per strip, -1 restarting it, the winding alternating along it. Each element's count is checked against the bytes that remain before
-// anything is allocated for it: a binary row takes at least its fixed-size bytes, an ASCII row
-// at least two bytes per value. An ASCII row ends with its line: values beyond the header's
+// Cyberware scans, igea): one list per strip, -1 restarting it, the winding alternating along
+// it. Each element's count is checked against the bytes that remain before anything is
+// allocated for it: a binary row takes at least its fixed-size bytes, an ASCII row at least two
+// bytes per value. An ASCII row ends with its line: values beyond the header's
 // properties are skipped with a warning (some writers emit them).
 #include "polygon_soup.hpp"
 #include "text_scan.hpp"
@@ -342,12 +343,17 @@ class PlyReader {
         }
     }
 
-    /// The element's vertex_indices (or vertex_index) list; -1 when it has none.
-    static int indexList(const PlyElement& e) {
+    /// The element's vertex_indices (or vertex_index) list; -1 when it has none, after skipping
+    /// the element with a warning that its `what` are ignored.
+    int indexListOrSkip(const PlyElement& e, const char* what) {
         int indices = -1;
         for (size_t i = 0; i < e.properties.size(); ++i)
             if (e.properties[i].list && (e.properties[i].name == "vertex_indices" || e.properties[i].name == "vertex_index"))
                 indices = int(i);
+        if (indices < 0) {
+            skip(e);
+            warnings.push_back("PLY: the " + e.name + " element has no vertex_indices list; " + what + " ignored");
+        }
         return indices;
     }
 
@@ -359,12 +365,8 @@ class PlyReader {
     }
 
     void readFaces(const PlyElement& e) {
-        const int indices = indexList(e);
-        if (indices < 0) {
-            skip(e);
-            warnings.push_back("PLY: the face element has no vertex_indices list; faces ignored");
-            return;
-        }
+        const int indices = indexListOrSkip(e, "faces");
+        if (indices < 0) return;
         if (e.count > limits_.maxTriangles)
             throw Error(ErrorCode::TooLarge, "PLY: " + std::to_string(e.count) + " faces exceed the limit of " +
                                                  std::to_string(limits_.maxTriangles));
@@ -401,12 +403,8 @@ class PlyReader {
     /// its first two corners swapped when k is odd, so every triangle keeps the strip's winding.
     /// -1 ends a run; triangles with a repeated corner (the strip's joins) are dropped.
     void readStrips(const PlyElement& e) {
-        const int indices = indexList(e);
-        if (indices < 0) {
-            skip(e);
-            warnings.push_back("PLY: the tristrips element has no vertex_indices list; strips ignored");
-            return;
-        }
+        const int indices = indexListOrSkip(e, "strips");
+        if (indices < 0) return;
         const size_t cornerBudget = 3 * limits_.maxTriangles;
         if (!soup_.faceColors.empty()) {  // strips carry no colours, and faces and colours must pair up
             soup_.faceColors.clear();
