@@ -210,65 +210,192 @@ Vec3f fitIntercept(float (&A)[K][K], const float (&B)[K][3], float ridge) {
     return {beta0[0], beta0[1], beta0[2]};
 }
 
+/// The weights and features of DenoiseOptions' regression, shared by its scalar and eight-wide
+/// paths.
+struct RegressionSetup {
+    static constexpr int K = 5;  // 1, nx, ny, nz, relative depth
+    int r;
+    float invTwoSigma2;   // 1 / (2σ²), σ = r / 2
+    float normalPower;
+    bool wholePower;      // cos^power by squaring (std::pow was most of the filter's time)
+    float luminanceStop;
+    explicit RegressionSetup(const DenoiseOptions& o)
+        : r(o.regressionRadius), invTwoSigma2(2.f / (float(o.regressionRadius) * float(o.regressionRadius))),
+          normalPower(o.regressionNormalPower),
+          wholePower(o.regressionNormalPower == std::floor(o.regressionNormalPower) && o.regressionNormalPower <= 64),
+          luminanceStop(o.regressionLuminanceStop) {}
+    float power(float c) const {
+        if (!wholePower) return std::pow(c, normalPower);
+        float result = 1, base = c;
+        for (int e = int(normalPower); e > 0; e >>= 1, base *= base)
+            if (e & 1) result *= base;
+        return result;
+    }
+};
+
+/// The regression's input as planes (its colour and luminance), beside the guides' Planes.
+struct RegressionInput {
+    engine::LargeVector<float> r, g, b, lum;
+    explicit RegressionInput(const engine::LargeVector<Vec3f>& in) : r(in.size()), g(in.size()), b(in.size()), lum(in.size()) {
+        for (size_t i = 0; i < in.size(); ++i) r[i] = in[i].x, g[i] = in[i].y, b[i] = in[i].z, lum[i] = luminance(in[i]);
+    }
+};
+
+/// One pixel of the regression (see regress).
+Vec3f regressPixel(const Planes& P, const RegressionInput& in, const engine::LargeVector<float>& var, const RegressionSetup& s,
+                   const DenoiseOptions& o, int w, int h, int x, int y) {
+    constexpr int K = RegressionSetup::K;
+    const int r = s.r;
+    const size_t p = size_t(y) * size_t(w) + size_t(x);
+    // Sums in float (25 taps of weights ≤ 1 and features ≤ 2: ample), the solve in double.
+    float A[K][K] = {}, B[K][3] = {};
+    const float depthScale = 1 / (0.02f * P.depth[p] * float(r) + 1e-6f), invDepth = 1 / std::max(P.depth[p], 1e-6f);
+    const float lumScale = s.luminanceStop > 0 ? 1 / (s.luminanceStop * std::sqrt(std::max(var[p], 0.f)) + 1e-3f) : 0.f;
+    const float lumP = in.lum[p];
+    for (int qy = std::max(0, y - r); qy <= std::min(h - 1, y + r); ++qy)
+        for (int qx = std::max(0, x - r); qx <= std::min(w - 1, x + r); ++qx) {
+            const size_t q = size_t(qy) * size_t(w) + size_t(qx);
+            if (P.covered[q] == 0) continue;
+            const float c = P.nx[p] * P.nx[q] + P.ny[p] * P.ny[q] + P.nz[p] * P.nz[q];
+            if (!(c > 0)) continue;  // facing away: another surface
+            const float dax = P.ax[p] - P.ax[q], day = P.ay[p] - P.ay[q], daz = P.az[p] - P.az[q];
+            const float dsr = P.sr[p] - P.sr[q], dsm = P.sm[p] - P.sm[q], dso = P.so[p] - P.so[q];
+            const float dx = float(qx - x), dy = float(qy - y);
+            const float e = (dx * dx + dy * dy) * s.invTwoSigma2 + (dax * dax + day * day + daz * daz) * kAlbedoStop +
+                            (dsr * dsr + dsm * dsm + dso * dso) * kSurfaceStop + std::fabs(P.depth[p] - P.depth[q]) * depthScale +
+                            std::fabs(lumP - in.lum[q]) * lumScale;
+            const float wt = s.power(c) * expNegative(e);
+            if (!(wt > 1e-6f)) continue;
+            const float f[K] = {1, P.nx[q] - P.nx[p], P.ny[q] - P.ny[p], P.nz[q] - P.nz[p], (P.depth[q] - P.depth[p]) * invDepth};
+            for (int i = 0; i < K; ++i) {
+                const float wf = wt * f[i];
+                for (int j = i; j < K; ++j) A[i][j] += wf * f[j];
+                B[i][0] += wf * in.r[q], B[i][1] += wf * in.g[q], B[i][2] += wf * in.b[q];
+            }
+        }
+    return A[0][0] > 0 ? fitIntercept(A, B, o.regressionRidge) : Vec3f{in.r[p], in.g[p], in.b[p]};
+}
+
+#if defined(__x86_64__)
+/// regressPixel for pixels x … x + 7 of row y, all with x − r ≥ 0 and x + 7 + r < w: the same
+/// arithmetic in the same order per pixel (a tap another pixel skips adds zeros), so the same
+/// bits; the sums eight pixels at a time, each pixel's solve on its own.
+__attribute__((target("avx2"))) void regressEight(const Planes& P, const RegressionInput& in, const engine::LargeVector<float>& var,
+                                                   const RegressionSetup& s, const DenoiseOptions& o, int w, int h, int x, int y,
+                                                   const engine::LargeVector<Vec3f>& original, engine::LargeVector<Vec3f>& out) {
+    constexpr int K = RegressionSetup::K;
+    const int r = s.r;
+    const size_t p = size_t(y) * size_t(w) + size_t(x);
+    const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.f), absMask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
+    const __m256 coveredP = _mm256_cmp_ps(_mm256_loadu_ps(P.covered + p), zero, _CMP_NEQ_OQ);
+    if (_mm256_movemask_ps(coveredP) == 0) {
+        for (int k = 0; k < 8; ++k) out[p + size_t(k)] = original[p + size_t(k)];
+        return;
+    }
+    const __m256 nxp = _mm256_loadu_ps(P.nx + p), nyp = _mm256_loadu_ps(P.ny + p), nzp = _mm256_loadu_ps(P.nz + p);
+    const __m256 axp = _mm256_loadu_ps(P.ax + p), ayp = _mm256_loadu_ps(P.ay + p), azp = _mm256_loadu_ps(P.az + p);
+    const __m256 srp = _mm256_loadu_ps(P.sr + p), smp = _mm256_loadu_ps(P.sm + p), sop = _mm256_loadu_ps(P.so + p);
+    const __m256 dp = _mm256_loadu_ps(P.depth + p), lp = _mm256_loadu_ps(in.lum.data() + p);
+    const __m256 depthScale = _mm256_div_ps(one, _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(_mm256_set1_ps(0.02f), dp), _mm256_set1_ps(float(r))), _mm256_set1_ps(1e-6f)));
+    const __m256 invDepth = _mm256_div_ps(one, _mm256_max_ps(dp, _mm256_set1_ps(1e-6f)));
+    __m256 lumScale = zero;
+    if (s.luminanceStop > 0) {
+        const __m256 sd = _mm256_sqrt_ps(_mm256_max_ps(_mm256_loadu_ps(var.data() + p), zero));
+        lumScale = _mm256_div_ps(one, _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(s.luminanceStop), sd), _mm256_set1_ps(1e-3f)));
+    }
+    __m256 A[K][K], B[K][3];
+    for (int i = 0; i < K; ++i) {
+        for (int j = 0; j < K; ++j) A[i][j] = zero;
+        B[i][0] = B[i][1] = B[i][2] = zero;
+    }
+    for (int qy = std::max(0, y - r); qy <= std::min(h - 1, y + r); ++qy)
+        for (int qx = x - r; qx <= x + r; ++qx) {
+            const size_t q = size_t(qy) * size_t(w) + size_t(qx);
+            const __m256 coveredQ = _mm256_cmp_ps(_mm256_loadu_ps(P.covered + q), zero, _CMP_NEQ_OQ);
+            const __m256 nxq = _mm256_loadu_ps(P.nx + q), nyq = _mm256_loadu_ps(P.ny + q), nzq = _mm256_loadu_ps(P.nz + q);
+            const __m256 c = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(nxp, nxq), _mm256_mul_ps(nyp, nyq)), _mm256_mul_ps(nzp, nzq));
+            const __m256 facing = _mm256_and_ps(coveredQ, _mm256_cmp_ps(c, zero, _CMP_GT_OQ));
+            if (_mm256_movemask_ps(facing) == 0) continue;
+            const __m256 dax = _mm256_sub_ps(axp, _mm256_loadu_ps(P.ax + q)), day = _mm256_sub_ps(ayp, _mm256_loadu_ps(P.ay + q)),
+                         daz = _mm256_sub_ps(azp, _mm256_loadu_ps(P.az + q));
+            const __m256 dsr = _mm256_sub_ps(srp, _mm256_loadu_ps(P.sr + q)), dsm = _mm256_sub_ps(smp, _mm256_loadu_ps(P.sm + q)),
+                         dso = _mm256_sub_ps(sop, _mm256_loadu_ps(P.so + q));
+            const float dx = float(qx - x), dy = float(qy - y);
+            const __m256 dq = _mm256_loadu_ps(P.depth + q);
+            // the scalar path's order: (((space + albedo) + surface) + depth) + luminance
+            const __m256 da2 = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dax, dax), _mm256_mul_ps(day, day)), _mm256_mul_ps(daz, daz));
+            const __m256 ds2 = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dsr, dsr), _mm256_mul_ps(dsm, dsm)), _mm256_mul_ps(dso, dso));
+            __m256 e = _mm256_add_ps(_mm256_set1_ps((dx * dx + dy * dy) * s.invTwoSigma2), _mm256_mul_ps(da2, _mm256_set1_ps(kAlbedoStop)));
+            e = _mm256_add_ps(e, _mm256_mul_ps(ds2, _mm256_set1_ps(kSurfaceStop)));
+            e = _mm256_add_ps(e, _mm256_mul_ps(_mm256_and_ps(absMask, _mm256_sub_ps(dp, dq)), depthScale));
+            e = _mm256_add_ps(e, _mm256_mul_ps(_mm256_and_ps(absMask, _mm256_sub_ps(lp, _mm256_loadu_ps(in.lum.data() + q))), lumScale));
+            // cos^power by the scalar path's squarings (wholePower is checked by the caller)
+            __m256 pw = one, base = c;
+            for (int k = int(s.normalPower); k > 0; k >>= 1, base = _mm256_mul_ps(base, base))
+                if (k & 1) pw = _mm256_mul_ps(pw, base);
+            __m256 wt = _mm256_mul_ps(pw, expNegative8(e));
+            const __m256 use = _mm256_and_ps(facing, _mm256_cmp_ps(wt, _mm256_set1_ps(1e-6f), _CMP_GT_OQ));
+            if (_mm256_movemask_ps(use) == 0) continue;
+            wt = _mm256_and_ps(use, wt);
+            const __m256 f[K] = {one, _mm256_sub_ps(nxq, nxp), _mm256_sub_ps(nyq, nyp), _mm256_sub_ps(nzq, nzp),
+                                 _mm256_mul_ps(_mm256_sub_ps(dq, dp), invDepth)};
+            const __m256 cr = _mm256_loadu_ps(in.r.data() + q), cg = _mm256_loadu_ps(in.g.data() + q), cb = _mm256_loadu_ps(in.b.data() + q);
+            for (int i = 0; i < K; ++i) {
+                const __m256 wf = _mm256_mul_ps(wt, f[i]);
+                for (int j = i; j < K; ++j) A[i][j] = _mm256_add_ps(A[i][j], _mm256_mul_ps(wf, f[j]));
+                B[i][0] = _mm256_add_ps(B[i][0], _mm256_mul_ps(wf, cr));
+                B[i][1] = _mm256_add_ps(B[i][1], _mm256_mul_ps(wf, cg));
+                B[i][2] = _mm256_add_ps(B[i][2], _mm256_mul_ps(wf, cb));
+            }
+        }
+    alignas(32) float a[K][K][8], b[K][3][8], cov[8];
+    for (int i = 0; i < K; ++i) {
+        for (int j = i; j < K; ++j) _mm256_store_ps(a[i][j], A[i][j]);
+        for (int c = 0; c < 3; ++c) _mm256_store_ps(b[i][c], B[i][c]);
+    }
+    _mm256_store_ps(cov, coveredP);
+    for (int k = 0; k < 8; ++k) {
+        const size_t i = p + size_t(k);
+        if (cov[k] == 0) {
+            out[i] = original[i];
+            continue;
+        }
+        float Ak[K][K] = {}, Bk[K][3];
+        for (int m = 0; m < K; ++m) {
+            for (int j = m; j < K; ++j) Ak[m][j] = a[m][j][k];
+            for (int c = 0; c < 3; ++c) Bk[m][c] = b[m][c][k];
+        }
+        out[i] = Ak[0][0] > 0 ? fitIntercept(Ak, Bk, o.regressionRidge) : original[i];
+    }
+}
+#endif
+
 /// DenoiseOptions' regression of `in` into `out` (see denoise.hpp): at each covered pixel, the
 /// covered pixels of its (2r + 1)² window weighted by a Gaussian of σ = r / 2, the albedo,
 /// surface and depth stops, cos^normalPower of the normals' angle and the luminance stop on
 /// `var` (the variance of `in`'s luminance); features 1, the normal and the relative depth, all
 /// relative to the centre's, so the fit's intercept is the centre's value. Solved in double by
 /// Cholesky with a ridge on the slopes; the mean of the taps where it is singular. Written here:
-/// no Debian library has a per-pixel regression filter.
+/// no Debian library has a per-pixel regression filter. Eight pixels at a time with AVX2 (the
+/// same bits), which made it about four times faster.
 void regress(const Planes& P, int w, int h, const engine::LargeVector<Vec3f>& in, const engine::LargeVector<float>& var,
              const DenoiseOptions& o, engine::LargeVector<Vec3f>& out) {
-    constexpr int K = 5;  // 1, nx, ny, nz, relative depth
-    const int r = o.regressionRadius;
-    const float invTwoSigma2 = 2.f / (float(r) * float(r));  // 1 / (2σ²), σ = r / 2
-    // cos^power: by squaring for a whole power (std::pow was most of the filter's time)
-    const float np = o.regressionNormalPower;
-    const bool whole = np == std::floor(np) && np <= 64;
-    auto power = [np, whole](float c) {
-        if (!whole) return std::pow(c, np);
-        float result = 1, base = c;
-        for (int e = int(np); e > 0; e >>= 1, base *= base)
-            if (e & 1) result *= base;
-        return result;
-    };
-    engine::LargeVector<float> lum(in.size());
-    for (size_t i = 0; i < in.size(); ++i) lum[i] = luminance(in[i]);
+    const RegressionSetup setup(o);
+    const RegressionInput input(in);
     tbb::parallel_for(0, h, [&](int y) {
-        for (int x = 0; x < w; ++x) {
+        auto single = [&](int x) {
             const size_t p = size_t(y) * size_t(w) + size_t(x);
-            if (P.covered[p] == 0) {
-                out[p] = in[p];
-                continue;
-            }
-            // Sums in float (25 taps of weights ≤ 1 and features ≤ 2: ample), the solve in double.
-            float A[K][K] = {}, B[K][3] = {};
-            const float depthScale = 1 / (0.02f * P.depth[p] * float(r) + 1e-6f), invDepth = 1 / std::max(P.depth[p], 1e-6f);
-            const float lumScale = o.regressionLuminanceStop > 0 ? 1 / (o.regressionLuminanceStop * std::sqrt(std::max(var[p], 0.f)) + 1e-3f) : 0.f;
-            const float lumP = lum[p];
-            for (int qy = std::max(0, y - r); qy <= std::min(h - 1, y + r); ++qy)
-                for (int qx = std::max(0, x - r); qx <= std::min(w - 1, x + r); ++qx) {
-                    const size_t q = size_t(qy) * size_t(w) + size_t(qx);
-                    if (P.covered[q] == 0) continue;
-                    const float c = P.nx[p] * P.nx[q] + P.ny[p] * P.ny[q] + P.nz[p] * P.nz[q];
-                    if (!(c > 0)) continue;  // facing away: another surface
-                    const float dax = P.ax[p] - P.ax[q], day = P.ay[p] - P.ay[q], daz = P.az[p] - P.az[q];
-                    const float dsr = P.sr[p] - P.sr[q], dsm = P.sm[p] - P.sm[q], dso = P.so[p] - P.so[q];
-                    const float dx = float(qx - x), dy = float(qy - y);
-                    const float e = (dx * dx + dy * dy) * invTwoSigma2 + (dax * dax + day * day + daz * daz) * kAlbedoStop +
-                                    (dsr * dsr + dsm * dsm + dso * dso) * kSurfaceStop + std::fabs(P.depth[p] - P.depth[q]) * depthScale +
-                                    std::fabs(lumP - lum[q]) * lumScale;
-                    const float wt = power(c) * expNegative(e);
-                    if (!(wt > 1e-6f)) continue;
-                    const float f[K] = {1, P.nx[q] - P.nx[p], P.ny[q] - P.ny[p], P.nz[q] - P.nz[p], (P.depth[q] - P.depth[p]) * invDepth};
-                    for (int i = 0; i < K; ++i) {
-                        const float wf = wt * f[i];
-                        for (int j = i; j < K; ++j) A[i][j] += wf * f[j];
-                        B[i][0] += wf * in[q].x, B[i][1] += wf * in[q].y, B[i][2] += wf * in[q].z;
-                    }
-                }
-            out[p] = A[0][0] > 0 ? fitIntercept(A, B, o.regressionRidge) : in[p];
+            out[p] = P.covered[p] == 0 ? in[p] : regressPixel(P, input, var, setup, o, w, h, x, y);
+        };
+        int x = 0;
+#if defined(__x86_64__)
+        static const bool avx2 = __builtin_cpu_supports("avx2");
+        if (avx2 && o.vectorised && setup.wholePower && w >= 2 * setup.r + 8) {
+            for (; x < setup.r; ++x) single(x);
+            for (; x + setup.r + 8 <= w; x += 8) regressEight(P, input, var, setup, o, w, h, x, y, in, out);
         }
+#endif
+        for (; x < w; ++x) single(x);
     });
 }
 
@@ -308,7 +435,7 @@ void denoise(GuideBuffers& g, const DenoiseOptions& o) {
             int x = 0;
 #if defined(__x86_64__)
             static const bool avx2 = __builtin_cpu_supports("avx2");
-            if (avx2 && w >= 2 * step + 8) {
+            if (avx2 && o.vectorised && w >= 2 * step + 8) {
                 for (; x < step; ++x) filterPixel(planes, w, h, x, y, step, next, nextVar);
                 for (; x + step + 8 <= w; x += 8) filterEight(planes, w, h, x, y, step, next, nextVar);
             }

@@ -1273,6 +1273,40 @@ TEST(RenderDenoiser, TheRegressionGivesLightLinearInTheNormalBackExactly) {
     EXPECT_LT(rmse(noisy), 0.85 * before) << before;
 }
 
+TEST(RenderDenoiser, EightPixelsAtATimeGiveTheScalarPathsBits) {
+    // The à-trous passes and the regression with AVX2 (where the CPU has it) and without: the
+    // same arithmetic in the same order, so the same bits, on a frame whose width is no multiple
+    // of eight, with uncovered pixels, creases, albedo steps and an odd normal power.
+    const int w = 37, h = 29;
+    const size_t n = size_t(w) * size_t(h);
+    render::GuideBuffers g;
+    g.width = w, g.height = h;
+    g.color.resize(n), g.albedo.resize(n), g.surface.resize(n), g.normal.resize(n), g.depth.resize(n), g.coverage.resize(n),
+        g.variance.resize(n), g.emission.assign(n, {});
+    for (size_t i = 0; i < n; ++i) {
+        render::Sampler s(uint32_t(i), 7);
+        const engine::Vec2f a = s.next2(), b = s.next2(), c = s.next2(), d = s.next2();
+        const float phi = 2 * render::kPi * a.x, tilt = 1.2f * a.y;
+        g.normal[i] = {std::sin(tilt) * std::cos(phi), std::sin(tilt) * std::sin(phi), std::cos(tilt)};
+        g.albedo[i] = b.x < 0.8f ? Vec3f{0.7f, 0.6f, 0.5f} : Vec3f{0.2f, 0.3f, 0.9f};
+        g.surface[i] = {b.y, 0.f, 1.f};
+        g.color[i] = Vec3f{0.4f + 0.5f * c.x, 0.3f + 0.4f * c.y, 0.2f + 0.6f * d.x};
+        g.depth[i] = 2 + 0.3f * d.y;
+        g.coverage[i] = (i % size_t(w)) < 3 || d.x < 0.1f ? 0.f : 1.f;
+        g.variance[i] = 0.001f + 0.01f * c.x;
+    }
+    for (float power : {4.f, 3.f}) {
+        render::DenoiseOptions o;
+        o.regressionRadius = 2, o.regressionNormalPower = power;
+        render::GuideBuffers wide = g, scalar = g;
+        render::denoise(wide, o);
+        o.vectorised = false;
+        render::denoise(scalar, o);
+        ASSERT_EQ(std::memcmp(wide.color.data(), scalar.color.data(), n * sizeof(Vec3f)), 0) << "normal power " << power;
+        EXPECT_NE(std::memcmp(wide.color.data(), g.color.data(), n * sizeof(Vec3f)), 0);
+    }
+}
+
 TEST(RenderDenoiser, TheRegressionLowersTheErrorOfARidgedSphere) {
     // A sphere with 24 ridges around it (a fin every few pixels at 64²): the à-trous filter's
     // normal stop keeps the ridges' faces apart, so each pixel keeps most of its own noise; the

@@ -53,6 +53,7 @@ struct DenoiseOptions {
     float regressionLuminanceStop = 4;
     float regressionNormalPower = 4;  // a tap's weight × cos^this of the normals' angle
     float regressionRidge = 1e-3f;    // × the weight sum, added to the slopes' diagonal (flat windows)
+    bool vectorised = true;           // AVX2 where the CPU has it; false: the scalar path (the same bits: tests compare them)
 };
 
 struct RenderOptions {
