@@ -55,6 +55,7 @@ void validate(const RenderOptions& o) {
     if (o.samplesPerPixel < 1 || o.samplesPerPixel > 65536) bad("samples per pixel must be in 1..65536");
     if (o.maxPathLength < 1 || o.maxPathLength > 64) bad("path length must be in 1..64");
     if (!(o.silhouetteSampleFactor >= 1 && o.silhouetteSampleFactor <= 16)) bad("silhouette sample factor must be in 1..16");
+    if (!(o.edgeSampleBudget >= 0 && o.edgeSampleBudget <= 16)) bad("edge sample budget must be in 0..16");
     const DenoiseOptions& d = o.denoiser;
     if (d.iterations < 0 || d.iterations > 12) bad("denoiser iterations must be in 0..12");
     if (d.regressionRadius < 0 || d.regressionRadius > 8) bad("denoiser regression radius must be in 0..8");
@@ -259,6 +260,18 @@ std::vector<uint8_t> silhouettePixels(const engine::LargeVector<PixelSums>& sums
     return edge;
 }
 
+/// How many more samples an edge pixel gets, as a share of the first pass's: the silhouette
+/// factor's, unless the edges together would take more than edgeSampleBudget of the pass's
+/// samples over the covered pixels.
+float edgeSampleShare(const std::vector<uint8_t>& edges, const engine::LargeVector<PixelSums>& sums, const RenderOptions& o) {
+    const float most = o.silhouetteSampleFactor - 1;
+    if (!(o.edgeSampleBudget > 0)) return most;
+    size_t edgePixels = 0, covered = 0;
+    for (size_t i = 0; i < edges.size(); ++i) edgePixels += edges[i], covered += sums[i].hits > 0 ? 1 : 0;
+    if (edgePixels == 0) return 0;
+    return std::min(most, o.edgeSampleBudget * float(covered) / float(edgePixels));
+}
+
 /// The ground plane of the shadow catcher: points p with dot(p, up) = height.
 struct GroundPlane {
     Vec3f up;
@@ -413,11 +426,13 @@ RenderResult Renderer::render(const CameraView& cam, const RenderOptions& o) con
         done = last;
         if (overBudget()) break;
     }
-    // The silhouette: its pixels' coverage (the alpha, which no denoiser smooths) is a
-    // fraction of their samples, so they get more of them, continuing their own sequences.
-    const int edgeSamples = done == o.samplesPerPixel ? int(std::lround(float(done) * (o.silhouetteSampleFactor - 1))) : 0;
-    if (edgeSamples > 0 && !overBudget()) {
+    // The silhouette, albedo edges and creases: their pixels' coverage (the alpha, which no
+    // denoiser smooths), mean albedo and mean normal are fractions of their samples, so they
+    // get more of them, continuing their own sequences; within edgeSampleBudget of the pass's
+    // samples in all (a frame of edges, a many-part engine, gets fewer per edge pixel).
+    if (done == o.samplesPerPixel && o.silhouetteSampleFactor > 1 && !overBudget()) {
         const std::vector<uint8_t> edges = silhouettePixels(sums, w, h, o.edgeAlbedoStep, std::cos(o.edgeNormalDeg * kPi / 180));
+        const int edgeSamples = int(std::lround(float(done) * edgeSampleShare(edges, sums, o)));
         for (int first = done; first < done + edgeSamples; first += pass) tracePass(first, std::min(done + edgeSamples, first + pass), &edges);
     }
 

@@ -9,7 +9,7 @@ namespace vantage::cli {
 
 struct GalleryOptions {
     int size = 160;             // pixels per image
-    int samplesPerPixel = 16;
+    int samplesPerPixel = 10;
 };
 
 /// Returns the number of models that failed (their rows show the error; the run goes on).

@@ -56,7 +56,7 @@ struct Config {
     // defaults of a request
     int defaultSize = 256;
     int defaultViews = 4;
-    int defaultSamplesPerPixel = 16;
+    int defaultSamplesPerPixel = 10;
     std::string defaultFormat = "png";
     float defaultMinElevationDeg = -10;
     // algorithms

@@ -529,6 +529,44 @@ TEST(RenderRays, ARecordedFrameHoldsEveryRayItTracedAndChangesNoPixel) {
     EXPECT_LT(evenly.stats.rays, recorded.stats.rays);  // the silhouette's extra samples
 }
 
+// The edge pixels' extra samples stay within edgeSampleBudget of the first pass's over the
+// covered pixels: a sphere ridged all over (creases in most pixels) gets fewer per edge pixel,
+// a smooth one (edges only at its silhouette) the whole factor either way. Camera rays count
+// the samples (each sample of a pixel is one ray from the eye).
+TEST(RenderSampling, AFrameOfEdgesKeepsItsExtraSamplesWithinTheBudget) {
+    engine::Material m;
+    m.baseColorFactor = {0.7f, 0.6f, 0.5f, 1};
+    m.roughnessFactor = 0.5f;
+    auto cameraRays = [](const engine::Scene& s, float budget, float factor, size_t* covered = nullptr) {
+        render::Renderer renderer(s);
+        render::RenderOptions o;
+        o.width = o.height = 48;
+        o.samplesPerPixel = 4, o.silhouetteSampleFactor = factor, o.edgeSampleBudget = budget;
+        const render::CameraView cam = renderer.frame({0.3f, 0.5f, 1}, o);
+        std::vector<render::TracedRay> rays;
+        o.rayLog = &rays;
+        const render::RenderResult r = renderer.render(cam, o);
+        if (covered) {
+            *covered = 0;
+            for (size_t i = 0; i < size_t(o.width) * size_t(o.height); ++i) *covered += r.image.rgba[4 * i + 3] > 0;
+        }
+        return size_t(std::count_if(rays.begin(), rays.end(), [&](const render::TracedRay& t) {
+            return !t.shadow && t.org.x == cam.eye.x && t.org.y == cam.eye.y && t.org.z == cam.eye.z;
+        }));
+    };
+    const engine::Scene ridged = sceneOf(test::displacedSphere(4, [](Vec3f p) { return 1 + 0.06f * std::sin(40 * std::atan2(p.z, p.x)); }), m, false);
+    size_t covered = 0;
+    const size_t first = cameraRays(ridged, 0, 1, &covered), all = cameraRays(ridged, 0, 4), budgeted = cameraRays(ridged, 0.5f, 4);
+    ASSERT_GT(all, 2 * first) << "most of the ridged sphere's pixels are edges";
+    EXPECT_LT(budgeted, all);
+    // Within the budget, up to rounding each edge pixel's share to whole samples.
+    EXPECT_LE(double(budgeted - first), 0.5 * 4 * double(covered) * 1.15);
+    EXPECT_GT(budgeted, first);
+    const engine::Scene smooth = sceneOf(test::icosphere(4), m);
+    // Its silhouette is a fifth of its pixels at 48²: three more samples each are 0.6 of the pass.
+    EXPECT_EQ(cameraRays(smooth, 1, 4), cameraRays(smooth, 0, 4)) << "a smooth sphere's few edges are within the budget";
+}
+
 // The silhouette's pixels take silhouetteSampleFactor × the samples: their alpha (the share of
 // camera rays that hit, which the denoiser leaves alone) comes closer to a 256-spp one's, and
 // only the pixels around the silhouette change.

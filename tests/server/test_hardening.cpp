@@ -297,7 +297,9 @@ TEST(Hardening, FinishedAsyncJobsOutliveSynchronousFloods) {
         auto r = c.Get(("/v1/jobs/" + id).c_str());
         ASSERT_TRUE(r);
         EXPECT_EQ(r->status, 200) << id;
-        if (r->status == 200) EXPECT_EQ(json::parse(r->body)["status"], "done");
+        if (r->status == 200) {
+            EXPECT_EQ(json::parse(r->body)["status"], "done");
+        }
     }
 }
 

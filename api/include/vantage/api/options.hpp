@@ -26,7 +26,7 @@ class BadOption : public std::invalid_argument {
 struct ThumbnailOptions {
     int width = 256, height = 256;
     int maxViews = 4;
-    int samplesPerPixel = 16;
+    int samplesPerPixel = 10;  // the first pass; edges get more (render::RenderOptions::silhouetteSampleFactor)
     render::ImageFormat format = render::ImageFormat::Png;
     bool transparent = true;
     engine::Vec3f background{1, 1, 1};  // linear RGB, when not transparent

@@ -41,12 +41,12 @@ struct TracedRay {
 /// on the features (render/src/denoise.hpp says how each works).
 struct DenoiseOptions {
     int iterations = 5;             // à-trous passes (3 × 3 taps at steps 1, 2, 4, …)
-    // The regression's window: (2 × radius + 1)² pixels; 0: none, the default (main's images).
-    // 2, measured with bench/compare_baseline at 256², 16 spp: lower RMSE and higher SSIM than
-    // the à-trous filter alone on Duck (0.0058, 0.9885 against 0.0064, 0.9835), the bunny,
-    // 2CylinderEngine and armadillo (0.0079, 0.9702 against 0.0097, 0.9501); it costs about
-    // three times the à-trous filter (scalar; 0.7 s of a loaded 512² frame); 1 was noisier.
-    int regressionRadius = 0;
+    // The regression's window: (2 × radius + 1)² pixels; 0: none. 2: lower RMSE and higher SSIM
+    // than the à-trous filter alone at equal samples (bench/compare_baseline at 256², 16 spp: Duck
+    // 0.0058, 0.9885 against 0.0064, 0.9835; armadillo 0.0079, 0.9702 against 0.0097, 0.9501), so
+    // that 10 spp reach 16's quality (RenderOptions::samplesPerPixel); eight pixels at a time with
+    // AVX2 it costs 11 ms of a 256² frame (67 ms scalar); 1 was noisier.
+    int regressionRadius = 2;
     // A tap whose filtered luminance differs from the centre's by more than this × the filtered
     // value's standard deviation weighs under e^−1: light the features do not explain (DamagedHelmet
     // at 16 spp: 0.0155, 0.9785 with 4; 0.0179, 0.9750 without). 0: no luminance stop.
@@ -58,22 +58,25 @@ struct DenoiseOptions {
 
 struct RenderOptions {
     int width = 256, height = 256;
-    // 16: main's images. bench/compare_baseline at 256² against the baseline's 16 spp (à-trous
-    // alone): 10 spp with silhouetteSampleFactor 2.4, edgeNormalDeg 45 and
-    // denoiser.regressionRadius 2 beat it in RMSE and SSIM on Duck, the bunny, 2CylinderEngine
-    // and armadillo (not DamagedHelmet, which main's reduced textures hold below it at 16 spp
-    // too), at 0.68× the bunny's and Duck's rays and 1.15× 2CylinderEngine's; the baseline's
-    // render time over its came out 0.70-1.18 (the regression's cost and the engine's edges,
-    // most of its pixels): quality, not speed, so not the default.
-    int samplesPerPixel = 16;
+    // The first pass's samples; edges then get more (silhouetteSampleFactor). 10, with the
+    // edge samples and the regression (denoiser.regressionRadius), against the 16 everywhere and
+    // the à-trous filter alone that were the default, by bench/compare_baseline on issue 21's
+    // five models (Duck, DamagedHelmet, stanford-bunny, 2CylinderEngine, armadillo) at 256² and
+    // 512²: equal or lower RMSE and equal or higher SSIM on every one, with at most 14 samples
+    // a pixel on average (README, "Benchmarks"). 8 was as good at 256², not at 512² (the bunny's
+    // SSIM 0.9656 against 0.9683; Duck's and armadillo's fell short too); 9 not at 256².
+    int samplesPerPixel = 10;
     // Pixels the silhouette, an albedo edge or a crease crosses (found after the samplesPerPixel)
-    // get this × samplesPerPixel samples in all, continuing their own sequences: their alpha, mean
-    // albedo and mean normal are fractions of their samples, which no denoiser smooths. 1: none
-    // extra, the default. Measured with bench/compare_baseline at 256²: ×4 at 16 spp beat 16 spp
-    // without on Duck, DamagedHelmet, the bunny and 2CylinderEngine (RMSE and SSIM) at 1.3-1.9×
-    // the time; see samplesPerPixel for 10 spp × 2.4; × 3 at 8 spp with the regression left the
-    // bunny and armadillo just short in SSIM (0.9557 and 0.9498 against 0.9561 and 0.9501).
-    float silhouetteSampleFactor = 1;
+    // get up to this × samplesPerPixel samples in all, continuing their own sequences: their
+    // alpha, mean albedo and mean normal are fractions of their samples, which no denoiser
+    // smooths (at 256², 8 spp with the regression, RMSE and SSIM fell short of 16 spp's on the
+    // five models at × 2.5 and beat them at × 4). 1: none extra.
+    float silhouetteSampleFactor = 4;
+    // The edge pixels' extra samples together stay within this share of the first pass's samples
+    // over the covered pixels: each edge pixel gets fewer when edges are most of the frame (the
+    // many-part 2CylinderEngine: 70 % of its pixels at 256², so × 1.6 instead of × 4), and the
+    // frame costs at most 1.4 × samplesPerPixel a pixel. 0: no budget (the factor everywhere).
+    float edgeSampleBudget = 0.4f;
     float edgeAlbedoStep = 0.1f;     // and pixels whose mean albedo differs from a 4-neighbour's by more (any channel); 0: off
     float edgeNormalDeg = 25;        // or whose mean normal turns by more (a crease); 180: off
     int maxPathLength = 8;           // segments from the camera; 1 = direct light only (as Embree counts)
