@@ -214,20 +214,17 @@ Vec3f fitIntercept(float (&A)[K][K], const float (&B)[K][3], float ridge) {
 /// paths.
 struct RegressionSetup {
     static constexpr int K = 5;  // 1, nx, ny, nz, relative depth
+    const DenoiseOptions& o;
     int r;
-    float invTwoSigma2;   // 1 / (2σ²), σ = r / 2
-    float normalPower;
-    bool wholePower;      // cos^power by squaring (std::pow was most of the filter's time)
-    float luminanceStop;
-    explicit RegressionSetup(const DenoiseOptions& o)
-        : r(o.regressionRadius), invTwoSigma2(2.f / (float(o.regressionRadius) * float(o.regressionRadius))),
-          normalPower(o.regressionNormalPower),
-          wholePower(o.regressionNormalPower == std::floor(o.regressionNormalPower) && o.regressionNormalPower <= 64),
-          luminanceStop(o.regressionLuminanceStop) {}
+    float invTwoSigma2;  // 1 / (2σ²), σ = r / 2
+    bool wholePower;     // cos^power by squaring (std::pow was most of the filter's time)
+    explicit RegressionSetup(const DenoiseOptions& options)
+        : o(options), r(options.regressionRadius), invTwoSigma2(2.f / (float(r) * float(r))),
+          wholePower(options.regressionNormalPower == std::floor(options.regressionNormalPower) && options.regressionNormalPower <= 64) {}
     float power(float c) const {
-        if (!wholePower) return std::pow(c, normalPower);
+        if (!wholePower) return std::pow(c, o.regressionNormalPower);
         float result = 1, base = c;
-        for (int e = int(normalPower); e > 0; e >>= 1, base *= base)
+        for (int e = int(o.regressionNormalPower); e > 0; e >>= 1, base *= base)
             if (e & 1) result *= base;
         return result;
     }
@@ -243,14 +240,14 @@ struct RegressionInput {
 
 /// One pixel of the regression (see regress).
 Vec3f regressPixel(const Planes& P, const RegressionInput& in, const engine::LargeVector<float>& var, const RegressionSetup& s,
-                   const DenoiseOptions& o, int w, int h, int x, int y) {
+                   int w, int h, int x, int y) {
     constexpr int K = RegressionSetup::K;
     const int r = s.r;
     const size_t p = size_t(y) * size_t(w) + size_t(x);
     // Sums in float (25 taps of weights ≤ 1 and features ≤ 2: ample), the solve in double.
     float A[K][K] = {}, B[K][3] = {};
     const float depthScale = 1 / (0.02f * P.depth[p] * float(r) + 1e-6f), invDepth = 1 / std::max(P.depth[p], 1e-6f);
-    const float lumScale = s.luminanceStop > 0 ? 1 / (s.luminanceStop * std::sqrt(std::max(var[p], 0.f)) + 1e-3f) : 0.f;
+    const float lumScale = s.o.regressionLuminanceStop > 0 ? 1 / (s.o.regressionLuminanceStop * std::sqrt(std::max(var[p], 0.f)) + 1e-3f) : 0.f;
     const float lumP = in.lum[p];
     for (int qy = std::max(0, y - r); qy <= std::min(h - 1, y + r); ++qy)
         for (int qx = std::max(0, x - r); qx <= std::min(w - 1, x + r); ++qx) {
@@ -273,7 +270,7 @@ Vec3f regressPixel(const Planes& P, const RegressionInput& in, const engine::Lar
                 B[i][0] += wf * in.r[q], B[i][1] += wf * in.g[q], B[i][2] += wf * in.b[q];
             }
         }
-    return A[0][0] > 0 ? fitIntercept(A, B, o.regressionRidge) : Vec3f{in.r[p], in.g[p], in.b[p]};
+    return A[0][0] > 0 ? fitIntercept(A, B, s.o.regressionRidge) : Vec3f{in.r[p], in.g[p], in.b[p]};
 }
 
 #if defined(__x86_64__)
@@ -281,7 +278,7 @@ Vec3f regressPixel(const Planes& P, const RegressionInput& in, const engine::Lar
 /// arithmetic in the same order per pixel (a tap another pixel skips adds zeros), so the same
 /// bits; the sums eight pixels at a time, each pixel's solve on its own.
 __attribute__((target("avx2"))) void regressEight(const Planes& P, const RegressionInput& in, const engine::LargeVector<float>& var,
-                                                   const RegressionSetup& s, const DenoiseOptions& o, int w, int h, int x, int y,
+                                                   const RegressionSetup& s, int w, int h, int x, int y,
                                                    const engine::LargeVector<Vec3f>& original, engine::LargeVector<Vec3f>& out) {
     constexpr int K = RegressionSetup::K;
     const int r = s.r;
@@ -299,9 +296,9 @@ __attribute__((target("avx2"))) void regressEight(const Planes& P, const Regress
     const __m256 depthScale = _mm256_div_ps(one, _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(_mm256_set1_ps(0.02f), dp), _mm256_set1_ps(float(r))), _mm256_set1_ps(1e-6f)));
     const __m256 invDepth = _mm256_div_ps(one, _mm256_max_ps(dp, _mm256_set1_ps(1e-6f)));
     __m256 lumScale = zero;
-    if (s.luminanceStop > 0) {
+    if (s.o.regressionLuminanceStop > 0) {
         const __m256 sd = _mm256_sqrt_ps(_mm256_max_ps(_mm256_loadu_ps(var.data() + p), zero));
-        lumScale = _mm256_div_ps(one, _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(s.luminanceStop), sd), _mm256_set1_ps(1e-3f)));
+        lumScale = _mm256_div_ps(one, _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(s.o.regressionLuminanceStop), sd), _mm256_set1_ps(1e-3f)));
     }
     __m256 A[K][K], B[K][3];
     for (int i = 0; i < K; ++i) {
@@ -331,7 +328,7 @@ __attribute__((target("avx2"))) void regressEight(const Planes& P, const Regress
             e = _mm256_add_ps(e, _mm256_mul_ps(_mm256_and_ps(absMask, _mm256_sub_ps(lp, _mm256_loadu_ps(in.lum.data() + q))), lumScale));
             // cos^power by the scalar path's squarings (wholePower is checked by the caller)
             __m256 pw = one, base = c;
-            for (int k = int(s.normalPower); k > 0; k >>= 1, base = _mm256_mul_ps(base, base))
+            for (int k = int(s.o.regressionNormalPower); k > 0; k >>= 1, base = _mm256_mul_ps(base, base))
                 if (k & 1) pw = _mm256_mul_ps(pw, base);
             __m256 wt = _mm256_mul_ps(pw, expNegative8(e));
             const __m256 use = _mm256_and_ps(facing, _mm256_cmp_ps(wt, _mm256_set1_ps(1e-6f), _CMP_GT_OQ));
@@ -365,7 +362,7 @@ __attribute__((target("avx2"))) void regressEight(const Planes& P, const Regress
             for (int j = m; j < K; ++j) Ak[m][j] = a[m][j][k];
             for (int c = 0; c < 3; ++c) Bk[m][c] = b[m][c][k];
         }
-        out[i] = Ak[0][0] > 0 ? fitIntercept(Ak, Bk, o.regressionRidge) : original[i];
+        out[i] = Ak[0][0] > 0 ? fitIntercept(Ak, Bk, s.o.regressionRidge) : original[i];
     }
 }
 #endif
@@ -385,14 +382,14 @@ void regress(const Planes& P, int w, int h, const engine::LargeVector<Vec3f>& in
     tbb::parallel_for(0, h, [&](int y) {
         auto single = [&](int x) {
             const size_t p = size_t(y) * size_t(w) + size_t(x);
-            out[p] = P.covered[p] == 0 ? in[p] : regressPixel(P, input, var, setup, o, w, h, x, y);
+            out[p] = P.covered[p] == 0 ? in[p] : regressPixel(P, input, var, setup, w, h, x, y);
         };
         int x = 0;
 #if defined(__x86_64__)
         static const bool avx2 = __builtin_cpu_supports("avx2");
         if (avx2 && o.vectorised && setup.wholePower && w >= 2 * setup.r + 8) {
             for (; x < setup.r; ++x) single(x);
-            for (; x + setup.r + 8 <= w; x += 8) regressEight(P, input, var, setup, o, w, h, x, y, in, out);
+            for (; x + setup.r + 8 <= w; x += 8) regressEight(P, input, var, setup, w, h, x, y, in, out);
         }
 #endif
         for (; x < w; ++x) single(x);

@@ -484,14 +484,22 @@ std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, 
     return out;
 }
 
+namespace {
+
+/// The candidate that is the file's own up, or null.
+const UpCandidate* conventionCandidate(const std::vector<UpCandidate>& candidates, Vec3f convention) {
+    const auto it = std::find_if(candidates.begin(), candidates.end(), [&](const UpCandidate& c) { return dot(c.up, convention) > 0.9999f; });
+    return it != candidates.end() ? &*it : nullptr;
+}
+
+}  // namespace
+
 bool overturnsConvention(const std::vector<UpCandidate>& candidates, Vec3f convention, float confidence,
                          const UprightOptions& o) {
     if (candidates.empty()) return false;
     const UpCandidate& best = candidates[0];
     if (!best.valid() || dot(best.up, convention) >= 0.9999f) return false;
-    const auto it = std::find_if(candidates.begin(), candidates.end(),
-                                 [&](const UpCandidate& c) { return dot(c.up, convention) > 0.9999f; });
-    const UpCandidate* conv = it != candidates.end() ? &*it : nullptr;
+    const UpCandidate* conv = conventionCandidate(candidates, convention);
     // Only a confident estimate overturns the file's up: a pose that cannot stand on its hull
     // (a rearing elephant, a raised foot) is still more often meant than a guess. A pose that
     // would fall over at once is not.
@@ -538,9 +546,8 @@ UpEstimate estimateUp(const UprightInput& in, Vec3f convention, bool mayOverturn
     e.confidence = best.valid() && best.score > 0 ? std::max(0.f, (best.score - runnerScore) / best.score) : 0.f;
     // Turning a file upside down takes a lead over the file's own up as it would stand, not only
     // over the runner-up: a figure whose centre falls just beyond its feet is not stood on its head.
-    const auto conv = std::find_if(e.candidates.begin(), e.candidates.end(),
-                                   [&](const UpCandidate& c) { return dot(c.up, e.up) > 0.9999f; });
-    if (conv != e.candidates.end() && !conv->topples && conv->symmetric && best.score > 0 &&
+    const UpCandidate* conv = conventionCandidate(e.candidates, e.up);
+    if (conv && !conv->topples && conv->symmetric && best.score > 0 &&
         dot(best.up, e.up) < -std::cos(o.upsideDownDeg * kDegree))
         e.confidence = std::min(e.confidence, std::max(0.f, (best.score - conv->score) / best.score));
     e.runnerUp = second ? second->up : best.up;
