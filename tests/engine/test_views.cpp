@@ -893,6 +893,58 @@ TEST(Views, APanelIsTurnedFromSquareOnToAThreeQuarterView) {
     EXPECT_LT(std::fabs(square.views[0].azimuthDeg), 5.f) << square.views[0].azimuthDeg;
 }
 
+TEST(Views, AFlatPictureIsShotSquareOnStandingOrLying) {
+    // A 2D mesh (a drawing, an outline cut from a sheet): one plane, no depth. Turned a
+    // three-quarter way it only shrinks, so its first view looks at it square-on, whatever the
+    // band; standing (in the x-y plane, y up) straight on, lying (in the x-z plane) from above.
+    auto picture = [](Vec3f u, Vec3f v, float relief) {
+        TriangleMesh m;
+        addGrid(m, Vec3f{0, 0, 0} - (u + v) * 0.5f, u, v, 24, [&](Vec3f p) { return relief * std::sin(9 * p.x) * std::sin(7 * dot(p, v)); });
+        return m;
+    };
+    auto interestOf = [](const TriangleMesh& m) {  // a patch towards one corner
+        std::vector<float> v(m.positions.size());
+        for (size_t i = 0; i < v.size(); ++i) v[i] = std::exp(-dot(m.positions[i] - Vec3f{0.6f, 0.2f, 0.2f}, m.positions[i] - Vec3f{0.6f, 0.2f, 0.2f}) / 0.1f);
+        return v;
+    };
+    ViewOptions o;
+    o.symmetry.enabled = false;
+    const TriangleMesh standing = picture({2, 0, 0}, {0, 1, 0}, 0);
+    const ViewResult r = viewsOf(standing, interestOf(standing), o);
+    ASSERT_TRUE(r.picture.has_value());
+    EXPECT_GT(std::fabs(r.picture->z), 0.9999f);
+    ASSERT_FALSE(r.views.empty());
+    EXPECT_LE(std::acos(std::fabs(r.views[0].direction.z)) / kDeg, o.pictureSquareOnDeg + 0.01f);
+    EXPECT_GE(r.views[0].elevationDeg, -1e-3f);
+    // One right triangle standing in the x-z plane of a Z-up file (an STL's one facet), with the
+    // symmetry found: its mirror plane x = z is 45° from level, and the first view mirrored in
+    // it went below the horizon. The first view is mirrored in vertical planes only.
+    TriangleMesh triangle;
+    triangle.positions = {{0, 0, 0}, {0, 0, 1}, {1, 0, 0}};
+    triangle.triangles = {{0, 1, 2}};
+    ViewOptions zUp;
+    zUp.up = {0, 0, 1};
+    const ViewResult mirrored = viewsOf(triangle, std::vector<float>(3, 1.f), zUp);
+    ASSERT_TRUE(mirrored.picture.has_value());
+    ASSERT_FALSE(mirrored.symmetryPlanes.empty());
+    EXPECT_LE(std::acos(std::fabs(mirrored.views[0].direction.y)) / kDeg, o.pictureSquareOnDeg + 0.01f);
+    EXPECT_GE(mirrored.views[0].elevationDeg, -1e-3f);
+    const TriangleMesh lying = picture({2, 0, 0}, {0, 0, 1}, 0);
+    const ViewResult flat = viewsOf(lying, interestOf(lying), o);
+    ASSERT_TRUE(flat.picture.has_value());
+    EXPECT_GE(flat.views[0].elevationDeg, 90 - o.pictureSquareOnDeg - 0.01f);
+    // A relief within pictureDepth is still a picture; a panel with depth is turned (the
+    // three-quarter rule), and so is the picture with the camera prior off (the paper's views).
+    const TriangleMesh relief = picture({2, 0, 0}, {0, 1, 0}, 0.01f);
+    EXPECT_TRUE(viewsOf(relief, interestOf(relief), o).picture.has_value());
+    const TriangleMesh deep = picture({2, 0, 0}, {0, 1, 0}, 0.1f);
+    EXPECT_FALSE(viewsOf(deep, interestOf(deep), o).picture.has_value());
+    const TriangleMesh panel = box({-1, 0, -0.15f}, {1, 1.4f, 0.15f}, 12);
+    EXPECT_FALSE(viewsOf(panel, std::vector<float>(panel.positions.size(), 1.f), o).picture.has_value());
+    o.cameraPrior = false;
+    EXPECT_FALSE(viewsOf(standing, interestOf(standing), o).picture.has_value());
+}
+
 TEST(Views, AStandingFileWhoseInterestFacesTheFloorIsTurnedOver) {
     // A pot with a lid and a knob (a teapot's build), its interest on the lid and the knob,
     // stored upside down: on its knob it stands (the centre within the knob's ring), but the

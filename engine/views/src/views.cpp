@@ -277,6 +277,19 @@ bool squareOn(Vec3f d, const std::vector<Vec3f>& faces, float deg) {
     return false;
 }
 
+/// The normal of the plate (a flat face holding plateShare of the area) that the whole model lies
+/// within pictureDepth × radius of, if any: a flat picture.
+std::optional<Vec3f> flatPicture(const TriangleMesh& m, const std::vector<Vec3f>& faces, const std::vector<float>& shares,
+                                 float radius, const ViewOptions& o) {
+    for (size_t k = 0; k < faces.size() && k < shares.size(); ++k) {
+        if (shares[k] < o.plateShare || m.positions.empty()) continue;
+        float lo = INFINITY, hi = -INFINITY;
+        for (Vec3f p : m.positions) lo = std::min(lo, dot(p, faces[k])), hi = std::max(hi, dot(p, faces[k]));
+        if (hi - lo <= o.pictureDepth * radius) return faces[k];
+    }
+    return std::nullopt;
+}
+
 void validate(const ViewOptions& o) {
     auto bad = [](const std::string& what) { throw Error(ErrorCode::InvalidInput, "views: " + what); };
     if (o.candidates < 1 || o.candidates > 100000) bad("candidates must be in 1..100000");
@@ -288,6 +301,8 @@ void validate(const ViewOptions& o) {
     if (!(o.priorSquareOnDeg >= 0 && o.priorSquareOnDeg < 90)) bad("the square-on angle must be in [0, 90) degrees");
     if (!(o.priorFlatFaceShare > 0 && o.priorFlatFaceShare <= 1)) bad("the flat face share must be in (0, 1]");
     if (!(o.plateGrazingDeg >= 0 && o.plateGrazingDeg < 90)) bad("the plate grazing angle must be in [0, 90) degrees");
+    if (!(o.pictureDepth >= 0 && o.pictureDepth <= 1)) bad("the picture depth must be in [0, 1]");
+    if (!(o.pictureSquareOnDeg > 0 && o.pictureSquareOnDeg < 90)) bad("the picture square-on angle must be in (0, 90) degrees");
     if (!isFinite(o.up) || length(o.up) == 0) bad("up must be a non-zero vector");
 }
 
@@ -514,7 +529,7 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
     r.hasFront = interestFront(samples.positions, interest, r.center, r.symmetryPlanes, frame.up, r.radius,
                                o.frontLean, r.front, r.frontLean);
 
-    if (o.cameraPrior) r.flatFaces = flatFaces;
+    if (o.cameraPrior) r.flatFaces = flatFaces, r.picture = flatPicture(occluderMesh, flatFaces, faceShares, r.radius, o);
     // A plate (most of its surface one flat face) seen edge-on shows its rim, not its form.
     auto grazesAPlate = [&](Vec3f d) {
         for (size_t k = 0; k < r.flatFaces.size(); ++k)
@@ -549,6 +564,10 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         return [&, rule](Vec3f d) { return rule(d) && !squareOn(d, r.flatFaces, o.priorSquareOnDeg); };
     };
     std::vector<std::function<bool(Vec3f)>> firstRules;
+    if (r.picture)
+        firstRules.push_back([&](Vec3f d) {  // from the horizon up: a picture on a wall is not shot from below
+            return allowed(d) && elevationDeg(frame, d) >= -1e-3f && squareOn(d, {*r.picture}, o.pictureSquareOnDeg);
+        });
     if (band && r.hasFront) {
         if (!r.flatFaces.empty()) firstRules.push_back(turned(facing));
         firstRules.push_back(facing);
@@ -558,6 +577,9 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         firstRules.push_back(inBand);
     }
     firstRules.push_back(allowed);
+    std::vector<SymmetryPlane> verticalPlanes;  // within 10° of vertical, as interestFront takes them
+    for (const SymmetryPlane& p : r.symmetryPlanes)
+        if (std::fabs(dot(p.normal, frame.up)) <= std::sin(10 * kDegree)) verticalPlanes.push_back(p);
     const float spacing = std::sqrt(4 * kPi / float(o.candidates));  // mean angular spacing
     double selectMs = 0, refineMs = 0;
     std::vector<float> wMax(interest.size(), 0.f);
@@ -571,7 +593,7 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         // best anywhere.
         std::function<bool(Vec3f)> rule = allowed;
         std::function<double(Vec3f)> lean;  // the first view's lean to the usual height
-        if (r.views.empty() && o.cameraPrior)
+        if (r.views.empty() && o.cameraPrior && !r.picture)  // a picture is shot square-on, at no usual height
             lean = [&](Vec3f d) {
                 const double off = (elevationDeg(frame, d) - o.priorPreferredElevationDeg) / 25.0;
                 return std::max(0.0, 1 - o.priorElevationPull * off * off);
@@ -602,8 +624,9 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
             const double leanChosen = lean ? lean(chosen.dir) : 1, leanRefined = lean ? lean(refined.dir) : 1;
             if (refined.score * leanRefined > chosen.score * leanChosen) chosen = std::move(refined);
         }
-        // The prior is symmetric about a vertical plane: a mirror image is as good a first view.
-        if (!zeroFarSide) chosen = viewersSide(sel, chosen, r.symmetryPlanes, wMax, allowed);
+        // A mirror image is as good a view. The prior is symmetric about a vertical plane only:
+        // mirrored in a level one, a first view would leave the band or go below the horizon.
+        if (!zeroFarSide) chosen = viewersSide(sel, chosen, r.views.empty() ? verticalPlanes : r.symmetryPlanes, wMax, allowed);
         refineMs += msSince(start);
 
         View v;

@@ -66,6 +66,14 @@ struct ViewOptions {
     // plateGrazingDeg of edge-on, where it shrinks to its rim. With the camera prior only.
     float plateShare = 0.5f;
     float plateGrazingDeg = 15.f;
+    // A flat picture: a plate with no depth (the model's extent along the plate's normal is at
+    // most pictureDepth × radius: a drawing, an outline cut from a sheet, a 2D mesh). The
+    // three-quarter turn shows a box's form; a picture has none beyond its face, and turned it
+    // only shrinks. Its first view is within pictureSquareOnDeg of square-on, from either side
+    // and not from below the horizon, whatever the band: a picture standing is shot straight on,
+    // one lying flat from above (the elevation limits still hold). With the camera prior only.
+    float pictureDepth = 0.02f;
+    float pictureSquareOnDeg = 10.f;
     // The front of a model with a vertical symmetry plane: the end of the plane's horizontal
     // axis the interest leans to, when its interest-weighted mean lies this far (× radius)
     // beyond the vertices' mean.
@@ -97,6 +105,7 @@ struct ViewResult {
     Vec3f front;               // unit, horizontal: towards a viewer facing the model's front
     float frontLean = 0;       // how far (× radius) the interest leans along the vertical symmetry plane
     std::vector<Vec3f> flatFaces;  // the broad flat faces' unit normals (broadFlatFaces), broadest first
+    std::optional<Vec3f> picture;  // the normal of the plate the model is, when it is a flat picture
     std::vector<View> views;  // in rank order
     float coveredInterest = 0;  // Σ of the views' interest gains
     std::vector<SymmetryPlane> symmetryPlanes;
