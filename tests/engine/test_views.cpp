@@ -896,7 +896,8 @@ TEST(Views, APanelIsTurnedFromSquareOnToAThreeQuarterView) {
 TEST(Views, AFlatPictureIsShotSquareOnStandingOrLying) {
     // A 2D mesh (a drawing, an outline cut from a sheet): one plane, no depth. Turned a
     // three-quarter way it only shrinks, so its first view looks at it square-on, whatever the
-    // band; standing (in the x-y plane, y up) straight on, lying (in the x-z plane) from above.
+    // band; standing (in the x-y plane, y up) straight on, lying (in the x-z plane) from above,
+    // as near square-on as the elevation limits allow.
     auto picture = [](Vec3f u, Vec3f v, float relief) {
         TriangleMesh m;
         addGrid(m, Vec3f{0, 0, 0} - (u + v) * 0.5f, u, v, 24, [&](Vec3f p) { return relief * std::sin(9 * p.x) * std::sin(7 * dot(p, v)); });
@@ -916,9 +917,26 @@ TEST(Views, AFlatPictureIsShotSquareOnStandingOrLying) {
     ASSERT_FALSE(r.views.empty());
     EXPECT_LE(std::acos(std::fabs(r.views[0].direction.z)) / kDeg, o.pictureSquareOnDeg + 0.01f);
     EXPECT_GE(r.views[0].elevationDeg, -1e-3f);
+    // Turned about the up to any azimuth, with half the candidates: square-on is a candidate of
+    // its own, not left to the Fibonacci directions near it; and raised to a floor of 20°.
+    for (int degrees = 0; degrees < 360; degrees += 30) {
+        TriangleMesh turned = standing;
+        for (Vec3f& p : turned.positions) p = rotate(p, {0, 1, 0}, float(degrees) * kDeg);
+        const Vec3f normal = rotate({0, 0, 1}, {0, 1, 0}, float(degrees) * kDeg);
+        ViewOptions sparse = o;
+        sparse.candidates = 100;
+        const ViewResult t = viewsOf(turned, interestOf(turned), sparse);
+        ASSERT_FALSE(t.views.empty());
+        EXPECT_LE(std::acos(std::fabs(dot(t.views[0].direction, normal))) / kDeg, o.pictureSquareOnDeg + 0.01f) << degrees;
+        ViewOptions raised = o;
+        raised.minElevationDeg = 20;
+        const ViewResult h = viewsOf(turned, interestOf(turned), raised);
+        EXPECT_GE(h.views[0].elevationDeg, 20 - 1e-3f) << degrees;
+        EXPECT_LE(std::acos(std::fabs(dot(h.views[0].direction, normal))) / kDeg, 20 + o.pictureSquareOnDeg + 0.01f) << degrees;
+    }
     // One right triangle standing in the x-z plane of a Z-up file (an STL's one facet), with the
     // symmetry found: its mirror plane x = z is 45° from level, and the first view mirrored in
-    // it went below the horizon. The first view is mirrored in vertical planes only.
+    // it went below the horizon. A first view is not mirrored below the horizon.
     TriangleMesh triangle;
     triangle.positions = {{0, 0, 0}, {0, 0, 1}, {1, 0, 0}};
     triangle.triangles = {{0, 1, 2}};
@@ -933,6 +951,11 @@ TEST(Views, AFlatPictureIsShotSquareOnStandingOrLying) {
     const ViewResult flat = viewsOf(lying, interestOf(lying), o);
     ASSERT_TRUE(flat.picture.has_value());
     EXPECT_GE(flat.views[0].elevationDeg, 90 - o.pictureSquareOnDeg - 0.01f);
+    ViewOptions capped = o;
+    capped.maxElevationDeg = 60;
+    const ViewResult low = viewsOf(lying, interestOf(lying), capped);
+    EXPECT_GE(low.views[0].elevationDeg, 60 - o.pictureSquareOnDeg - 0.01f);
+    EXPECT_LE(low.views[0].elevationDeg, 60 + 1e-3f);
     // A relief within pictureDepth is still a picture; a panel with depth is turned (the
     // three-quarter rule), and so is the picture with the camera prior off (the paper's views).
     const TriangleMesh relief = picture({2, 0, 0}, {0, 1, 0}, 0.01f);

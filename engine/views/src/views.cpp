@@ -118,6 +118,13 @@ Frame makeFrame(Vec3f up, Vec3f front) {
 }
 
 float elevationDeg(const Frame& f, Vec3f d) { return std::asin(std::clamp(dot(d, f.up), -1.f, 1.f)) / kDegree; }
+
+/// d with its elevation clamped to [lo, hi] degrees, its azimuth kept (the front's when d is vertical).
+Vec3f clampElevation(const Frame& f, Vec3f d, float lo, float hi) {
+    const float e = std::clamp(elevationDeg(f, d), lo, hi) * kDegree;
+    const Vec3f h = normalizedOr(d - f.up * dot(d, f.up), f.front);
+    return normalizedOr(h * std::cos(e) + f.up * std::sin(e), f.up);
+}
 float azimuthDeg(const Frame& f, Vec3f d) { return std::atan2(dot(d, f.right), dot(d, f.front)) / kDegree; }
 
 /// Eq. 9's δ: interest that w sees better than the views so far (wMax).
@@ -551,6 +558,22 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         w.push_back(sel.weights(dirs.back()));
     }
 
+    // A picture's two square-on directions, each raised or lowered to what the horizon and the
+    // elevation limits allow, are candidates of their own: 200 Fibonacci directions leave about
+    // one within pictureSquareOnDeg, often on the picture's weak side.
+    std::vector<Vec3f> squareOnDirs;
+    if (r.picture)
+        for (Vec3f n : {*r.picture, *r.picture * -1.f}) {
+            const Vec3f d = clampElevation(frame, n, std::max(0.f, o.minElevationDeg), o.maxElevationDeg);
+            if (!allowed(d) || elevationDeg(frame, d) < -1e-3f) continue;
+            squareOnDirs.push_back(d);
+            dirs.push_back(d), w.push_back(sel.weights(d));
+        }
+    auto nearSquareOn = [&](Vec3f d) {
+        return std::any_of(squareOnDirs.begin(), squareOnDirs.end(),
+                           [&](Vec3f s) { return dot(d, s) >= std::cos(o.pictureSquareOnDeg * kDegree); });
+    };
+
     // The camera prior's constraints on the first view, strictest first; the last allows all.
     const float bandLo = std::max(o.priorMinElevationDeg, o.minElevationDeg);
     const float bandHi = std::min(o.priorMaxElevationDeg, o.maxElevationDeg);
@@ -564,22 +587,21 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         return [&, rule](Vec3f d) { return rule(d) && !squareOn(d, r.flatFaces, o.priorSquareOnDeg); };
     };
     std::vector<std::function<bool(Vec3f)>> firstRules;
-    if (r.picture)
-        firstRules.push_back([&](Vec3f d) {  // from the horizon up: a picture on a wall is not shot from below
-            return allowed(d) && elevationDeg(frame, d) >= -1e-3f && squareOn(d, {*r.picture}, o.pictureSquareOnDeg);
-        });
+    // The picture's rule is first (when there is one): from the horizon up, a picture on a wall
+    // is not shot from below. A picture is never turned from its face.
+    const bool pictureRule = !squareOnDirs.empty();
+    if (pictureRule)
+        firstRules.push_back([&](Vec3f d) { return allowed(d) && elevationDeg(frame, d) >= -1e-3f && nearSquareOn(d); });
+    const bool turns = !r.flatFaces.empty() && !r.picture;
     if (band && r.hasFront) {
-        if (!r.flatFaces.empty()) firstRules.push_back(turned(facing));
+        if (turns) firstRules.push_back(turned(facing));
         firstRules.push_back(facing);
     }
     if (band) {
-        if (!r.flatFaces.empty()) firstRules.push_back(turned(inBand));
+        if (turns) firstRules.push_back(turned(inBand));
         firstRules.push_back(inBand);
     }
     firstRules.push_back(allowed);
-    std::vector<SymmetryPlane> verticalPlanes;  // within 10° of vertical, as interestFront takes them
-    for (const SymmetryPlane& p : r.symmetryPlanes)
-        if (std::fabs(dot(p.normal, frame.up)) <= std::sin(10 * kDegree)) verticalPlanes.push_back(p);
     const float spacing = std::sqrt(4 * kPi / float(o.candidates));  // mean angular spacing
     double selectMs = 0, refineMs = 0;
     std::vector<float> wMax(interest.size(), 0.f);
@@ -593,22 +615,25 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         // best anywhere.
         std::function<bool(Vec3f)> rule = allowed;
         std::function<double(Vec3f)> lean;  // the first view's lean to the usual height
-        if (r.views.empty() && o.cameraPrior && !r.picture)  // a picture is shot square-on, at no usual height
+        if (r.views.empty() && o.cameraPrior)
             lean = [&](Vec3f d) {
                 const double off = (elevationDeg(frame, d) - o.priorPreferredElevationDeg) / 25.0;
                 return std::max(0.0, 1 - o.priorElevationPull * off * off);
             };
-        auto preferred = [&](size_t c) { return lean ? scores[c] * lean(dirs[c]) : scores[c]; };
+        bool byPicture = false;  // the first view chosen by the picture's rule: square-on, at no usual height
         if (r.views.empty())
-            for (const auto& candidateRule : firstRules) {
+            for (size_t k = 0; k < firstRules.size(); ++k) {
+                const bool squareOnRule = pictureRule && k == 0;
+                auto preferred = [&](size_t c) { return lean && !squareOnRule ? scores[c] * lean(dirs[c]) : scores[c]; };
                 size_t ruleBest = dirs.size();
                 for (size_t c = 0; c < dirs.size(); ++c)
-                    if (candidateRule(dirs[c]) && (ruleBest == dirs.size() || preferred(c) > preferred(ruleBest))) ruleBest = c;
+                    if (firstRules[k](dirs[c]) && (ruleBest == dirs.size() || preferred(c) > preferred(ruleBest))) ruleBest = c;
                 if (ruleBest < dirs.size() && scores[ruleBest] >= o.priorEscape * scores[best]) {
-                    best = ruleBest, rule = candidateRule;
+                    best = ruleBest, rule = firstRules[k], byPicture = squareOnRule;
                     break;
                 }
             }
+        if (byPicture) lean = nullptr;
         selectMs += msSince(start);
         // Second rule: a view that adds at most gainStop of the interest is not worth showing.
         if (!r.views.empty() && scores[best] <= o.gainStop * total) break;
@@ -624,9 +649,16 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
             const double leanChosen = lean ? lean(chosen.dir) : 1, leanRefined = lean ? lean(refined.dir) : 1;
             if (refined.score * leanRefined > chosen.score * leanChosen) chosen = std::move(refined);
         }
-        // A mirror image is as good a view. The prior is symmetric about a vertical plane only:
-        // mirrored in a level one, a first view would leave the band or go below the horizon.
-        if (!zeroFarSide) chosen = viewersSide(sel, chosen, r.views.empty() ? verticalPlanes : r.symmetryPlanes, wMax, allowed);
+        // A mirror image is as good a view. A first view is not mirrored out of the picture's
+        // rule, nor below the horizon from above it (mirrored in a tilted plane, an STL's single
+        // facet was seen from 6° below).
+        const float chosenElevation = elevationDeg(frame, chosen.dir);
+        auto mirrorAllowed = [&](Vec3f d) {
+            if (!r.views.empty() || !o.cameraPrior) return allowed(d);
+            if (byPicture) return rule(d);
+            return allowed(d) && elevationDeg(frame, d) >= std::min(0.f, chosenElevation) - 1e-3f;
+        };
+        if (!zeroFarSide) chosen = viewersSide(sel, chosen, r.symmetryPlanes, wMax, mirrorAllowed);
         refineMs += msSince(start);
 
         View v;

@@ -71,7 +71,9 @@ struct ViewOptions {
     // three-quarter turn shows a box's form; a picture has none beyond its face, and turned it
     // only shrinks. Its first view is within pictureSquareOnDeg of square-on, from either side
     // and not from below the horizon, whatever the band: a picture standing is shot straight on,
-    // one lying flat from above (the elevation limits still hold). With the camera prior only.
+    // one lying flat from above. The elevation limits still hold: where they rule square-on out,
+    // the first view is within pictureSquareOnDeg of the nearest direction they allow. With the
+    // camera prior only.
     float pictureDepth = 0.02f;
     float pictureSquareOnDeg = 10.f;
     // The front of a model with a vertical symmetry plane: the end of the plane's horizontal
