@@ -288,8 +288,9 @@ bool squareOn(Vec3f d, const std::vector<Vec3f>& faces, float deg) {
 /// within pictureDepth × radius of, if any: a flat picture.
 std::optional<Vec3f> flatPicture(const TriangleMesh& m, const std::vector<Vec3f>& faces, const std::vector<float>& shares,
                                  float radius, const ViewOptions& o) {
-    for (size_t k = 0; k < faces.size() && k < shares.size(); ++k) {
-        if (shares[k] < o.plateShare || m.positions.empty()) continue;
+    if (m.positions.empty()) return std::nullopt;
+    for (size_t k = 0; k < faces.size(); ++k) {
+        if (shares[k] < o.plateShare) continue;
         float lo = INFINITY, hi = -INFINITY;
         for (Vec3f p : m.positions) lo = std::min(lo, dot(p, faces[k])), hi = std::max(hi, dot(p, faces[k]));
         if (hi - lo <= o.pictureDepth * radius) return faces[k];
@@ -561,11 +562,12 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
     // A picture's two square-on directions, each raised or lowered to what the horizon and the
     // elevation limits allow, are candidates of their own: 200 Fibonacci directions leave about
     // one within pictureSquareOnDeg, often on the picture's weak side.
+    // None when the limits allow nothing from the horizon up.
     std::vector<Vec3f> squareOnDirs;
-    if (r.picture)
+    if (r.picture && o.maxElevationDeg >= 0)
         for (Vec3f n : {*r.picture, *r.picture * -1.f}) {
             const Vec3f d = clampElevation(frame, n, std::max(0.f, o.minElevationDeg), o.maxElevationDeg);
-            if (!allowed(d) || elevationDeg(frame, d) < -1e-3f) continue;
+            if (!allowed(d)) continue;
             squareOnDirs.push_back(d);
             dirs.push_back(d), w.push_back(sel.weights(d));
         }
