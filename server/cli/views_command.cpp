@@ -50,6 +50,7 @@ std::string viewsJson(const engine::ViewResult& r) {
               {"front_lean", r.frontLean},
               {"flat_faces", flatFaces},
               {"picture", r.picture ? vec(*r.picture) : json(nullptr)},
+              {"hedged_up", r.hedgedUp ? vec(*r.hedgedUp) : json(nullptr)},
               {"covered_interest", r.coveredInterest}, {"symmetry_planes", planes},
               {"timings_ms", r.timingsMs}};
     return j.dump(2, ' ', false, json::error_handler_t::replace) + "\n";

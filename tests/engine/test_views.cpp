@@ -1017,3 +1017,52 @@ TEST(Views, NoViewGrazesAPlate) {
     EXPECT_TRUE(std::any_of(edgeOn.views.begin(), edgeOn.views.end(), [](const View& v) { return v.elevationDeg < 15; }))
         << edgeOn.views.size() << " views";
 }
+
+TEST(Views, AnUncertainUpKeepsTheFirstViewAboveTheRunnerUpsHorizonToo) {
+    // A 1 × 4 × 1 post told ups 40° from its length, at twelve azimuths: it would fall over, so
+    // one of the four ways it lies is taken, all tied (confidence 0), and the runner-up is
+    // another. With the hedge, the first view is in the band under the up taken and above the
+    // runner-up's horizon too (when the two are not opposite); without it, first views are
+    // below the runner-up's horizon (about 20° below, at eleven of the twelve azimuths).
+    TriangleMesh post;
+    appendScaled(post, cube(4), {1, 4, 1}, {});
+    // Interest on the post's top end, so the view has a side to prefer.
+    std::vector<float> interest(post.positions.size(), 0.1f);
+    for (size_t i = 0; i < interest.size(); ++i)
+        if (post.positions[i].y > 1.5f) interest[i] = 1.f;
+    ViewOptions o;
+    o.estimateUp = true;
+    int hedgedCount = 0, belowWithout = 0;
+    for (int k = 0; k < 12; ++k) {
+        const float az = float(k) * 30 * kDeg;
+        o.up = {std::sin(40 * kDeg) * std::cos(az), std::cos(40 * kDeg), std::sin(40 * kDeg) * std::sin(az)};
+        o.hedgeUncertainUp = true;
+        const ViewResult r = viewsOf(post, interest, o);
+        ASSERT_EQ(r.upEstimate.source, UpSource::Estimated);
+        ASSERT_LT(r.upEstimate.confidence, o.upright.minConfidence);
+        const Vec3f runner = r.upEstimate.runnerUp;
+        const bool opposite = dot(runner, r.up) < -std::cos(o.hedgeOppositeDeg * kDeg);
+        const auto runnerElevation = [&](Vec3f d) { return std::asin(std::clamp(dot(d, runner), -1.f, 1.f)) / kDeg; };
+        const Vec3f first = r.views.at(0).direction;
+        if (opposite) EXPECT_FALSE(r.hedgedUp);  // no view is above both horizons
+        if (r.hedgedUp) {
+            ++hedgedCount;
+            EXPECT_FALSE(opposite);
+            EXPECT_LT(length(*r.hedgedUp - runner), 1e-5f);
+            EXPECT_GE(runnerElevation(first), -1e-2f);
+            EXPECT_GE(r.views[0].elevationDeg, o.priorMinElevationDeg - 1e-2f);
+            EXPECT_LE(r.views[0].elevationDeg, o.priorMaxElevationDeg + 1e-2f);
+        }
+        o.hedgeUncertainUp = false;
+        const ViewResult plain = viewsOf(post, interest, o);
+        EXPECT_FALSE(plain.hedgedUp);
+        if (!opposite && runnerElevation(plain.views.at(0).direction) < 0) ++belowWithout;
+    }
+    EXPECT_GT(hedgedCount, 0);
+    EXPECT_GT(belowWithout, 0);
+    // An up that was not estimated (glTF's, a request's) is not hedged.
+    o.estimateUp = false;
+    o.hedgeUncertainUp = true;
+    o.up = {0, 1, 0};
+    EXPECT_FALSE(viewsOf(post, interest, o).hedgedUp);
+}

@@ -119,6 +119,18 @@ Frame makeFrame(Vec3f up, Vec3f front) {
 
 float elevationDeg(const Frame& f, Vec3f d) { return std::asin(std::clamp(dot(d, f.up), -1.f, 1.f)) / kDegree; }
 
+/// The runner-up up that the first view also keeps above the horizon of (ViewOptions::
+/// hedgeUncertainUp): an estimated up below the confidence threshold, whose runner-up is
+/// neither it nor within hedgeOppositeDeg of its opposite. None for an up that was not
+/// estimated (glTF's, a request's).
+std::optional<Vec3f> hedgedUp(const UpEstimate& e, const ViewOptions& o) {
+    if (!o.cameraPrior || !o.hedgeUncertainUp || e.candidates.empty() || e.source == UpSource::Request) return std::nullopt;
+    if (!(e.confidence < o.upright.minConfidence)) return std::nullopt;
+    const float c = dot(normalizedOr(e.runnerUp, e.up), e.up);
+    if (c > 0.9999f || c < -std::cos(o.hedgeOppositeDeg * kDegree)) return std::nullopt;
+    return normalizedOr(e.runnerUp, e.up);
+}
+
 /// d with its elevation clamped to [lo, hi] degrees, its azimuth kept (the front's when d is vertical).
 Vec3f clampElevation(const Frame& f, Vec3f d, float lo, float hi) {
     const float e = std::clamp(elevationDeg(f, d), lo, hi) * kDegree;
@@ -311,6 +323,7 @@ void validate(const ViewOptions& o) {
     if (!(o.plateGrazingDeg >= 0 && o.plateGrazingDeg < 90)) bad("the plate grazing angle must be in [0, 90) degrees");
     if (!(o.pictureDepth >= 0 && o.pictureDepth <= 1)) bad("the picture depth must be in [0, 1]");
     if (!(o.pictureSquareOnDeg > 0 && o.pictureSquareOnDeg < 90)) bad("the picture square-on angle must be in (0, 90) degrees");
+    if (!(o.hedgeOppositeDeg >= 0 && o.hedgeOppositeDeg < 90)) bad("the hedge's opposite angle must be in [0, 90) degrees");
     if (!isFinite(o.up) || length(o.up) == 0) bad("up must be a non-zero vector");
 }
 
@@ -588,6 +601,12 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
     auto turned = [&](const std::function<bool(Vec3f)>& rule) -> std::function<bool(Vec3f)> {
         return [&, rule](Vec3f d) { return rule(d) && !squareOn(d, r.flatFaces, o.priorSquareOnDeg); };
     };
+    r.hedgedUp = hedgedUp(r.upEstimate, o);
+    const Frame hedgeFrame = makeFrame(r.hedgedUp.value_or(frame.up), o.front);
+    auto aboveHedge = [&](Vec3f d) { return elevationDeg(hedgeFrame, d) >= -1e-3f; };
+    auto hedged = [&](const std::function<bool(Vec3f)>& rule) -> std::function<bool(Vec3f)> {
+        return [&, rule](Vec3f d) { return rule(d) && aboveHedge(d); };
+    };
     std::vector<std::function<bool(Vec3f)>> firstRules;
     // The picture's rule is first (when there is one): from the horizon up, a picture on a wall
     // is not shot from below. A picture is never turned from its face.
@@ -595,14 +614,19 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
     if (pictureRule)
         firstRules.push_back([&](Vec3f d) { return allowed(d) && elevationDeg(frame, d) >= -1e-3f && nearSquareOn(d); });
     const bool turns = !r.flatFaces.empty() && !r.picture;
+    std::vector<std::function<bool(Vec3f)>> bandRules;
     if (band && r.hasFront) {
-        if (turns) firstRules.push_back(turned(facing));
-        firstRules.push_back(facing);
+        if (turns) bandRules.push_back(turned(facing));
+        bandRules.push_back(facing);
     }
     if (band) {
-        if (turns) firstRules.push_back(turned(inBand));
-        firstRules.push_back(inBand);
+        if (turns) bandRules.push_back(turned(inBand));
+        bandRules.push_back(inBand);
     }
+    if (band && r.hedgedUp)
+        for (const auto& rule : bandRules) firstRules.push_back(hedged(rule));
+    firstRules.insert(firstRules.end(), bandRules.begin(), bandRules.end());
+    const size_t hedgedRules = (pictureRule ? 1 : 0) + (band && r.hedgedUp ? bandRules.size() : 0);
     firstRules.push_back(allowed);
     const float spacing = std::sqrt(4 * kPi / float(o.candidates));  // mean angular spacing
     double selectMs = 0, refineMs = 0;
@@ -623,6 +647,7 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
                 return std::max(0.0, 1 - o.priorElevationPull * off * off);
             };
         bool byPicture = false;  // the first view chosen by the picture's rule: square-on, at no usual height
+        bool byHedge = false;    // the first view chosen by a hedged rule: above the runner-up's horizon too
         if (r.views.empty())
             for (size_t k = 0; k < firstRules.size(); ++k) {
                 const bool squareOnRule = pictureRule && k == 0;
@@ -632,9 +657,11 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
                     if (firstRules[k](dirs[c]) && (ruleBest == dirs.size() || preferred(c) > preferred(ruleBest))) ruleBest = c;
                 if (ruleBest < dirs.size() && scores[ruleBest] >= o.priorEscape * scores[best]) {
                     best = ruleBest, rule = firstRules[k], byPicture = squareOnRule;
+                    byHedge = !squareOnRule && k < hedgedRules;
                     break;
                 }
             }
+        if (r.views.empty() && !byHedge) r.hedgedUp.reset();  // the hedge gave way
         if (byPicture) lean = nullptr;
         selectMs += msSince(start);
         // Second rule: a view that adds at most gainStop of the interest is not worth showing.
@@ -658,7 +685,7 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         auto mirrorAllowed = [&](Vec3f d) {
             if (!r.views.empty() || !o.cameraPrior) return allowed(d);
             if (byPicture) return rule(d);
-            return allowed(d) && elevationDeg(frame, d) >= std::min(0.f, chosenElevation) - 1e-3f;
+            return allowed(d) && elevationDeg(frame, d) >= std::min(0.f, chosenElevation) - 1e-3f && (!byHedge || aboveHedge(d));
         };
         if (!zeroFarSide) chosen = viewersSide(sel, chosen, r.symmetryPlanes, wMax, mirrorAllowed);
         refineMs += msSince(start);

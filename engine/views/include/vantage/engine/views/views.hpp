@@ -76,6 +76,14 @@ struct ViewOptions {
     // camera prior only.
     float pictureDepth = 0.02f;
     float pictureSquareOnDeg = 10.f;
+    // An uncertain up hedges the first view. When the up was estimated with a confidence below
+    // upright.minConfidence (the threshold below which a file's own up stands), the runner-up
+    // is nearly as likely, so the first view is also kept above the runner-up's horizon: a
+    // photographer unsure which way is up shoots from where the model is seen from above either
+    // way. Not when the two are within hedgeOppositeDeg of opposite, where no view is above
+    // both. The band's rules are tried hedged first, then as they were. With the camera prior.
+    bool hedgeUncertainUp = true;
+    float hedgeOppositeDeg = 10.f;
     // The front of a model with a vertical symmetry plane: the end of the plane's horizontal
     // axis the interest leans to, when its interest-weighted mean lies this far (× radius)
     // beyond the vertices' mean.
@@ -108,6 +116,7 @@ struct ViewResult {
     float frontLean = 0;       // how far (× radius) the interest leans along the vertical symmetry plane
     std::vector<Vec3f> flatFaces;  // the broad flat faces' unit normals (broadFlatFaces), broadest first
     std::optional<Vec3f> picture;  // the normal of the plate the model is, when it is a flat picture
+    std::optional<Vec3f> hedgedUp;  // the runner-up up whose horizon the first view was also kept above
     std::vector<View> views;  // in rank order
     float coveredInterest = 0;  // Σ of the views' interest gains
     std::vector<SymmetryPlane> symmetryPlanes;
