@@ -705,6 +705,7 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         if (covered >= o.coverageStop * total) break;
     }
     if (r.views.empty()) {  // nothing scored (a degenerate surface): still one sensible view
+        r.hedgedUp.reset();
         float e = std::clamp(20.f, o.minElevationDeg, o.maxElevationDeg) * kDegree;
         View v;
         v.direction = normalizedOr(frame.front * std::cos(e) + frame.up * std::sin(e), frame.front);
