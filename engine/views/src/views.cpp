@@ -126,9 +126,10 @@ float elevationDeg(const Frame& f, Vec3f d) { return std::asin(std::clamp(dot(d,
 std::optional<Vec3f> hedgedUp(const UpEstimate& e, const ViewOptions& o) {
     if (!o.cameraPrior || !o.hedgeUncertainUp || e.candidates.empty() || e.source == UpSource::Request) return std::nullopt;
     if (!(e.confidence < o.upright.minConfidence)) return std::nullopt;
-    const float c = dot(normalizedOr(e.runnerUp, e.up), e.up);
+    const Vec3f runner = normalizedOr(e.runnerUp, e.up);
+    const float c = dot(runner, e.up);
     if (c > 0.9999f || c < -std::cos(o.hedgeOppositeDeg * kDegree)) return std::nullopt;
-    return normalizedOr(e.runnerUp, e.up);
+    return runner;
 }
 
 /// d with its elevation clamped to [lo, hi] degrees, its azimuth kept (the front's when d is vertical).
@@ -601,18 +602,22 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
     auto turned = [&](const std::function<bool(Vec3f)>& rule) -> std::function<bool(Vec3f)> {
         return [&, rule](Vec3f d) { return rule(d) && !squareOn(d, r.flatFaces, o.priorSquareOnDeg); };
     };
-    r.hedgedUp = hedgedUp(r.upEstimate, o);
-    const Frame hedgeFrame = makeFrame(r.hedgedUp.value_or(frame.up), o.front);
+    const std::optional<Vec3f> hedge = hedgedUp(r.upEstimate, o);
+    const Frame hedgeFrame = makeFrame(hedge.value_or(frame.up), o.front);
     auto aboveHedge = [&](Vec3f d) { return elevationDeg(hedgeFrame, d) >= -1e-3f; };
     auto hedged = [&](const std::function<bool(Vec3f)>& rule) -> std::function<bool(Vec3f)> {
         return [&, rule](Vec3f d) { return rule(d) && aboveHedge(d); };
     };
-    std::vector<std::function<bool(Vec3f)>> firstRules;
+    // Each rule says whether it is the picture's (square-on, at no usual height) or hedged.
+    struct FirstRule {
+        std::function<bool(Vec3f)> admits;
+        bool picture = false, hedged = false;
+    };
+    std::vector<FirstRule> firstRules;
     // The picture's rule is first (when there is one): from the horizon up, a picture on a wall
     // is not shot from below. A picture is never turned from its face.
-    const bool pictureRule = !squareOnDirs.empty();
-    if (pictureRule)
-        firstRules.push_back([&](Vec3f d) { return allowed(d) && elevationDeg(frame, d) >= -1e-3f && nearSquareOn(d); });
+    if (!squareOnDirs.empty())
+        firstRules.push_back({[&](Vec3f d) { return allowed(d) && elevationDeg(frame, d) >= -1e-3f && nearSquareOn(d); }, true});
     const bool turns = !r.flatFaces.empty() && !r.picture;
     std::vector<std::function<bool(Vec3f)>> bandRules;
     if (band && r.hasFront) {
@@ -623,11 +628,10 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         if (turns) bandRules.push_back(turned(inBand));
         bandRules.push_back(inBand);
     }
-    if (band && r.hedgedUp)
-        for (const auto& rule : bandRules) firstRules.push_back(hedged(rule));
-    firstRules.insert(firstRules.end(), bandRules.begin(), bandRules.end());
-    const size_t hedgedRules = (pictureRule ? 1 : 0) + (band && r.hedgedUp ? bandRules.size() : 0);
-    firstRules.push_back(allowed);
+    if (hedge)
+        for (const auto& rule : bandRules) firstRules.push_back({hedged(rule), false, true});
+    for (const auto& rule : bandRules) firstRules.push_back({rule});
+    firstRules.push_back({allowed});
     const float spacing = std::sqrt(4 * kPi / float(o.candidates));  // mean angular spacing
     double selectMs = 0, refineMs = 0;
     std::vector<float> wMax(interest.size(), 0.f);
@@ -649,19 +653,17 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         bool byPicture = false;  // the first view chosen by the picture's rule: square-on, at no usual height
         bool byHedge = false;    // the first view chosen by a hedged rule: above the runner-up's horizon too
         if (r.views.empty())
-            for (size_t k = 0; k < firstRules.size(); ++k) {
-                const bool squareOnRule = pictureRule && k == 0;
-                auto preferred = [&](size_t c) { return lean && !squareOnRule ? scores[c] * lean(dirs[c]) : scores[c]; };
+            for (const FirstRule& candidateRule : firstRules) {
+                auto preferred = [&](size_t c) { return lean && !candidateRule.picture ? scores[c] * lean(dirs[c]) : scores[c]; };
                 size_t ruleBest = dirs.size();
                 for (size_t c = 0; c < dirs.size(); ++c)
-                    if (firstRules[k](dirs[c]) && (ruleBest == dirs.size() || preferred(c) > preferred(ruleBest))) ruleBest = c;
+                    if (candidateRule.admits(dirs[c]) && (ruleBest == dirs.size() || preferred(c) > preferred(ruleBest))) ruleBest = c;
                 if (ruleBest < dirs.size() && scores[ruleBest] >= o.priorEscape * scores[best]) {
-                    best = ruleBest, rule = firstRules[k], byPicture = squareOnRule;
-                    byHedge = !squareOnRule && k < hedgedRules;
+                    best = ruleBest, rule = candidateRule.admits;
+                    byPicture = candidateRule.picture, byHedge = candidateRule.hedged;
                     break;
                 }
             }
-        if (r.views.empty() && !byHedge) r.hedgedUp.reset();  // the hedge gave way
         if (byPicture) lean = nullptr;
         selectMs += msSince(start);
         // Second rule: a view that adds at most gainStop of the interest is not worth showing.
@@ -698,6 +700,7 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         v.score = float(chosen.score);
         v.interestGain = float(chosen.score / total);
         v.candidateGain = float(scores[best] / total);
+        if (r.views.empty() && byHedge) r.hedgedUp = hedge;
         r.views.push_back(v);
         covered += chosen.score;
         mirrors.credit(wMax, chosen.w);
@@ -705,7 +708,6 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         if (covered >= o.coverageStop * total) break;
     }
     if (r.views.empty()) {  // nothing scored (a degenerate surface): still one sensible view
-        r.hedgedUp.reset();
         float e = std::clamp(20.f, o.minElevationDeg, o.maxElevationDeg) * kDegree;
         View v;
         v.direction = normalizedOr(frame.front * std::cos(e) + frame.up * std::sin(e), frame.front);
