@@ -363,6 +363,40 @@ TEST(Views, ASymmetricFigureIsSeenFromItsFacesSide) {
     EXPECT_GE(r.views[0].elevationDeg, 9.99f);
 }
 
+TEST(Views, BothEndsWorthShowingTurnTheFirstViewTowardsTheProfile) {
+    // A pot standing on +Y, symmetric about z = 0: a knob at +X (a spout) and one at -X (a
+    // handle), each seen from all round. With a plain handle, every view of the front half shows
+    // the spout alike, and the first view keeps to the three-quarter front. With a handle nearly
+    // as interesting, a three-quarter view hides it behind the pot and the profile shows both:
+    // the first view turns on past the three-quarter front, but not to the back half.
+    const TriangleMesh ball = icosphere(3);
+    TriangleMesh m;
+    appendScaled(m, ball, {1, 0.8f, 0.8f}, {0, 0, 0});                 // the pot
+    appendScaled(m, ball, {0.22f, 0.22f, 0.22f}, {1.4f, 0.35f, 0});    // the spout
+    appendScaled(m, ball, {0.15f, 0.35f, 0.1f}, {-1.15f, 0, 0});      // the handle
+    const size_t potEnd = ball.positions.size(), spoutEnd = 2 * potEnd;
+    auto firstFromFront = [&](float handle, float pull) {
+        std::vector<float> interest(m.positions.size(), 0.f);
+        for (size_t i = potEnd; i < m.positions.size(); ++i) interest[i] = i < spoutEnd ? 1.f : handle;
+        ViewOptions o;
+        o.priorProfilePull = pull;
+        const ViewResult r = viewsOf(m, interest, o);
+        EXPECT_TRUE(r.hasFront && r.front.x > 0.95f) << r.front.x;
+        const Vec3f d = r.views.at(0).direction;
+        return std::atan2(std::fabs(d.z), d.x) / kDeg;  // from +X, either side
+    };
+    const float plainHandle = firstFromFront(0.05f, 0.5f);
+    EXPECT_LE(plainHandle, 55.f);  // the three-quarter front (45°), give or take the refinement
+    const float bothEnds = firstFromFront(0.8f, 0.5f);
+    EXPECT_GT(bothEnds, plainHandle + 10.f);
+    EXPECT_GT(bothEnds, 60.f);
+    EXPECT_LE(bothEnds, 90.f + 1e-3f);
+    // Without the pull the profile is taken whenever it shows more; at full pull it counts for
+    // nothing, and the view stays nearer the three-quarter front.
+    EXPECT_GE(firstFromFront(0.8f, 0.f), bothEnds - 1e-3f);
+    EXPECT_LE(firstFromFront(0.8f, 1.f), bothEnds + 1e-3f);
+}
+
 TEST(Views, AZUpFileIsStoodOnItsFeetWhenTheConventionCannotStand) {
     TriangleMesh m = zUpAnimal();
     std::vector<float> interest(m.positions.size(), 0.f);
@@ -1044,7 +1078,9 @@ TEST(Views, AnUncertainUpKeepsTheFirstViewAboveTheRunnerUpsHorizonToo) {
         const bool opposite = dot(runner, r.up) < -std::cos(o.hedgeOppositeDeg * kDeg);
         const auto runnerElevation = [&](Vec3f d) { return std::asin(std::clamp(dot(d, runner), -1.f, 1.f)) / kDeg; };
         const Vec3f first = r.views.at(0).direction;
-        if (opposite) EXPECT_FALSE(r.hedgedUp);  // no view is above both horizons
+        if (opposite) {
+            EXPECT_FALSE(r.hedgedUp);  // no view is above both horizons
+        }
         if (r.hedgedUp) {
             ++hedgedCount;
             EXPECT_FALSE(opposite);

@@ -325,6 +325,8 @@ void validate(const ViewOptions& o) {
     if (!(o.pictureDepth >= 0 && o.pictureDepth <= 1)) bad("the picture depth must be in [0, 1]");
     if (!(o.pictureSquareOnDeg > 0 && o.pictureSquareOnDeg < 90)) bad("the picture square-on angle must be in (0, 90) degrees");
     if (!(o.hedgeOppositeDeg >= 0 && o.hedgeOppositeDeg < 90)) bad("the hedge's opposite angle must be in [0, 90) degrees");
+    if (!(o.priorFrontConeDeg >= 0 && o.priorFrontConeDeg < 90)) bad("the front cone must be in [0, 90) degrees");
+    if (!(o.priorProfilePull >= 0 && o.priorProfilePull <= 1)) bad("the profile pull must be in [0, 1]");
     if (!isFinite(o.up) || length(o.up) == 0) bad("up must be a non-zero vector");
 }
 
@@ -598,7 +600,13 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         const float e = elevationDeg(frame, d);
         return allowed(d) && e >= bandLo - 1e-3f && e <= bandHi + 1e-3f;
     };
-    auto facing = [&](Vec3f d) { return inBand(d) && azimuthFromFront(frame, r.front, d) <= o.priorFrontConeDeg; };
+    auto facing = [&](Vec3f d) { return inBand(d) && azimuthFromFront(frame, r.front, d) <= 90.f + 1e-3f; };
+    // Past the three-quarter front, towards the profile, a view must show more to be taken.
+    auto profileLean = [&](Vec3f d) {
+        const double past = std::max(0.0, double(azimuthFromFront(frame, r.front, d)) - o.priorFrontConeDeg) /
+                            (90.0 - double(o.priorFrontConeDeg));
+        return std::max(0.0, 1 - o.priorProfilePull * past * past);
+    };
     auto turned = [&](const std::function<bool(Vec3f)>& rule) -> std::function<bool(Vec3f)> {
         return [&, rule](Vec3f d) { return rule(d) && !squareOn(d, r.flatFaces, o.priorSquareOnDeg); };
     };
@@ -608,10 +616,11 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
     auto hedged = [&](const std::function<bool(Vec3f)>& rule) -> std::function<bool(Vec3f)> {
         return [&, rule](Vec3f d) { return rule(d) && aboveHedge(d); };
     };
-    // Each rule says whether it is the picture's (square-on, at no usual height) or hedged.
+    // Each rule says whether it is the picture's (square-on, at no usual height), hedged, or
+    // the front's (its views lean to the three-quarter front).
     struct FirstRule {
         std::function<bool(Vec3f)> admits;
-        bool picture = false, hedged = false;
+        bool picture = false, hedged = false, front = false;
     };
     std::vector<FirstRule> firstRules;
     // The picture's rule is first (when there is one): from the horizon up, a picture on a wall
@@ -619,18 +628,18 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
     if (!squareOnDirs.empty())
         firstRules.push_back({[&](Vec3f d) { return allowed(d) && elevationDeg(frame, d) >= -1e-3f && nearSquareOn(d); }, true});
     const bool turns = !r.flatFaces.empty() && !r.picture;
-    std::vector<std::function<bool(Vec3f)>> bandRules;
+    std::vector<FirstRule> bandRules;
     if (band && r.hasFront) {
-        if (turns) bandRules.push_back(turned(facing));
-        bandRules.push_back(facing);
+        if (turns) bandRules.push_back({turned(facing), false, false, true});
+        bandRules.push_back({facing, false, false, true});
     }
     if (band) {
-        if (turns) bandRules.push_back(turned(inBand));
-        bandRules.push_back(inBand);
+        if (turns) bandRules.push_back({turned(inBand)});
+        bandRules.push_back({inBand});
     }
     if (hedge)
-        for (const auto& rule : bandRules) firstRules.push_back({hedged(rule), false, true});
-    for (const auto& rule : bandRules) firstRules.push_back({rule});
+        for (const auto& rule : bandRules) firstRules.push_back({hedged(rule.admits), false, true, rule.front});
+    for (const auto& rule : bandRules) firstRules.push_back(rule);
     firstRules.push_back({allowed});
     const float spacing = std::sqrt(4 * kPi / float(o.candidates));  // mean angular spacing
     double selectMs = 0, refineMs = 0;
@@ -644,27 +653,31 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         // The first view: the best under the strictest rule that still sees priorEscape of the
         // best anywhere.
         std::function<bool(Vec3f)> rule = allowed;
-        std::function<double(Vec3f)> lean;  // the first view's lean to the usual height
-        if (r.views.empty() && o.cameraPrior)
-            lean = [&](Vec3f d) {
+        // The first view's lean to the usual height, and under the front's rules to the
+        // three-quarter front; none for the picture's rule (square-on, at no usual height).
+        std::function<double(Vec3f)> lean;
+        auto leanOf = [&](const FirstRule& firstRule) -> std::function<double(Vec3f)> {
+            if (!o.cameraPrior || firstRule.picture) return nullptr;
+            return [&, front = firstRule.front](Vec3f d) {
                 const double off = (elevationDeg(frame, d) - o.priorPreferredElevationDeg) / 25.0;
-                return std::max(0.0, 1 - o.priorElevationPull * off * off);
+                return std::max(0.0, 1 - o.priorElevationPull * off * off) * (front ? profileLean(d) : 1.0);
             };
+        };
         bool byPicture = false;  // the first view chosen by the picture's rule: square-on, at no usual height
         bool byHedge = false;    // the first view chosen by a hedged rule: above the runner-up's horizon too
         if (r.views.empty())
             for (const FirstRule& candidateRule : firstRules) {
-                auto preferred = [&](size_t c) { return lean && !candidateRule.picture ? scores[c] * lean(dirs[c]) : scores[c]; };
+                const auto ruleLean = leanOf(candidateRule);
+                auto preferred = [&](size_t c) { return ruleLean ? scores[c] * ruleLean(dirs[c]) : scores[c]; };
                 size_t ruleBest = dirs.size();
                 for (size_t c = 0; c < dirs.size(); ++c)
                     if (candidateRule.admits(dirs[c]) && (ruleBest == dirs.size() || preferred(c) > preferred(ruleBest))) ruleBest = c;
                 if (ruleBest < dirs.size() && scores[ruleBest] >= o.priorEscape * scores[best]) {
-                    best = ruleBest, rule = candidateRule.admits;
+                    best = ruleBest, rule = candidateRule.admits, lean = ruleLean;
                     byPicture = candidateRule.picture, byHedge = candidateRule.hedged;
                     break;
                 }
             }
-        if (byPicture) lean = nullptr;
         selectMs += msSince(start);
         // Second rule: a view that adds at most gainStop of the interest is not worth showing.
         if (!r.views.empty() && scores[best] <= o.gainStop * total) break;

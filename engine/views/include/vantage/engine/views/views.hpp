@@ -47,7 +47,14 @@ struct ViewOptions {
     bool cameraPrior = true;
     float priorMinElevationDeg = 10.f;
     float priorMaxElevationDeg = 50.f;
-    float priorFrontConeDeg = 45.f;     // azimuth from the front: a three-quarter view at most
+    float priorFrontConeDeg = 45.f;     // azimuth from the front: a three-quarter view
+    // Beyond the three-quarter view a photographer turns on towards the profile only for what
+    // it shows: there the first view's score is scaled by 1 − priorProfilePull · ((a − cone) /
+    // (90° − cone))², so that at the profile (a = 90°) it must see 1 / (1 − pull) of what the
+    // three-quarter view sees (twice at 0.5, the share at which the prior gives way: a teapot's
+    // profile, showing spout and handle, not its spout with the handle behind the pot). The
+    // back half (a > 90°) is not the front's: it is left to the rules after the front's.
+    float priorProfilePull = 0.5f;
     // Within the band the first view leans to the photographer's usual height: its score is
     // scaled by 1 − priorElevationPull · ((e − preferred) / 25°)², 0.8 at 50°, 0.93 at 10°.
     float priorPreferredElevationDeg = 25.f;
