@@ -64,6 +64,9 @@ int main(int argc, char** argv) {
         engine::RoiResult roi = engine::computeRoi(s);
         uint64_t seed = 1;
         int right[2] = {0, 0}, total[2] = {0, 0};
+        // A flip counts only where the file's own up (+Y, unrotated) was right: a Z-up file's
+        // convention is wrong to begin with.
+        const bool conventionRight = degreesBetween(Vec3f{0, 1, 0}, up) <= 10;
         for (int k = 0; k < 44; ++k) {
             const bool axis = k < 24;
             const test::Rotation r = axis ? axisTurns[size_t(k)] : test::randomRotation(seed);
@@ -97,7 +100,7 @@ int main(int argc, char** argv) {
                         engine::overturnsConvention(v.upEstimate.candidates, {0, 1, 0}, v.upEstimate.confidence, at);
                     const bool right = degreesBetween(overturn ? r.applyTransposed(best.up) : convention, up) <= 10;
                     (axis ? atAxis : atRandom)[t] += right;
-                    if (k == 0 && !right) ++atFlips[t];
+                    if (k == 0 && !right && conventionRight) ++atFlips[t];
                 }
                 const bool bestRight = degreesBetween(r.applyTransposed(best.up), up) <= 10;
                 for (int b = 0; b < 5; ++b)
@@ -106,7 +109,7 @@ int main(int argc, char** argv) {
             }
             const bool ok = error <= 10;
             right[axis ? 0 : 1] += ok, total[axis ? 0 : 1] += 1;
-            if (k == 0 && !ok) ++flippedAsIs;
+            if (k == 0 && !ok && conventionRight) ++flippedAsIs;
             if (!ok) {
                 float conventionMargin = NAN;  // the file's +Y, as a candidate
                 for (const auto& c : v.upEstimate.candidates)
