@@ -641,6 +641,15 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         for (const auto& rule : bandRules) firstRules.push_back({hedged(rule.admits), false, true, rule.front});
     for (const auto& rule : bandRules) firstRules.push_back(rule);
     firstRules.push_back({allowed});
+    // The first view's lean to the usual height, and under the front's rules to the
+    // three-quarter front; none for the picture's rule (square-on, at no usual height).
+    auto leanOf = [&](const FirstRule& firstRule) -> std::function<double(Vec3f)> {
+        if (!o.cameraPrior || firstRule.picture) return nullptr;
+        return [&, front = firstRule.front](Vec3f d) {
+            const double off = (elevationDeg(frame, d) - o.priorPreferredElevationDeg) / 25.0;
+            return std::max(0.0, 1 - o.priorElevationPull * off * off) * (front ? profileLean(d) : 1.0);
+        };
+    };
     const float spacing = std::sqrt(4 * kPi / float(o.candidates));  // mean angular spacing
     double selectMs = 0, refineMs = 0;
     std::vector<float> wMax(interest.size(), 0.f);
@@ -653,16 +662,7 @@ ViewResult selectViews(const TriangleMesh& occluderMesh, const Sphere& bound, co
         // The first view: the best under the strictest rule that still sees priorEscape of the
         // best anywhere.
         std::function<bool(Vec3f)> rule = allowed;
-        // The first view's lean to the usual height, and under the front's rules to the
-        // three-quarter front; none for the picture's rule (square-on, at no usual height).
-        std::function<double(Vec3f)> lean;
-        auto leanOf = [&](const FirstRule& firstRule) -> std::function<double(Vec3f)> {
-            if (!o.cameraPrior || firstRule.picture) return nullptr;
-            return [&, front = firstRule.front](Vec3f d) {
-                const double off = (elevationDeg(frame, d) - o.priorPreferredElevationDeg) / 25.0;
-                return std::max(0.0, 1 - o.priorElevationPull * off * off) * (front ? profileLean(d) : 1.0);
-            };
-        };
+        std::function<double(Vec3f)> lean;  // the chosen first rule's (leanOf); none for later views
         bool byPicture = false;  // the first view chosen by the picture's rule: square-on, at no usual height
         bool byHedge = false;    // the first view chosen by a hedged rule: above the runner-up's horizon too
         if (r.views.empty())
