@@ -478,6 +478,37 @@ TEST(Views, AConventionThatWouldToppleIsOverturnedWhateverTheConfidence) {
     EXPECT_EQ(conventions, 1);
 }
 
+TEST(Views, ABoxBalancedOnAnEdgeIsSetDownOnAFaceItsMirrorImagesBeingOnePose) {
+    // A unit cube turned 45° about Z (as trimesh's OFF samples store it): with +Y up it is
+    // balanced on an edge. Its three symmetry planes map +Z onto −Z, so standing on either is
+    // one pose; the confidence is the lead over the next other pose, not over its mirror image
+    // (which ties, and left the cube on its edge).
+    TriangleMesh m = cube(4);
+    const float c = std::cos(45 * kDeg), s = std::sin(45 * kDeg);
+    for (Vec3f& p : m.positions) p = {c * p.x - s * p.y, s * p.x + c * p.y, p.z};
+    ViewOptions o;
+    o.estimateUp = true;
+    ViewResult r = viewsOf(m, std::vector<float>(m.positions.size(), 1.f), o);
+    ASSERT_GE(r.symmetryPlanes.size(), 2u);
+    EXPECT_EQ(r.upEstimate.source, UpSource::Estimated);
+    EXPECT_GE(r.upEstimate.confidence, o.upright.minConfidence);
+    auto onAFace = [&](Vec3f u) {
+        for (Vec3f n : {Vec3f{0, 0, 1}, Vec3f{c, s, 0}, Vec3f{-s, c, 0}})
+            if (std::fabs(dot(u, n)) > 0.999f) return true;
+        return false;
+    };
+    EXPECT_TRUE(onAFace(r.up)) << r.up.x << " " << r.up.y << " " << r.up.z;
+    EXPECT_LT(dot(r.upEstimate.runnerUp, r.up), 0.999f);
+    EXPECT_GT(dot(r.upEstimate.runnerUp, r.up), -0.999f) << "the runner-up is the best's mirror image";
+    // Stored on a face, upright or upside down, the cube keeps the file's up: either is the pose.
+    for (float sign : {1.f, -1.f}) {
+        o.up = {0, sign, 0};
+        ViewResult kept = viewsOf(cube(4), std::vector<float>(m.positions.size(), 1.f), o);
+        EXPECT_EQ(kept.upEstimate.source, UpSource::Format);
+        EXPECT_GT(dot(kept.up, o.up), 0.999f);
+    }
+}
+
 namespace {
 
 /// A surface of revolution about +Y through the profile's (radius, height) points, `segments`

@@ -486,6 +486,16 @@ std::vector<UpCandidate> upCandidates(const UprightInput& in, Vec3f convention, 
 
 namespace {
 
+/// Two ups that a symmetry plane of the model maps onto each other (a box's top and bottom, a
+/// wheel's two faces) are one pose: the model looks the same set down either way.
+bool mirrorPoses(Vec3f a, Vec3f b, const std::vector<SymmetryPlane>& planes, float mergeDeg) {
+    for (const auto& p : planes) {
+        const Vec3f mirrored = a - p.normal * (2 * dot(a, p.normal));
+        if (dot(mirrored, b) >= std::cos(mergeDeg * kDegree)) return true;
+    }
+    return false;
+}
+
 /// The candidate that is the file's own up, or null.
 const UpCandidate* conventionCandidate(const std::vector<UpCandidate>& candidates, Vec3f convention) {
     const auto it = std::find_if(candidates.begin(), candidates.end(), [&](const UpCandidate& c) { return dot(c.up, convention) > 0.9999f; });
@@ -541,7 +551,10 @@ UpEstimate estimateUp(const UprightInput& in, Vec3f convention, bool mayOverturn
     e.candidates = upCandidates(in, e.up, o, &e.axisAligned);
     if (e.candidates.empty()) return e;
     const UpCandidate& best = e.candidates[0];
-    const UpCandidate* second = e.candidates.size() > 1 ? &e.candidates[1] : nullptr;
+    // The runner-up is the next other pose: the best's mirror image is no alternative to it.
+    const UpCandidate* second = nullptr;
+    for (size_t k = 1; k < e.candidates.size() && !second; ++k)
+        if (!mirrorPoses(best.up, e.candidates[k].up, in.planes, o.facetMergeDeg)) second = &e.candidates[k];
     const float runnerScore = second && second->valid() ? second->score : 0.f;
     e.confidence = best.valid() && best.score > 0 ? std::max(0.f, (best.score - runnerScore) / best.score) : 0.f;
     // Turning a file upside down takes a lead over the file's own up as it would stand, not only
@@ -555,7 +568,9 @@ UpEstimate estimateUp(const UprightInput& in, Vec3f convention, bool mayOverturn
     // outstood (UprightOptions::standingLead).
     UprightOptions rule = o;
     if (in.flatFaced) rule.standingLead = 1;
-    if (overturnsConvention(e.candidates, e.up, e.confidence, rule)) {
+    // A file's up that is the best's mirror image is already that pose: nothing to turn over.
+    const bool samePose = mirrorPoses(best.up, e.up, in.planes, o.facetMergeDeg);
+    if (!samePose && overturnsConvention(e.candidates, e.up, e.confidence, rule)) {
         e.up = best.up;
         e.source = UpSource::Estimated;
     } else {

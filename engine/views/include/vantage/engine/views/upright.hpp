@@ -134,7 +134,7 @@ struct UpEstimate {
     Vec3f up;                 // the up used
     UpSource source = UpSource::Format;
     float confidence = 0;     // (best − runner-up) / best among the valid candidates; 0 for a request
-    Vec3f runnerUp;           // the second candidate (= up when there is none)
+    Vec3f runnerUp;           // the next candidate that is not the best's mirror image under a symmetry plane (= up when there is none)
     bool axisAligned = false; // the file's axes were the candidates
     std::vector<UpCandidate> candidates;  // best first
 };
