@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -166,6 +167,10 @@ TEST_F(FormatsSharedModels, EveryFileLoadsAsDeclaredOrFailsClearly) {
             continue;
         }
         ++loaded;
+        // The slices samples carry a slice stack beside a stand-in mesh: the user is told.
+        if (row.path.find("/slices/") != std::string::npos)
+            EXPECT_TRUE(std::any_of(s.warnings.begin(), s.warnings.end(),
+                                    [](const std::string& w) { return w.find("slice stacks") != std::string::npos; }));
         auto known = kDifferences.find(row.path);
         Expected expected{row.vertices ? long(*row.vertices) : -1, row.faces ? long(*row.faces) : -1, "as declared"};
         if (known != kDifferences.end()) {

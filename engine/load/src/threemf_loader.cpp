@@ -163,6 +163,11 @@ class ThreeMfConverter {
             else if (stack > 0) ++skippedSlices_, warnOnce("3MF: slice stacks are not rendered");
             return -1;
         }
+        // A mesh beside a slice stack may be only its outline (the consortium's sliced samples
+        // carry a bounding box): the slices, which would be the shape, are not read.
+        DWORD stack = 0;
+        if (lib3mf_meshobject_getslicestackid(object, &stack) == LIB3MF_OK && stack > 0)
+            warnOnce("3MF: slice stacks are not rendered; an object that has one is shown by its mesh, which may be only an approximation");
         const std::string what = "3MF object " + std::to_string(id);
         counter_.addVertices(nV, what);
         counter_.addStoredTriangles(nT, what);
