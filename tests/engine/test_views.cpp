@@ -501,9 +501,10 @@ TEST(Views, ABoxBalancedOnAnEdgeIsSetDownOnAFaceItsMirrorImagesBeingOnePose) {
     EXPECT_LT(dot(r.upEstimate.runnerUp, r.up), 0.999f);
     EXPECT_GT(dot(r.upEstimate.runnerUp, r.up), -0.999f) << "the runner-up is the best's mirror image";
     // Stored on a face, upright or upside down, the cube keeps the file's up: either is the pose.
+    const TriangleMesh upright = cube(4);
     for (float sign : {1.f, -1.f}) {
         o.up = {0, sign, 0};
-        ViewResult kept = viewsOf(cube(4), std::vector<float>(m.positions.size(), 1.f), o);
+        ViewResult kept = viewsOf(upright, std::vector<float>(upright.positions.size(), 1.f), o);
         EXPECT_EQ(kept.upEstimate.source, UpSource::Format);
         EXPECT_GT(dot(kept.up, o.up), 0.999f);
     }

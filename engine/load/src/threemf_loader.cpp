@@ -155,18 +155,18 @@ class ThreeMfConverter {
         DWORD nV = 0, nT = 0;
         check(lib3mf_meshobject_getvertexcount(object, &nV), object, "vertex count");
         check(lib3mf_meshobject_gettrianglecount(object, &nT), object, "triangle count");
+        DWORD stack = 0;  // stays 0 when the object has no slice stack
+        lib3mf_meshobject_getslicestackid(object, &stack);
         if (nT == 0) {
-            DWORD beams = 0, stack = 0;
+            DWORD beams = 0;
             lib3mf_meshobject_getbeamcount(object, &beams);
-            lib3mf_meshobject_getslicestackid(object, &stack);
             if (beams > 0) ++skippedLattices_, warnOnce("3MF: beam lattices are not rendered");
             else if (stack > 0) ++skippedSlices_, warnOnce("3MF: slice stacks are not rendered");
             return -1;
         }
         // A mesh beside a slice stack may be only its outline (the consortium's sliced samples
         // carry a bounding box): the slices, which would be the shape, are not read.
-        DWORD stack = 0;
-        if (lib3mf_meshobject_getslicestackid(object, &stack) == LIB3MF_OK && stack > 0)
+        if (stack > 0)
             warnOnce("3MF: slice stacks are not rendered; an object that has one is shown by its mesh, which may be only an approximation");
         const std::string what = "3MF object " + std::to_string(id);
         counter_.addVertices(nV, what);
